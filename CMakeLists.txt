@@ -44,12 +44,14 @@ find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(OmniformTargets)
+include(OmniformLcm)
 
 enable_testing()
 
-add_subdirectory(src/messages)
-add_subdirectory(src/agents)
-add_subdirectory(src/hybrid)
-add_subdirectory(src/config)
+# Every folder by default; a developer may build a subset while others are mid-edit.
+set(OMNIFORM_AREAS "messages;agents;hybrid;config" CACHE STRING "Library folders under src/ to build")
+foreach(area ${OMNIFORM_AREAS})
+  add_subdirectory(src/${area})
+endforeach()
 add_subdirectory(tools)
 add_subdirectory(tests)

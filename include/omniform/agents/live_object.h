@@ -1,0 +1,137 @@
+// A live object (the paper's §II, after [35]): an agent that owns one
+// thread, a mailbox, its subscriptions and its timers.
+//
+// Every handler, timer callback and posted closure of one object runs on that
+// object's own thread, one at a time, so an agent's state needs no locks.
+// Messages arrive from the Bus's dispatch thread through the mailbox.
+// An exception escaping a handler is reported with the agent's name and what
+// it was handling, counted, and the agent goes on; an agent that cannot go on
+// calls Fatal(), which stops the process with exit code 1 (process.h).
+//
+// Lifetime: construct, subscribe and add timers (here or in OnStart()),
+// Start(), ..., Stop(). A derived class must call Stop() in its destructor,
+// before its own members go. Times are microseconds of the run's Clock.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "omniform/agents/bus.h"
+#include "omniform/agents/clock.h"
+#include "omniform/agents/mailbox.h"
+
+namespace omniform::agents {
+
+/// Where handler errors are reported; the default writes one line to stderr.
+using ErrorSink = std::function<void(const std::string& line)>;
+void SetAgentErrorSink(ErrorSink sink);  // process-wide; nullptr restores the default
+void ReportAgentError(const std::string& line);
+
+class LiveObject {
+ public:
+  using TimerId = uint64_t;
+
+  LiveObject(std::string name, Bus& bus, Clock& clock);
+  virtual ~LiveObject();
+  LiveObject(const LiveObject&) = delete;
+  LiveObject& operator=(const LiveObject&) = delete;
+
+  /// Starts the thread; OnStart() runs on it before anything else.
+  void Start();
+  /// Unsubscribes, lets a running handler finish, runs OnStop() on the
+  /// object's thread and joins it. Queued messages are dropped. Idempotent.
+  /// Called from the object's own thread it only requests the stop; the
+  /// owner's Stop() (or the destructor) joins.
+  void Stop();
+
+  const std::string& name() const { return name_; }
+  bool running() const { return running_.load(); }
+  std::thread::id thread_id() const { return thread_id_.load(); }
+  /// Exceptions that escaped a handler so far.
+  uint64_t handler_errors() const { return handler_errors_.load(); }
+  /// Timer periods missed because a callback or the clock ran late.
+  uint64_t timer_overruns() const { return timer_overruns_.load(); }
+
+  /// Runs `work` on this object's thread. Thread-safe.
+  void Post(std::function<void()> work);
+
+ protected:
+  /// Subscribes `handler` (run on this object's thread) to `channel`.
+  /// Call before Start() or from this object's thread.
+  template <typename Message>
+  void Subscribe(const std::string& channel, std::function<void(const Message&)> handler,
+                 SubscribeOptions options = {});
+  void SubscribeRaw(const std::string& channel, std::function<void(const RawMessage&)> handler,
+                    SubscribeOptions options = {});
+
+  template <typename Message>
+  bool Publish(const std::string& channel, const Message& message) {
+    return bus_.Publish(channel, message);
+  }
+
+  /// Calls `callback` every `period_us` of the run's clock, first at
+  /// `first_due_us` (default: now + period). A callback that runs late does
+  /// not fire again for the periods it missed: they are counted as overruns.
+  /// Call before Start() or from this object's thread.
+  TimerId AddTimer(int64_t period_us, std::function<void()> callback, int64_t first_due_us = -1);
+  void CancelTimer(TimerId id);
+
+  /// Reports `reason` and asks the process to exit with code 1.
+  void Fatal(const std::string& reason);
+
+  virtual void OnStart() {}
+  virtual void OnStop() {}
+
+  Bus& bus() { return bus_; }
+  Clock& clock() { return clock_; }
+  int64_t NowMicros() const { return clock_.NowMicros(); }
+  bool stop_requested() const { return stop_requested_.load(); }
+
+ private:
+  struct Timer {
+    int64_t period_us = 0;
+    int64_t due_us = 0;
+    std::function<void()> callback;
+  };
+
+  void Run();
+  void RunTimers();
+  void RunGuarded(const char* what, const std::function<void()>& work);
+  std::optional<Mailbox::Clock::time_point> NextWallDeadline() const;
+
+  std::string name_;
+  Bus& bus_;
+  Clock& clock_;
+  std::shared_ptr<Mailbox> mailbox_ = std::make_shared<Mailbox>();
+  std::vector<Bus::SubscriptionId> subscriptions_;
+  std::map<TimerId, Timer> timers_;
+  TimerId next_timer_id_ = 1;
+  SimulatedClock::ListenerId clock_listener_ = 0;
+  std::thread thread_;
+  std::atomic<std::thread::id> thread_id_{};
+  std::atomic<bool> running_{false};
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<uint64_t> handler_errors_{0};
+  std::atomic<uint64_t> timer_overruns_{0};
+};
+
+template <typename Message>
+void LiveObject::Subscribe(const std::string& channel, std::function<void(const Message&)> handler,
+                           SubscribeOptions options) {
+  // The channel name goes with the handler so that an error report can say
+  // what was being handled.
+  auto guarded = [this, channel, handler = std::move(handler)](const Message& message) {
+    RunGuarded(channel.c_str(), [&] { handler(message); });
+  };
+  subscriptions_.push_back(
+      bus_.Subscribe<Message>(channel, mailbox_, std::move(guarded), options));
+}
+
+}  // namespace omniform::agents

@@ -1,0 +1,176 @@
+#include "omniform/agents/bus.h"
+
+#include <algorithm>
+
+#include "omniform/messages/messages.h"
+
+namespace omniform::agents {
+
+namespace {
+// How long the dispatch thread blocks in LCM before it looks at running_.
+constexpr int kDispatchPollMs = 50;
+}  // namespace
+
+Bus::Bus(const std::string& lcm_url) : url_(lcm_url), lcm_(lcm_url) {
+  if (!lcm_.good()) {
+    throw BusError("cannot open LCM with URL '" + lcm_url +
+                   "' (expected memq://, udpm://GROUP:PORT?ttl=N or file://PATH?mode=r|w)");
+  }
+}
+
+Bus::~Bus() { Stop(); }
+
+void Bus::Start() {
+  if (running_.exchange(true)) return;
+  dispatch_thread_ = std::thread([this] {
+    while (running_.load(std::memory_order_acquire)) {
+      // Returns 0 on timeout, > 0 after dispatching one message, < 0 on error;
+      // an error (a broken socket) must not spin the CPU.
+      if (lcm_.handleTimeout(kDispatchPollMs) < 0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(kDispatchPollMs));
+      }
+    }
+  });
+}
+
+void Bus::Stop() {
+  running_.store(false, std::memory_order_release);
+  if (dispatch_thread_.joinable()) dispatch_thread_.join();
+}
+
+bool Bus::PublishRaw(const std::string& channel, const void* data, size_t size) {
+  if (size > static_cast<size_t>(INT32_MAX) ||
+      lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
+    publish_failures_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  published_.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+Bus::Channel& Bus::ChannelLocked(const std::string& pattern) {
+  auto it = channels_.find(pattern);
+  if (it != channels_.end()) return *it->second;
+  auto entry = std::make_unique<Channel>();
+  entry->bus = this;
+  entry->pattern = pattern;
+  Channel* raw = entry.get();
+  channels_.emplace(pattern, std::move(entry));
+  // LCM subscriptions are never removed: an empty entry costs nothing, and
+  // unsubscribing while the dispatch thread is inside handle() is not safe
+  // in every LCM provider.
+  lcm_.subscribeFunction(pattern, &Bus::OnMessage, raw);
+  return *raw;
+}
+
+Bus::SubscriptionId Bus::AddSubscriber(
+    const std::string& channel, int64_t hash,
+    std::function<std::shared_ptr<const void>(const void*, size_t, messages::DecodeStatus*)> decode,
+    std::shared_ptr<Subscriber> subscriber) {
+  subscriber->id = next_id_.fetch_add(1);
+  std::lock_guard lock(mutex_);
+  Channel& entry = ChannelLocked(channel);
+  auto next = std::make_shared<Subscribers>(*entry.subscribers);
+  auto decoder = std::find_if(next->decoders.begin(), next->decoders.end(),
+                              [hash](const Decoder& d) { return d.hash == hash; });
+  if (decoder == next->decoders.end()) {
+    next->decoders.push_back(Decoder{hash, std::move(decode), {}});
+    decoder = next->decoders.end() - 1;
+  }
+  decoder->subscribers.push_back(subscriber);
+  entry.subscribers = std::move(next);
+  return subscriber->id;
+}
+
+Bus::SubscriptionId Bus::SubscribeRaw(const std::string& channel, std::shared_ptr<Mailbox> mailbox,
+                                      std::function<void(const RawMessage&)> handler,
+                                      SubscribeOptions options) {
+  auto subscriber = std::make_shared<Subscriber>();
+  subscriber->id = next_id_.fetch_add(1);
+  subscriber->mailbox = std::move(mailbox);
+  subscriber->max_queued = options.max_queued;
+  subscriber->deliver = [handler = std::move(handler)](const std::shared_ptr<const void>& message) {
+    handler(*static_cast<const RawMessage*>(message.get()));
+  };
+  std::lock_guard lock(mutex_);
+  Channel& entry = ChannelLocked(channel);
+  auto next = std::make_shared<Subscribers>(*entry.subscribers);
+  next->raw_subscribers.push_back(subscriber);
+  entry.subscribers = std::move(next);
+  return subscriber->id;
+}
+
+void Bus::Unsubscribe(SubscriptionId id) {
+  std::lock_guard lock(mutex_);
+  const auto matches = [id](const std::shared_ptr<Subscriber>& s) { return s->id == id; };
+  for (auto& [pattern, entry] : channels_) {
+    auto next = std::make_shared<Subscribers>(*entry->subscribers);
+    auto& raw = next->raw_subscribers;
+    raw.erase(std::remove_if(raw.begin(), raw.end(), matches), raw.end());
+    for (Decoder& decoder : next->decoders) {
+      auto& subs = decoder.subscribers;
+      subs.erase(std::remove_if(subs.begin(), subs.end(), matches), subs.end());
+    }
+    entry->subscribers = std::move(next);
+  }
+}
+
+void Bus::DriveClock(SimulatedClock* clock) {
+  driven_clock_ = clock;
+  lcm_.subscribeFunction(messages::kSimClockChannel, &Bus::OnClockMessage, this);
+}
+
+void Bus::OnClockMessage(const lcm::ReceiveBuffer* buffer, const std::string& channel, Bus* bus) {
+  bus->OnClock(buffer, channel);
+}
+
+void Bus::OnClock(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+  omniform_msgs::sim_clock_t tick;
+  const messages::DecodeStatus status =
+      messages::GuardedDecode(buffer->data, buffer->data_size, &tick);
+  if (status != messages::DecodeStatus::kOk) {
+    decode_counters_.Record(channel + " (clock)", status);
+    return;
+  }
+  if (driven_clock_ != nullptr) driven_clock_->Advance(tick.utime);
+}
+
+void Bus::OnMessage(const lcm::ReceiveBuffer* buffer, const std::string& channel, Channel* entry) {
+  entry->bus->Dispatch(buffer, channel, entry);
+}
+
+void Bus::Dispatch(const lcm::ReceiveBuffer* buffer, const std::string& channel, Channel* entry) {
+  std::shared_ptr<const Subscribers> snapshot;
+  {
+    std::lock_guard lock(mutex_);
+    snapshot = entry->subscribers;
+  }
+  if (!snapshot->raw_subscribers.empty()) {
+    auto raw = std::make_shared<RawMessage>();
+    raw->channel = channel;
+    raw->receive_utime = buffer->recv_utime;
+    const auto* bytes = static_cast<const uint8_t*>(buffer->data);
+    raw->bytes = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + buffer->data_size);
+    const std::shared_ptr<const void> message = raw;
+    for (const auto& subscriber : snapshot->raw_subscribers) Post(subscriber, message);
+  }
+  for (const Decoder& decoder : snapshot->decoders) {
+    if (decoder.subscribers.empty()) continue;
+    messages::DecodeStatus status = messages::DecodeStatus::kOk;
+    const std::shared_ptr<const void> message = decoder.decode(buffer->data, buffer->data_size, &status);
+    decode_counters_.Record(channel, status);
+    if (!message) continue;
+    for (const auto& subscriber : decoder.subscribers) Post(subscriber, message);
+  }
+}
+
+void Bus::Post(const std::shared_ptr<Subscriber>& subscriber,
+               const std::shared_ptr<const void>& message) {
+  bool dropped = false;
+  subscriber->mailbox->Post(
+      subscriber->id, [subscriber, message] { subscriber->deliver(message); },
+      subscriber->max_queued, &dropped);
+  if (dropped) dropped_.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace omniform::agents

@@ -1,0 +1,151 @@
+#include "omniform/agents/live_object.h"
+
+#include <cstdio>
+#include <exception>
+#include <mutex>
+
+#include "omniform/agents/process.h"
+
+namespace omniform::agents {
+
+namespace {
+std::mutex g_sink_mutex;
+ErrorSink g_sink;
+}  // namespace
+
+void SetAgentErrorSink(ErrorSink sink) {
+  std::lock_guard lock(g_sink_mutex);
+  g_sink = std::move(sink);
+}
+
+void ReportAgentError(const std::string& line) {
+  std::lock_guard lock(g_sink_mutex);
+  if (g_sink) {
+    g_sink(line);
+  } else {
+    std::fprintf(stderr, "%s\n", line.c_str());
+  }
+}
+
+LiveObject::LiveObject(std::string name, Bus& bus, Clock& clock)
+    : name_(std::move(name)), bus_(bus), clock_(clock) {}
+
+LiveObject::~LiveObject() { Stop(); }
+
+void LiveObject::Start() {
+  if (thread_.joinable() || stop_requested_.load()) return;  // an object starts once
+  if (auto* simulated = dynamic_cast<SimulatedClock*>(&clock_)) {
+    // Simulated time moves only on SIM.CLOCK: wake the loop to look at timers.
+    std::weak_ptr<Mailbox> mailbox = mailbox_;
+    clock_listener_ = simulated->AddListener([mailbox] {
+      if (auto m = mailbox.lock()) m->Wake();
+    });
+  }
+  running_.store(true);
+  thread_ = std::thread([this] { Run(); });
+}
+
+void LiveObject::Stop() {
+  stop_requested_.store(true);
+  for (Bus::SubscriptionId id : subscriptions_) bus_.Unsubscribe(id);
+  subscriptions_.clear();
+  if (clock_listener_ != 0) {
+    static_cast<SimulatedClock&>(clock_).RemoveListener(clock_listener_);
+    clock_listener_ = 0;
+  }
+  mailbox_->Close();
+  if (thread_.joinable()) {
+    if (thread_.get_id() == std::this_thread::get_id()) {
+      // Our own handler asked to stop: the loop ends after it returns, and
+      // the owner's Stop() from another thread joins it.
+      return;
+    }
+    thread_.join();
+  }
+  running_.store(false);
+}
+
+void LiveObject::Post(std::function<void()> work) {
+  mailbox_->Post(0, [this, work = std::move(work)] { RunGuarded("posted work", work); });
+}
+
+void LiveObject::SubscribeRaw(const std::string& channel,
+                              std::function<void(const RawMessage&)> handler,
+                              SubscribeOptions options) {
+  auto guarded = [this, channel, handler = std::move(handler)](const RawMessage& message) {
+    RunGuarded(channel.c_str(), [&] { handler(message); });
+  };
+  subscriptions_.push_back(bus_.SubscribeRaw(channel, mailbox_, std::move(guarded), options));
+}
+
+LiveObject::TimerId LiveObject::AddTimer(int64_t period_us, std::function<void()> callback,
+                                         int64_t first_due_us) {
+  if (period_us <= 0) period_us = 1;
+  const TimerId id = next_timer_id_++;
+  const int64_t due = first_due_us >= 0 ? first_due_us : clock_.NowMicros() + period_us;
+  timers_.emplace(id, Timer{period_us, due, std::move(callback)});
+  mailbox_->Wake();
+  return id;
+}
+
+void LiveObject::CancelTimer(TimerId id) { timers_.erase(id); }
+
+void LiveObject::Fatal(const std::string& reason) {
+  ReportAgentError("agent '" + name_ + "' cannot go on: " + reason);
+  RequestExit(1, name_ + ": " + reason);
+}
+
+void LiveObject::RunGuarded(const char* what, const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const std::exception& e) {
+    handler_errors_.fetch_add(1);
+    ReportAgentError("agent '" + name_ + "': handler for " + what + " threw: " + e.what());
+  } catch (...) {
+    handler_errors_.fetch_add(1);
+    ReportAgentError("agent '" + name_ + "': handler for " + what + " threw a non-standard exception");
+  }
+}
+
+void LiveObject::RunTimers() {
+  const int64_t now = clock_.NowMicros();
+  std::vector<TimerId> due;
+  for (const auto& [id, timer] : timers_) {
+    if (timer.due_us <= now) due.push_back(id);
+  }
+  for (TimerId id : due) {
+    auto it = timers_.find(id);
+    if (it == timers_.end()) continue;  // cancelled by an earlier callback
+    Timer& timer = it->second;
+    const int64_t missed = (now - timer.due_us) / timer.period_us;
+    if (missed > 0) timer_overruns_.fetch_add(static_cast<uint64_t>(missed));
+    timer.due_us += (missed + 1) * timer.period_us;
+    const std::function<void()> callback = timer.callback;  // the callback may cancel itself
+    RunGuarded("timer", callback);
+    if (stop_requested_.load()) return;
+  }
+}
+
+std::optional<Mailbox::Clock::time_point> LiveObject::NextWallDeadline() const {
+  if (timers_.empty() || clock_.IsSimulated()) return std::nullopt;
+  int64_t next = INT64_MAX;
+  for (const auto& [id, timer] : timers_) next = std::min(next, timer.due_us);
+  const int64_t wait_us = std::max<int64_t>(0, next - clock_.NowMicros());
+  return Mailbox::Clock::now() + std::chrono::microseconds(wait_us);
+}
+
+void LiveObject::Run() {
+  thread_id_.store(std::this_thread::get_id());
+  RunGuarded("OnStart", [this] { OnStart(); });
+  while (!stop_requested_.load()) {
+    RunTimers();
+    if (stop_requested_.load()) break;
+    Mailbox::Item item;
+    const Mailbox::WaitResult result = mailbox_->Wait(&item, NextWallDeadline());
+    if (result == Mailbox::WaitResult::kClosed) break;
+    if (result == Mailbox::WaitResult::kItem) item.run();
+  }
+  RunGuarded("OnStop", [this] { OnStop(); });
+}
+
+}  // namespace omniform::agents

@@ -1,0 +1,78 @@
+#include "omniform/agents/mailbox.h"
+
+#include <algorithm>
+
+namespace omniform::agents {
+
+bool Mailbox::Post(uint64_t source, std::function<void()> run, size_t max_queued,
+                   bool* dropped_oldest) {
+  bool dropped = false;
+  {
+    std::lock_guard lock(mutex_);
+    if (closed_) return false;
+    if (max_queued > 0 && source != 0) {
+      size_t& queued = queued_per_source_[source];
+      if (queued >= max_queued) {
+        const auto oldest = std::find_if(items_.begin(), items_.end(),
+                                         [source](const Item& i) { return i.source == source; });
+        items_.erase(oldest);
+        --queued;
+        dropped = true;
+      }
+      ++queued;
+    }
+    items_.push_back(Item{source, std::move(run)});
+  }
+  ready_.notify_one();
+  if (dropped_oldest != nullptr) *dropped_oldest = dropped;
+  return true;
+}
+
+void Mailbox::Wake() {
+  {
+    std::lock_guard lock(mutex_);
+    woken_ = true;
+  }
+  ready_.notify_one();
+}
+
+Mailbox::WaitResult Mailbox::Wait(Item* item, std::optional<Clock::time_point> deadline) {
+  std::unique_lock lock(mutex_);
+  const auto ready = [this] { return closed_ || woken_ || !items_.empty(); };
+  if (deadline) {
+    if (!ready_.wait_until(lock, *deadline, ready)) return WaitResult::kTimeout;
+  } else {
+    ready_.wait(lock, ready);
+  }
+  if (closed_) return WaitResult::kClosed;
+  if (!items_.empty()) {
+    *item = std::move(items_.front());
+    items_.pop_front();
+    if (item->source != 0) {
+      const auto it = queued_per_source_.find(item->source);
+      if (it != queued_per_source_.end() && it->second > 0) --it->second;
+    }
+    return WaitResult::kItem;
+  }
+  woken_ = false;
+  return WaitResult::kWoken;
+}
+
+void Mailbox::Close() {
+  std::deque<Item> dropped;
+  {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    dropped.swap(items_);
+    queued_per_source_.clear();
+  }
+  ready_.notify_all();
+  // `dropped` is destroyed here, outside the lock: closures may own messages.
+}
+
+size_t Mailbox::size() const {
+  std::lock_guard lock(mutex_);
+  return items_.size();
+}
+
+}  // namespace omniform::agents
