@@ -1,0 +1,211 @@
+#include "omniform/agents/bus.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "agents/test_util.h"
+#include "omniform/messages/messages.h"
+
+namespace omniform::agents {
+namespace {
+
+using omniform::testing::WaitFor;
+using omniform_msgs::command_t;
+
+command_t Command(int64_t seq) {
+  command_t c{};
+  c.robot = 2;
+  c.seq = seq;
+  c.v = 0.1 * static_cast<double>(seq);
+  return c;
+}
+
+// Drains a mailbox on a thread of its own, as a live object would.
+class Drainer {
+ public:
+  Drainer() : thread_([this] {
+      Mailbox::Item item;
+      while (mailbox->Wait(&item, std::nullopt) != Mailbox::WaitResult::kClosed) {
+        if (item.run) item.run();
+        item.run = nullptr;
+      }
+    }) {}
+  ~Drainer() {
+    mailbox->Close();
+    thread_.join();
+  }
+  std::shared_ptr<Mailbox> mailbox = std::make_shared<Mailbox>();
+
+ private:
+  std::thread thread_;
+};
+
+TEST(Bus, RejectsAnUnknownUrlWithAClearError) {
+  try {
+    Bus bus("nonsense://here");
+    FAIL() << "no error";
+  } catch (const BusError& e) {
+    EXPECT_NE(std::string(e.what()).find("nonsense://here"), std::string::npos);
+  }
+}
+
+TEST(Bus, PreservesPerChannelOrder) {
+  Bus bus("memq://");
+  Drainer drainer;
+  std::mutex mutex;
+  std::vector<int64_t> a, b;
+  bus.Subscribe<command_t>("A", drainer.mailbox, [&](const command_t& c) {
+    std::lock_guard lock(mutex);
+    a.push_back(c.seq);
+  });
+  bus.Subscribe<command_t>("B", drainer.mailbox, [&](const command_t& c) {
+    std::lock_guard lock(mutex);
+    b.push_back(c.seq);
+  });
+  bus.Start();
+  constexpr int kCount = 20000;
+  std::thread other([&] {
+    for (int i = 0; i < kCount; ++i) bus.Publish("B", Command(i));
+  });
+  for (int i = 0; i < kCount; ++i) bus.Publish("A", Command(i));
+  other.join();
+  ASSERT_TRUE(WaitFor([&] {
+    std::lock_guard lock(mutex);
+    return a.size() == kCount && b.size() == kCount;
+  }));
+  for (int i = 0; i < kCount; ++i) {
+    ASSERT_EQ(i, a[static_cast<size_t>(i)]);
+    ASSERT_EQ(i, b[static_cast<size_t>(i)]);
+  }
+}
+
+TEST(Bus, DecodesOnceForEverySubscriberOfAType) {
+  Bus bus("memq://");
+  Drainer first, second;
+  std::atomic<const command_t*> seen_first{nullptr}, seen_second{nullptr};
+  std::atomic<int> frames{0};
+  bus.Subscribe<command_t>("R2.CMD", first.mailbox, [&](const command_t& c) { seen_first = &c; });
+  bus.Subscribe<command_t>("R2.CMD", second.mailbox, [&](const command_t& c) { seen_second = &c; });
+  bus.Subscribe<omniform_msgs::frame_t>("R2.CMD", second.mailbox,
+                                        [&](const omniform_msgs::frame_t&) { ++frames; });
+  bus.Start();
+  bus.Publish("R2.CMD", Command(5));
+  ASSERT_TRUE(WaitFor([&] { return seen_first && seen_second; }));
+  // One decoded object, shared, not one copy per subscriber.
+  EXPECT_EQ(seen_first.load(), seen_second.load());
+  // The frame_t subscriber on the same channel is a different type: its
+  // decode is refused by fingerprint and counted, never delivered.
+  ASSERT_TRUE(WaitFor([&] { return bus.decode_counters().Get("R2.CMD").rejected() == 1; }));
+  EXPECT_EQ(0, frames.load());
+  EXPECT_EQ(1u, bus.decode_counters().Get("R2.CMD").accepted);
+}
+
+TEST(Bus, CountsAndDropsMalformedBytesPerChannel) {
+  Bus bus("memq://");
+  Drainer drainer;
+  std::atomic<int> delivered{0};
+  bus.Subscribe<command_t>("R1.CMD", drainer.mailbox, [&](const command_t&) { ++delivered; });
+  bus.Start();
+  std::vector<uint8_t> bytes(static_cast<size_t>(Command(1).getEncodedSize()));
+  Command(1).encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  bus.PublishRaw("R1.CMD", bytes.data(), bytes.size() - 3);  // truncated
+  bytes[0] ^= 0xff;
+  bus.PublishRaw("R1.CMD", bytes.data(), bytes.size());      // wrong fingerprint
+  bus.Publish("R1.CMD", Command(2));                          // good
+  ASSERT_TRUE(WaitFor([&] { return delivered.load() == 1; }));
+  ASSERT_TRUE(WaitFor([&] { return bus.decode_counters().Get("R1.CMD").rejected() == 2; }));
+  const auto counts = bus.decode_counters().Get("R1.CMD");
+  EXPECT_EQ(1u, counts.by_status[static_cast<size_t>(messages::DecodeStatus::kTruncated)]);
+  EXPECT_EQ(1u, counts.by_status[static_cast<size_t>(messages::DecodeStatus::kWrongFingerprint)]);
+}
+
+TEST(Bus, BoundedSubscriptionKeepsTheNewest) {
+  Bus bus("memq://");
+  auto mailbox = std::make_shared<Mailbox>();  // nobody drains it until the end
+  std::vector<int64_t> got;
+  bus.Subscribe<command_t>("R1.IMAGE", mailbox, [&](const command_t& c) { got.push_back(c.seq); },
+                           SubscribeOptions{2});
+  bus.Start();
+  for (int i = 0; i < 10; ++i) bus.Publish("R1.IMAGE", Command(i));
+  ASSERT_TRUE(WaitFor([&] { return bus.dropped() == 8; }));
+  Mailbox::Item item;
+  while (mailbox->size() > 0 && mailbox->Wait(&item, std::nullopt) == Mailbox::WaitResult::kItem) {
+    item.run();
+  }
+  EXPECT_EQ((std::vector<int64_t>{8, 9}), got);
+}
+
+TEST(Bus, RawSubscriptionSeesEveryChannelUndecoded) {
+  Bus bus("memq://");
+  Drainer drainer;
+  std::mutex mutex;
+  std::vector<std::string> channels;
+  size_t last_size = 0;
+  bus.SubscribeRaw(".*", drainer.mailbox, [&](const RawMessage& m) {
+    std::lock_guard lock(mutex);
+    channels.push_back(m.channel);
+    last_size = m.bytes->size();
+  });
+  bus.Start();
+  bus.Publish("R1.CMD", Command(1));
+  const uint8_t junk[3] = {1, 2, 3};
+  bus.PublishRaw("TEAM.JUNK", junk, 3);
+  ASSERT_TRUE(WaitFor([&] {
+    std::lock_guard lock(mutex);
+    return channels.size() == 2;
+  }));
+  EXPECT_EQ("R1.CMD", channels[0]);
+  EXPECT_EQ("TEAM.JUNK", channels[1]);
+  EXPECT_EQ(3u, last_size);
+}
+
+TEST(Bus, UnsubscribedHandlersGetNothingNew) {
+  Bus bus("memq://");
+  Drainer drainer;
+  std::atomic<int> delivered{0};
+  const auto id = bus.Subscribe<command_t>("X", drainer.mailbox, [&](const command_t&) { ++delivered; });
+  bus.Start();
+  bus.Publish("X", Command(1));
+  ASSERT_TRUE(WaitFor([&] { return delivered.load() == 1; }));
+  bus.Unsubscribe(id);
+  bus.Publish("X", Command(2));
+  bus.Publish("X", Command(3));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(1, delivered.load());
+}
+
+TEST(Bus, SimClockMessagesDriveTheSimulatedClock) {
+  Bus bus("memq://");
+  SimulatedClock clock;
+  bus.DriveClock(&clock);
+  bus.Start();
+  omniform_msgs::sim_clock_t tick{};
+  tick.utime = 50000;
+  tick.tick = 1;
+  bus.Publish(messages::kSimClockChannel, tick);
+  ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 50000; }));
+  tick.utime = 10000;  // late or replayed: ignored
+  bus.Publish(messages::kSimClockChannel, tick);
+  const uint8_t junk[5] = {0, 0, 0, 0, 1};
+  bus.PublishRaw(messages::kSimClockChannel, junk, 5);
+  tick.utime = 100000;
+  bus.Publish(messages::kSimClockChannel, tick);
+  ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 100000; }));
+  EXPECT_EQ(1u, bus.decode_counters().Get("SIM.CLOCK (clock)").rejected());
+}
+
+TEST(Bus, StopsPromptly) {
+  Bus bus("memq://");
+  bus.Start();
+  const auto start = std::chrono::steady_clock::now();
+  bus.Stop();
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
+  bus.Stop();  // idempotent
+}
+
+}  // namespace
+}  // namespace omniform::agents
