@@ -7,6 +7,7 @@ namespace omniform::agents {
 bool Mailbox::Post(uint64_t source, std::function<void()> run, size_t max_queued,
                    bool* dropped_oldest) {
   bool dropped = false;
+  bool sleeping = false;
   {
     std::lock_guard lock(mutex_);
     if (closed_) return false;
@@ -22,8 +23,10 @@ bool Mailbox::Post(uint64_t source, std::function<void()> run, size_t max_queued
       ++queued;
     }
     items_.push_back(Item{source, std::move(run)});
+    sleeping = waiting_ > 0;
   }
-  ready_.notify_one();
+  // A consumer that is busy will find the item without a futex wake-up.
+  if (sleeping) ready_.notify_one();
   if (dropped_oldest != nullptr) *dropped_oldest = dropped;
   return true;
 }
@@ -39,10 +42,16 @@ void Mailbox::Wake() {
 Mailbox::WaitResult Mailbox::Wait(Item* item, std::optional<Clock::time_point> deadline) {
   std::unique_lock lock(mutex_);
   const auto ready = [this] { return closed_ || woken_ || !items_.empty(); };
-  if (deadline) {
-    if (!ready_.wait_until(lock, *deadline, ready)) return WaitResult::kTimeout;
-  } else {
-    ready_.wait(lock, ready);
+  if (!ready()) {
+    ++waiting_;
+    bool timed_out = false;
+    if (deadline) {
+      timed_out = !ready_.wait_until(lock, *deadline, ready);
+    } else {
+      ready_.wait(lock, ready);
+    }
+    --waiting_;
+    if (timed_out) return WaitResult::kTimeout;
   }
   if (closed_) return WaitResult::kClosed;
   if (!items_.empty()) {

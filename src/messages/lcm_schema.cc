@@ -1,5 +1,6 @@
 #include "omniform/messages/lcm_schema.h"
 
+#include <array>
 #include <cctype>
 #include <cstring>
 #include <mutex>
@@ -199,7 +200,14 @@ class Walker {
 
   DecodeStatus Struct(const LcmTypeSchema& type, int depth) {
     if (depth > LcmSchemaRegistry::kMaxNesting) return DecodeStatus::kTooDeep;
-    std::vector<int64_t> scalars(type.fields.size(), 0);
+    // Values of the integer fields so far, for the array dimensions that name them.
+    std::array<int64_t, 32> small{};
+    std::vector<int64_t> large;
+    int64_t* scalars = small.data();
+    if (type.fields.size() > small.size()) {
+      large.assign(type.fields.size(), 0);
+      scalars = large.data();
+    }
     for (size_t f = 0; f < type.fields.size(); ++f) {
       const LcmField& field = type.fields[f];
       int64_t count = 1;
@@ -345,11 +353,23 @@ bool LcmSchemaRegistry::Contains(const std::string& type_name) const {
   return FindLocked(type_name) != nullptr;
 }
 
+const LcmTypeSchema* LcmSchemaRegistry::Find(const std::string& type_name) const {
+  std::shared_lock lock(mutex_);
+  return FindLocked(type_name);
+}
+
 DecodeStatus LcmSchemaRegistry::Validate(const std::string& type_name, int64_t expected_hash,
                                          const void* data, size_t size) const {
-  std::shared_lock lock(mutex_);
-  const LcmTypeSchema* type = FindLocked(type_name);
+  const LcmTypeSchema* type = Find(type_name);
   if (type == nullptr) return DecodeStatus::kUnknownType;
+  return Validate(*type, expected_hash, data, size);
+}
+
+DecodeStatus LcmSchemaRegistry::Validate(const LcmTypeSchema& schema, int64_t expected_hash,
+                                         const void* data, size_t size) const {
+  // Shared: AddSchemaText() may be resolving nested types meanwhile.
+  std::shared_lock lock(mutex_);
+  const LcmTypeSchema* type = &schema;
   if (data == nullptr && size != 0) return DecodeStatus::kTruncated;
   // LCM's generated code takes an int length; anything larger is not ours.
   if (size > static_cast<size_t>(INT32_MAX)) return DecodeStatus::kBadLength;

@@ -52,6 +52,7 @@ class Mailbox {
   std::unordered_map<uint64_t, size_t> queued_per_source_;
   bool woken_ = false;
   bool closed_ = false;
+  int waiting_ = 0;  // threads blocked in Wait(): notify only when someone sleeps
 };
 
 }  // namespace omniform::agents

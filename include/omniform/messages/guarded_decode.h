@@ -23,8 +23,16 @@ template <typename Message>
 DecodeStatus GuardedDecode(const void* data, size_t size, Message* out,
                            const LcmSchemaRegistry& registry = LcmSchemaRegistry::Global()) noexcept {
   try {
-    const DecodeStatus status =
-        registry.Validate(Message::getTypeName(), Message::getHash(), data, size);
+    // Looked up once per type and registry; a type registered later is
+    // found on a later call.
+    thread_local const LcmSchemaRegistry* cached_registry = nullptr;
+    thread_local const LcmTypeSchema* cached_type = nullptr;
+    if (cached_registry != &registry || cached_type == nullptr) {
+      cached_type = registry.Find(Message::getTypeName());
+      cached_registry = &registry;
+      if (cached_type == nullptr) return DecodeStatus::kUnknownType;
+    }
+    const DecodeStatus status = registry.Validate(*cached_type, Message::getHash(), data, size);
     if (status != DecodeStatus::kOk) return status;
     const int decoded = out->decode(data, 0, static_cast<int>(size));
     return decoded == static_cast<int>(size) ? DecodeStatus::kOk : DecodeStatus::kDecodeFailed;

@@ -85,6 +85,13 @@ class LcmSchemaRegistry {
   /// length in it. Never throws, never reads outside the buffer.
   DecodeStatus Validate(const std::string& type_name, int64_t expected_hash, const void* data,
                         size_t size) const;
+  /// The same, for a type already looked up with Find() (the hot path).
+  DecodeStatus Validate(const LcmTypeSchema& type, int64_t expected_hash, const void* data,
+                        size_t size) const;
+
+  /// The schema of `type_name`, or nullptr. The pointer stays valid as long
+  /// as the registry does.
+  const LcmTypeSchema* Find(const std::string& type_name) const;
 
  private:
   void ResolveLocked();
