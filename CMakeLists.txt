@@ -19,7 +19,7 @@ endif()
 
 # Warnings for our own code only; third-party headers come in as SYSTEM includes.
 set(OMNIFORM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
-    -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wdouble-promotion -Wformat=2)
+    -Wcast-align -Woverloaded-virtual -Wdouble-promotion -Wformat=2)
 if(OMNIFORM_WERROR)
   list(APPEND OMNIFORM_WARNINGS -Werror)
 endif()

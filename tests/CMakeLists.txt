@@ -4,3 +4,6 @@ foreach(area ${OMNIFORM_AREAS})
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# Tests of the command-line tools (exit codes, messages, signals).
+add_subdirectory(tools)

@@ -79,6 +79,7 @@ Bus::SubscriptionId Bus::AddSubscriber(
   }
   decoder->subscribers.push_back(subscriber);
   entry.subscribers = std::move(next);
+  drop_counters_[subscriber->id] = subscriber->dropped;
   return subscriber->id;
 }
 
@@ -97,6 +98,7 @@ Bus::SubscriptionId Bus::SubscribeRaw(const std::string& channel, std::shared_pt
   auto next = std::make_shared<Subscribers>(*entry.subscribers);
   next->raw_subscribers.push_back(subscriber);
   entry.subscribers = std::move(next);
+  drop_counters_[subscriber->id] = subscriber->dropped;
   return subscriber->id;
 }
 
@@ -170,7 +172,16 @@ void Bus::Post(const std::shared_ptr<Subscriber>& subscriber,
   subscriber->mailbox->Post(
       subscriber->id, [subscriber, message] { subscriber->deliver(message); },
       subscriber->max_queued, &dropped);
-  if (dropped) dropped_.fetch_add(1, std::memory_order_relaxed);
+  if (dropped) {
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    subscriber->dropped->fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+uint64_t Bus::dropped(SubscriptionId id) const {
+  std::lock_guard lock(mutex_);
+  const auto it = drop_counters_.find(id);
+  return it == drop_counters_.end() ? 0 : it->second->load();
 }
 
 }  // namespace omniform::agents

@@ -69,13 +69,14 @@ void LiveObject::Post(std::function<void()> work) {
   mailbox_->Post(0, [this, work = std::move(work)] { RunGuarded("posted work", work); });
 }
 
-void LiveObject::SubscribeRaw(const std::string& channel,
-                              std::function<void(const RawMessage&)> handler,
-                              SubscribeOptions options) {
+Bus::SubscriptionId LiveObject::SubscribeRaw(const std::string& channel,
+                                             std::function<void(const RawMessage&)> handler,
+                                             SubscribeOptions options) {
   auto guarded = [this, channel, handler = std::move(handler)](const RawMessage& message) {
     RunGuarded(channel.c_str(), [&] { handler(message); });
   };
   subscriptions_.push_back(bus_.SubscribeRaw(channel, mailbox_, std::move(guarded), options));
+  return subscriptions_.back();
 }
 
 LiveObject::TimerId LiveObject::AddTimer(int64_t period_us, std::function<void()> callback,

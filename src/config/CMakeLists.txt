@@ -1,1 +1,15 @@
-# placeholder
+# Typed, validated scenario configuration read with cv::FileStorage (DESIGN.md, "Configuration").
+omniform_library(config
+  SOURCES
+    config_error.cc
+    config_document.cc
+    config_node.cc
+    config_reader.cc
+    value_range.cc
+    robot_config.cc
+    formation_config.cc
+    leader_config.cc
+    world_config.cc
+    scenario_config.cc
+    scenario_validation.cc
+  DEPS ${OpenCV_LIBS} Eigen3::Eigen)

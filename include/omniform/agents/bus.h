@@ -89,6 +89,8 @@ class Bus {
   uint64_t publish_failures() const { return publish_failures_.load(); }
   /// Messages dropped because a subscriber's mailbox held max_queued already.
   uint64_t dropped() const { return dropped_.load(); }
+  /// The same, for one subscription (0 for an unknown id).
+  uint64_t dropped(SubscriptionId id) const;
 
  private:
   // Type-erased delivery: `deliver` gets the decoded message (or the raw one).
@@ -97,6 +99,7 @@ class Bus {
     std::shared_ptr<Mailbox> mailbox;
     size_t max_queued = 0;
     std::function<void(const std::shared_ptr<const void>&)> deliver;
+    std::shared_ptr<std::atomic<uint64_t>> dropped = std::make_shared<std::atomic<uint64_t>>(0);
   };
   struct Decoder {
     int64_t hash = 0;
@@ -129,8 +132,9 @@ class Bus {
 
   std::string url_;
   lcm::LCM lcm_;
-  std::mutex mutex_;  // guards channels_ and the subscriber lists
+  mutable std::mutex mutex_;  // guards channels_, drop_counters_ and the subscriber lists
   std::map<std::string, std::unique_ptr<Channel>> channels_;
+  std::map<SubscriptionId, std::shared_ptr<std::atomic<uint64_t>>> drop_counters_;
   std::atomic<SubscriptionId> next_id_{1};
   SimulatedClock* driven_clock_ = nullptr;
   std::atomic<bool> running_{false};

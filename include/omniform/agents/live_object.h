@@ -66,10 +66,12 @@ class LiveObject {
   /// Subscribes `handler` (run on this object's thread) to `channel`.
   /// Call before Start() or from this object's thread.
   template <typename Message>
-  void Subscribe(const std::string& channel, std::function<void(const Message&)> handler,
-                 SubscribeOptions options = {});
-  void SubscribeRaw(const std::string& channel, std::function<void(const RawMessage&)> handler,
-                    SubscribeOptions options = {});
+  Bus::SubscriptionId Subscribe(const std::string& channel,
+                                std::function<void(const Message&)> handler,
+                                SubscribeOptions options = {});
+  Bus::SubscriptionId SubscribeRaw(const std::string& channel,
+                                   std::function<void(const RawMessage&)> handler,
+                                   SubscribeOptions options = {});
 
   template <typename Message>
   bool Publish(const std::string& channel, const Message& message) {
@@ -90,6 +92,7 @@ class LiveObject {
   virtual void OnStop() {}
 
   Bus& bus() { return bus_; }
+  const Bus& bus() const { return bus_; }
   Clock& clock() { return clock_; }
   int64_t NowMicros() const { return clock_.NowMicros(); }
   bool stop_requested() const { return stop_requested_.load(); }
@@ -123,8 +126,9 @@ class LiveObject {
 };
 
 template <typename Message>
-void LiveObject::Subscribe(const std::string& channel, std::function<void(const Message&)> handler,
-                           SubscribeOptions options) {
+Bus::SubscriptionId LiveObject::Subscribe(const std::string& channel,
+                                          std::function<void(const Message&)> handler,
+                                          SubscribeOptions options) {
   // The channel name goes with the handler so that an error report can say
   // what was being handled.
   auto guarded = [this, channel, handler = std::move(handler)](const Message& message) {
@@ -132,6 +136,7 @@ void LiveObject::Subscribe(const std::string& channel, std::function<void(const 
   };
   subscriptions_.push_back(
       bus_.Subscribe<Message>(channel, mailbox_, std::move(guarded), options));
+  return subscriptions_.back();
 }
 
 }  // namespace omniform::agents

@@ -1,0 +1,52 @@
+// LogRecorder: writes every message on the bus to an LCM log file, in the
+// standard format that lcm-logplayer and lcm-spy read (`--log FILE`).
+//
+// @system LogRecorder
+// @input  every channel (raw bytes, as received)
+// @output FILE (lcm::LogFile)
+// @endsystem
+//
+// Writing happens on the recorder's own thread, off the dispatch thread and
+// off every agent's. Its mailbox holds at most kMaxQueued messages: beyond
+// that the oldest are dropped and counted (dropped()), never silently. The
+// file is flushed every second and closed on Stop(), which is where a
+// SIGINT'd process ends up too.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "omniform/agents/live_object.h"
+
+namespace omniform::agents {
+
+class LogRecorder final : public LiveObject {
+ public:
+  static constexpr size_t kMaxQueued = 4096;
+
+  /// Opens `path` for writing; throws BusError naming it if that fails.
+  LogRecorder(Bus& bus, Clock& clock, const std::string& path, const std::string& channels = ".*");
+  ~LogRecorder() override;
+
+  uint64_t written() const { return written_.load(); }
+  uint64_t write_errors() const { return write_errors_.load(); }
+  /// Messages the bus dropped for this recorder because it fell behind.
+  uint64_t dropped() const;
+  const std::string& path() const { return path_; }
+
+ private:
+  void Write(const RawMessage& message);
+  void OnStop() override;
+
+  std::string path_;
+  std::unique_ptr<lcm::LogFile> log_;
+  Bus::SubscriptionId subscription_ = 0;
+  std::atomic<uint64_t> written_{0};
+  std::atomic<uint64_t> write_errors_{0};
+};
+
+}  // namespace omniform::agents

@@ -1,0 +1,39 @@
+#include "omniform/agents/log_recorder.h"
+
+#include <cstdio>
+
+namespace omniform::agents {
+
+LogRecorder::LogRecorder(Bus& bus, Clock& clock, const std::string& path, const std::string& channels)
+    : LiveObject("log_recorder", bus, clock), path_(path) {
+  log_ = std::make_unique<lcm::LogFile>(path, "w");
+  if (!log_->good()) throw BusError("cannot open log file '" + path + "' for writing");
+  subscription_ = SubscribeRaw(channels, [this](const RawMessage& m) { Write(m); }, SubscribeOptions{kMaxQueued});
+  AddTimer(1000000, [this] {
+    if (log_) std::fflush(log_->getFilePtr());
+  });
+}
+
+LogRecorder::~LogRecorder() { Stop(); }
+
+uint64_t LogRecorder::dropped() const { return bus().dropped(subscription_); }
+
+void LogRecorder::Write(const RawMessage& message) {
+  lcm::LogEvent event{};
+  event.eventnum = static_cast<int64_t>(written_.load());
+  event.timestamp = message.receive_utime;
+  event.channel = message.channel;
+  event.datalen = static_cast<int32_t>(message.bytes->size());
+  event.data = const_cast<uint8_t*>(message.bytes->data());
+  if (log_->writeEvent(&event) != 0) {
+    write_errors_.fetch_add(1);
+    return;
+  }
+  written_.fetch_add(1);
+}
+
+void LogRecorder::OnStop() {
+  log_.reset();  // flushes and closes
+}
+
+}  // namespace omniform::agents

@@ -1,0 +1,314 @@
+// ValidateScenarioConfig: the checks that involve more than one key. Ranges of
+// single keys are checked while reading (scenario_config.cc). Key paths are
+// rebuilt from vector indices, which follow the file's order.
+
+#include <cmath>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "omniform/config/scenario_config.h"
+
+namespace omniform::config {
+namespace {
+
+constexpr double kGeometryTolerance = 1e-9;  // [m] or [m²]
+constexpr double kMinCollarToViewpoint = 0.02;  // [m] below it, range from the image is ill-posed
+
+std::string Number(double value) {
+  std::ostringstream out;
+  out.precision(10);
+  out << value;
+  return out.str();
+}
+
+std::string Indexed(const std::string& path, std::size_t index) {
+  return path + "[" + std::to_string(index) + "]";
+}
+
+class Validator {
+ public:
+  explicit Validator(const ScenarioConfig& config) : c_(config) {}
+
+  void Run() {
+    CheckRun();
+    CheckSwitching();
+    CheckColors();
+    CheckRobots();
+    CheckFormations();
+    CheckLeader();
+    CheckObstacles();
+    CheckFaults();
+  }
+
+ private:
+  [[noreturn]] void Fail(const std::string& path, const std::string& detail) const {
+    throw ConfigError(c_.source, path, detail);
+  }
+  int RobotCount() const { return static_cast<int>(c_.robots.size()); }
+  std::string IdRange() const { return "1.." + std::to_string(RobotCount()); }
+  void CheckRobotId(const std::string& path, int id) const {
+    if (id < 1 || id > RobotCount()) {
+      Fail(path, "expected an existing robot id in " + IdRange() + ", got " + std::to_string(id));
+    }
+  }
+
+  void CheckRun() const {
+    const double ratio = c_.run.control_period / c_.run.physics_step;
+    if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+      Fail("run.control_period_s", "expected a whole multiple of run.physics_step_s (" +
+                                       Number(c_.run.physics_step) + "), got " +
+                                       Number(c_.run.control_period));
+    }
+  }
+
+  void CheckSwitching() const {
+    const SwitchingParams& s = c_.switching;
+    if (!(s.r1 < s.r2)) {
+      Fail("switching.r1_m", "expected r1_m < r2_m (" + Number(s.r2) + "), got " + Number(s.r1));
+    }
+    if (!(s.delta_o < s.delta_safe)) {
+      Fail("switching.delta_o_m", "expected delta_o_m < delta_safe_m (" + Number(s.delta_safe) +
+                                      "), got " + Number(s.delta_o));
+    }
+  }
+
+  void CheckColors() {
+    if (c_.colors.size() > static_cast<std::size_t>(kMaxColors)) {
+      Fail("colors", "expected at most " + std::to_string(kMaxColors) +
+                         " colours (the segmenter's limit), got " + std::to_string(c_.colors.size()));
+    }
+    for (std::size_t i = 0; i < c_.colors.size(); ++i) {
+      const ColorConfig& color = c_.colors[i];
+      const std::string path = Indexed("colors", i);
+      if (color.name.empty()) Fail(path + ".name", "expected a non-empty name");
+      if (!color_index_.emplace(color.name, i).second) {
+        Fail(path + ".name", "expected distinct colour names, got \"" + color.name +
+                                 "\" again (also " + Indexed("colors", color_index_[color.name]) +
+                                 ")");
+      }
+      const std::pair<const char*, std::array<int, 2>> channels[] = {
+          {"y", color.y}, {"u", color.u}, {"v", color.v}};
+      for (const auto& [channel, interval] : channels) {
+        if (interval[0] > interval[1]) {
+          Fail(path + "." + channel, "expected [min, max] with min <= max, got [" +
+                                         std::to_string(interval[0]) + ", " +
+                                         std::to_string(interval[1]) + "]");
+        }
+      }
+    }
+  }
+
+  void CheckRobots() const {
+    std::map<int, std::size_t> by_id;
+    std::map<std::string, std::size_t> by_color;
+    std::string known_colors;
+    for (const auto& entry : color_index_) known_colors += (known_colors.empty() ? "" : "|") + entry.first;
+    for (std::size_t i = 0; i < c_.robots.size(); ++i) {
+      const RobotConfig& robot = c_.robots[i];
+      const std::string path = Indexed("robots", i);
+      if (robot.id < 1 || robot.id > RobotCount()) {
+        Fail(path + ".id", "expected an id in " + IdRange() +
+                               " (ids are 1..n for n robots, 1 the leader), got " +
+                               std::to_string(robot.id));
+      }
+      if (!by_id.emplace(robot.id, i).second) {
+        Fail(path + ".id", "expected unique ids, got " + std::to_string(robot.id) + " again (also " +
+                               Indexed("robots", by_id.at(robot.id)) + ")");
+      }
+      if (color_index_.count(robot.color) == 0) {
+        Fail(path + ".color", "expected one of the colors (" + known_colors + "), got \"" +
+                                  robot.color + "\"");
+      }
+      if (!by_color.emplace(robot.color, i).second) {
+        Fail(path + ".color", "expected distinct collar colours (teammates are told apart by "
+                              "colour), got \"" + robot.color + "\" again (also " +
+                                  Indexed("robots", by_color.at(robot.color)) + ")");
+      }
+      for (const RobotConfig& observer : c_.robots) {
+        if (&observer != &robot &&
+            std::abs(observer.camera.mount_height - robot.collar.height) < kMinCollarToViewpoint) {
+          Fail(path + ".collar.height_m",
+               "expected a collar height at least " + Number(kMinCollarToViewpoint) +
+                   " m from the cameras' mount_height_m (" + Number(observer.camera.mount_height) +
+                   ") so that range follows from the image, got " + Number(robot.collar.height));
+        }
+      }
+    }
+  }
+
+  void CheckFormations() const {
+    const FormationsConfig& f = c_.formations;
+    if (RobotCount() >= 2 && f.shapes.empty()) {
+      Fail("formations.shapes", "required for 2 or more robots (expected at least one formation)");
+    }
+    std::string names;
+    std::set<std::string> seen;
+    for (std::size_t k = 0; k < f.shapes.size(); ++k) {
+      const std::string path = Indexed("formations.shapes", k);
+      if (!seen.insert(f.shapes[k].name).second) {
+        Fail(path + ".name", "expected distinct formation names, got \"" + f.shapes[k].name + "\" again");
+      }
+      names += (names.empty() ? "" : "|") + f.shapes[k].name;
+      CheckFormation(path, f.shapes[k]);
+    }
+    if (!f.shapes.empty() && seen.count(f.initial) == 0) {
+      Fail("formations.initial", "expected one of " + names + ", got \"" + f.initial + "\"");
+    }
+    if (!f.on_obstacle.empty() && seen.count(f.on_obstacle) == 0) {
+      Fail("formations.on_obstacle", "expected one of " + names + ", got \"" + f.on_obstacle + "\"");
+    }
+  }
+
+  void CheckFormation(const std::string& path, const FormationConfig& formation) const {
+    std::map<int, std::array<double, 2>> where;
+    for (std::size_t p = 0; p < formation.shape.size(); ++p) {
+      const ShapePoint& point = formation.shape[p];
+      const std::string point_path = Indexed(path + ".shape", p) + ".robot";
+      CheckRobotId(point_path, point.robot);
+      if (!where.emplace(point.robot, std::array<double, 2>{point.x, point.y}).second) {
+        Fail(point_path, "expected one shape vector per robot, got robot " +
+                             std::to_string(point.robot) + " again");
+      }
+    }
+    for (int id = 1; id <= RobotCount(); ++id) {
+      if (where.count(id) == 0) {
+        Fail(path + ".shape", "expected a shape vector for every robot, robot " +
+                                  std::to_string(id) + " has none");
+      }
+    }
+    std::map<int, std::vector<std::size_t>> incoming;
+    std::set<std::pair<int, int>> pairs;
+    for (std::size_t e = 0; e < formation.edges.size(); ++e) {
+      const EdgeConfig& edge = formation.edges[e];
+      const std::string edge_path = Indexed(path + ".edges", e);
+      CheckRobotId(edge_path + ".from", edge.from);
+      CheckRobotId(edge_path + ".to", edge.to);
+      if (edge.from >= edge.to) {
+        Fail(edge_path + ".to", "expected from < to (edges go from lower to higher id), got " +
+                                    std::to_string(edge.from) + " -> " + std::to_string(edge.to));
+      }
+      if (!pairs.emplace(edge.from, edge.to).second) {
+        Fail(edge_path, "expected each edge once, got " + std::to_string(edge.from) + " -> " +
+                            std::to_string(edge.to) + " again");
+      }
+      const auto& a = where.at(edge.from);
+      const auto& b = where.at(edge.to);
+      if (!edge.separation && std::hypot(a[0] - b[0], a[1] - b[1]) < kGeometryTolerance) {
+        Fail(edge_path, "expected distinct shape vectors for robots " + std::to_string(edge.from) +
+                            " and " + std::to_string(edge.to) + " (separation 0)");
+      }
+      std::vector<std::size_t>& into = incoming[edge.to];
+      into.push_back(e);
+      if (into.size() > 2) {
+        Fail(edge_path + ".to", "expected at most two incoming edges per robot, robot " +
+                                    std::to_string(edge.to) + " has more");
+      }
+      const EdgeController first = formation.edges[into.front()].controller;
+      if (edge.controller != first) {
+        Fail(edge_path + ".controller", "expected the same controller on all edges into robot " +
+                                            std::to_string(edge.to) + " (" + ToString(first) +
+                                            "), got " + ToString(edge.controller));
+      }
+    }
+    for (int id = 2; id <= RobotCount(); ++id) {
+      const auto found = incoming.find(id);
+      if (found == incoming.end()) {
+        Fail(path + ".edges", "expected an incoming edge for every follower, robot " +
+                                  std::to_string(id) + " has none");
+      }
+      const std::vector<std::size_t>& into = found->second;
+      const EdgeController controller = formation.edges[into.front()].controller;
+      const bool two = controller == EdgeController::kSeparationSeparation ||
+                       controller == EdgeController::kDilation;
+      if (into.size() != (two ? 2u : 1u)) {
+        Fail(Indexed(path + ".edges", into.back()) + ".controller",
+             ToString(controller) + " into robot " + std::to_string(id) + " expects " +
+                 (two ? "two incoming edges" : "one incoming edge") + ", got " +
+                 std::to_string(into.size()));
+      }
+      if (two) {
+        // Remark 2: collinear robots make G of the two-leader controllers singular.
+        const auto& i = where.at(formation.edges[into[0]].from);
+        const auto& j = where.at(formation.edges[into[1]].from);
+        const auto& k = where.at(id);
+        const double cross = (j[0] - i[0]) * (k[1] - i[1]) - (j[1] - i[1]) * (k[0] - i[0]);
+        if (std::abs(cross) < kGeometryTolerance) {
+          Fail(path + ".shape", "expected robots " + std::to_string(formation.edges[into[0]].from) +
+                                    ", " + std::to_string(formation.edges[into[1]].from) + ", " +
+                                    std::to_string(id) + " not collinear for " +
+                                    ToString(controller) + " (Remark 2: G is singular)");
+        }
+      }
+    }
+  }
+
+  void CheckLeader() const {
+    if (c_.robots.empty()) return;
+    const TruckParams& truck = c_.robots.front().truck;
+    for (std::size_t s = 0; s < c_.leader.segments.size(); ++s) {
+      const SegmentConfig& segment = c_.leader.segments[s];
+      const std::string path = Indexed("leader.segments", s);
+      if (segment.speed > truck.max_speed) {
+        Fail(path + ".speed_mps", "expected at most the leader's truck.max_speed_mps (" +
+                                      Number(truck.max_speed) + "), got " + Number(segment.speed));
+      }
+      const bool turns = segment.type == SegmentType::kArc || segment.type == SegmentType::kCircle;
+      if (turns && segment.radius < truck.MinTurningRadius()) {
+        Fail(path + ".radius_m", "expected at least the leader's minimum turning radius (" +
+                                     Number(truck.MinTurningRadius()) + "), got " +
+                                     Number(segment.radius));
+      }
+    }
+  }
+
+  void CheckObstacles() const {
+    for (std::size_t i = 0; i < c_.obstacles.size(); ++i) {
+      const ObstacleConfig& o = c_.obstacles[i];
+      const std::string path = Indexed("obstacles", i);
+      if (o.type == ObstacleType::kWall &&
+          std::hypot(o.to[0] - o.from[0], o.to[1] - o.from[1]) < kGeometryTolerance) {
+        Fail(path + ".to_m", "expected a wall of non-zero length (to_m != from_m)");
+      }
+      if (o.type != ObstacleType::kPolygon) continue;
+      const std::size_t n = o.vertices.size();
+      if (n < 3 || n > 8) {
+        Fail(path + ".vertices_m", "expected 3 to 8 vertices, got " + std::to_string(n));
+      }
+      int sign = 0;
+      for (std::size_t v = 0; v < n; ++v) {
+        const auto& a = o.vertices[v];
+        const auto& b = o.vertices[(v + 1) % n];
+        const auto& d = o.vertices[(v + 2) % n];
+        const double cross = (b[0] - a[0]) * (d[1] - b[1]) - (b[1] - a[1]) * (d[0] - b[0]);
+        const int turn = cross > kGeometryTolerance ? 1 : cross < -kGeometryTolerance ? -1 : 0;
+        if (turn == 0 || (sign != 0 && turn != sign)) {
+          Fail(path + ".vertices_m",
+               "expected a convex polygon without repeated or collinear vertices (Box2D's shapes)");
+        }
+        sign = turn;
+      }
+    }
+  }
+
+  void CheckFaults() const {
+    for (std::size_t i = 0; i < c_.faults.size(); ++i) {
+      const FaultConfig& fault = c_.faults[i];
+      const std::string path = Indexed("faults", i);
+      CheckRobotId(path + ".robot", fault.robot);
+      if (!(fault.end > fault.start)) {
+        Fail(path + ".end_s", "expected end_s > start_s (" + Number(fault.start) + "), got " +
+                                  Number(fault.end));
+      }
+    }
+  }
+
+  const ScenarioConfig& c_;
+  std::map<std::string, std::size_t> color_index_;
+};
+
+}  // namespace
+
+void ValidateScenarioConfig(const ScenarioConfig& config) { Validator(config).Run(); }
+
+}  // namespace omniform::config

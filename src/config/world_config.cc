@@ -1,0 +1,108 @@
+#include "omniform/config/world_config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace omniform::config {
+
+const EnumNames<ObstacleType>& ObstacleTypeNames() {
+  static const EnumNames<ObstacleType> kNames = {{"box", ObstacleType::kBox},
+                                                 {"polygon", ObstacleType::kPolygon},
+                                                 {"disc", ObstacleType::kDisc},
+                                                 {"wall", ObstacleType::kWall}};
+  return kNames;
+}
+const EnumNames<FaultType>& FaultTypeNames() {
+  static const EnumNames<FaultType> kNames = {{"restrain", FaultType::kRestrain},
+                                              {"drop", FaultType::kDrop},
+                                              {"delay", FaultType::kDelay},
+                                              {"kill_link", FaultType::kKillLink}};
+  return kNames;
+}
+
+ObstacleConfig ReadObstacleConfig(const ConfigNode& n) {
+  ObstacleConfig o;
+  o.type = n.RequiredEnum("type", ObstacleTypeNames());
+  o.height = n.Double("height_m", o.height, Range::Positive());
+  switch (o.type) {
+    case ObstacleType::kBox:
+      o.x = n.RequiredDouble("x_m");
+      o.y = n.RequiredDouble("y_m");
+      o.theta = n.Angle("theta_deg", o.theta, Range::AngleDegrees());
+      o.length = n.RequiredDouble("length_m", Range::Positive());
+      o.width = n.RequiredDouble("width_m", Range::Positive());
+      break;
+    case ObstacleType::kDisc:
+      o.x = n.RequiredDouble("x_m");
+      o.y = n.RequiredDouble("y_m");
+      o.radius = n.RequiredDouble("radius_m", Range::Positive());
+      break;
+    case ObstacleType::kPolygon: {
+      const std::vector<double> xy = n.Numbers("vertices_m", 6, 16);
+      if (xy.size() % 2 != 0) {
+        n.Fail("vertices_m", "expected x, y pairs (an even count), got " +
+                                 std::to_string(xy.size()) + " numbers");
+      }
+      double twice_area = 0.0;
+      for (std::size_t i = 0; i < xy.size(); i += 2) {
+        o.vertices.push_back({xy[i], xy[i + 1]});
+        const std::size_t next = (i + 2) % xy.size();
+        twice_area += xy[i] * xy[next + 1] - xy[next] * xy[i + 1];
+      }
+      if (twice_area < 0.0) std::reverse(o.vertices.begin(), o.vertices.end());  // to CCW
+      break;
+    }
+    case ObstacleType::kWall: {
+      const std::vector<double> from = n.Numbers("from_m", 2, 2);
+      const std::vector<double> to = n.Numbers("to_m", 2, 2);
+      o.from = {from[0], from[1]};
+      o.to = {to[0], to[1]};
+      o.thickness = n.Double("thickness_m", o.thickness, Range::Positive());
+      break;
+    }
+  }
+  return o;
+}
+
+ObjectConfig ReadObjectConfig(const ConfigNode& n) {
+  ObjectConfig o;
+  o.x = n.RequiredDouble("x_m");
+  o.y = n.RequiredDouble("y_m");
+  o.theta = n.Angle("theta_deg", o.theta, Range::AngleDegrees());
+  o.length = n.Double("length_m", o.length, Range::Positive());
+  o.width = n.Double("width_m", o.width, Range::Positive());
+  o.height = n.Double("height_m", o.height, Range::Positive());
+  o.mass = n.Double("mass_kg", o.mass, Range::Positive());
+  o.friction = n.Double("friction", o.friction, Range::NonNegative());
+  return o;
+}
+
+SensingParams ReadSensingParams(const ConfigNode& n) {
+  SensingParams p;
+  p.pixel_noise = n.Double("pixel_noise", p.pixel_noise, Range::Closed(0, 255));
+  p.brightness_variation =
+      n.Double("brightness_variation", p.brightness_variation, Range::Fraction());
+  p.corruption_fraction =
+      n.Double("corruption_fraction", p.corruption_fraction, Range::Fraction());
+  return p;
+}
+
+FaultConfig ReadFaultConfig(const ConfigNode& n) {
+  FaultConfig f;
+  f.type = n.RequiredEnum("type", FaultTypeNames());
+  f.robot = n.RequiredInt("robot", Range::AtLeast(1));
+  f.start = n.RequiredDouble("start_s", Range::NonNegative());
+  f.end = n.RequiredDouble("end_s", Range::NonNegative());
+  if (f.type == FaultType::kDrop) {
+    f.probability = n.Double("probability", f.probability, Range::Fraction());
+  }
+  if (f.type == FaultType::kDelay) f.delay = n.RequiredDouble("delay_s", Range::Positive());
+  return f;
+}
+
+std::string ToString(ObstacleType type) { return EnumName(type, ObstacleTypeNames()); }
+std::string ToString(FaultType type) { return EnumName(type, FaultTypeNames()); }
+
+}  // namespace omniform::config

@@ -1,0 +1,309 @@
+#include "omniform/config/scenario_config.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <string>
+
+namespace omniform::config {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string ErrorOf(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "<no ConfigError thrown>";
+}
+
+// A small valid two-robot scenario; a test replaces whole sections by key and
+// may append more.
+std::string Scenario(const std::map<std::string, std::string>& replace = {},
+                     const std::string& extra = "") {
+  std::map<std::string, std::string> sections = {
+      {"robots",
+       "robots:\n"
+       "  - {id: 1, color: red}\n"
+       "  - {id: 2, color: green, start: {x_m: -1.0, theta_deg: 90}}\n"},
+      {"formations",
+       "formations:\n"
+       "  shapes:\n"
+       "    - name: pair\n"
+       "      shape:\n"
+       "        - {robot: 1, x_m: 0, y_m: 0}\n"
+       "        - {robot: 2, x_m: -1, y_m: 0}\n"
+       "      edges:\n"
+       "        - {from: 1, to: 2, controller: SBC}\n"},
+      {"leader",
+       "leader:\n"
+       "  segments:\n"
+       "    - {type: line, length_m: 2, speed_mps: 0.3}\n"},
+  };
+  for (const auto& [key, text] : replace) sections[key] = text;
+  std::string yaml = "%YAML:1.0\n";
+  for (const auto& entry : sections) yaml += entry.second;
+  return yaml + extra;
+}
+
+// Three robots with the SSC triangle of §IV; `edges` replaces the edge list.
+std::string Triangle(const std::string& edges) {
+  return Scenario({{"robots",
+                    "robots:\n  - {id: 1, color: red}\n  - {id: 2, color: green}\n"
+                    "  - {id: 3, color: blue}\n"},
+                   {"formations",
+                    "formations:\n  shapes:\n    - name: tri\n      shape:\n"
+                    "        - {robot: 1, x_m: 0, y_m: 0}\n        - {robot: 2, x_m: -1, y_m: 0.5}\n"
+                    "        - {robot: 3, x_m: -1, y_m: -0.5}\n      edges:\n" +
+                        edges}});
+}
+
+ScenarioConfig Load(const std::string& text) { return LoadScenarioConfigFromString(text, "s.yaml"); }
+
+TEST(ScenarioConfig, LoadsThePaperSwitchingScenario) {
+  const ScenarioConfig c = LoadScenarioConfig(OMNIFORM_SOURCE_DIR "/configs/paper_switching.yaml");
+  EXPECT_EQ(c.name, "paper_switching");
+  ASSERT_EQ(c.robots.size(), 3u);
+  EXPECT_EQ(c.robots[2].id, 3);
+  EXPECT_DOUBLE_EQ(c.run.control_period, 0.05);
+  EXPECT_LT(c.switching.r1, c.switching.r2);
+  EXPECT_GE(c.formations.shapes.size(), 2u);
+  EXPECT_EQ(c.formations.initial, "triangle");
+  EXPECT_EQ(c.formations.on_obstacle, "in_line");
+  ASSERT_NE(c.Formation("triangle"), nullptr);
+  EXPECT_EQ(c.Formation("triangle")->edges.size(), 3u);
+  EXPECT_FALSE(c.obstacles.empty());
+  EXPECT_EQ(c.leader.segments.at(1).type, SegmentType::kSinusoid);
+}
+
+TEST(ScenarioConfig, LoadsThePaperLeaderFollowingScenario) {
+  const ScenarioConfig c =
+      LoadScenarioConfig(OMNIFORM_SOURCE_DIR "/configs/paper_leader_following.yaml");
+  ASSERT_EQ(c.robots.size(), 2u);
+  ASSERT_EQ(c.leader.segments.size(), 1u);
+  const SegmentConfig& circle = c.leader.segments[0];
+  EXPECT_EQ(circle.type, SegmentType::kCircle);
+  EXPECT_DOUBLE_EQ(circle.speed, 0.4);
+  EXPECT_DOUBLE_EQ(circle.radius, 1.05);
+  const EdgeConfig& edge = c.formations.shapes.at(0).edges.at(0);
+  EXPECT_EQ(edge.controller, EdgeController::kSeparationBearing);
+  ASSERT_TRUE(edge.separation && edge.bearing);
+  EXPECT_DOUBLE_EQ(*edge.separation, 0.6);
+  EXPECT_NEAR(*edge.bearing, kPi, 1e-12);
+  ASSERT_EQ(c.faults.size(), 1u);
+  EXPECT_EQ(c.faults[0].type, FaultType::kRestrain);
+  EXPECT_DOUBLE_EQ(c.faults[0].end - c.faults[0].start, 5.0);
+}
+
+TEST(ScenarioConfig, AppliesDefaults) {
+  const ScenarioConfig c = Load(Scenario());
+  EXPECT_EQ(c.name, "s");  // the file's stem
+  EXPECT_DOUBLE_EQ(c.run.duration, 60.0);
+  EXPECT_DOUBLE_EQ(c.run.control_period, 0.05);
+  EXPECT_EQ(c.run.time_mode, TimeMode::kLockstep);
+  EXPECT_DOUBLE_EQ(c.gains.k1, 1.0);
+  EXPECT_DOUBLE_EQ(c.switching.r2, 3.0);
+  EXPECT_DOUBLE_EQ(c.sensing.corruption_fraction, 0.175);
+  EXPECT_DOUBLE_EQ(c.report.settle, 5.0);
+  EXPECT_DOUBLE_EQ(c.robots[1].camera.xi, 1.0);
+  EXPECT_EQ(c.colors.size(), static_cast<std::size_t>(kMaxColors));  // default palette
+  EXPECT_EQ(c.formations.initial, "pair");
+  EXPECT_NEAR(c.robots[1].start.theta, kPi / 2, 1e-12);
+  EXPECT_NEAR(c.robots[0].truck.MinTurningRadius(), 0.33 / std::tan(kPi / 6), 1e-6);
+}
+
+TEST(ScenarioConfig, PerRobotSectionsOverrideTheTopLevelOnes) {
+  const ScenarioConfig c = Load(Scenario(
+      {{"robots",
+        "robots:\n  - {id: 2, color: green, camera: {xi: 0.8}}\n  - {id: 1, color: red}\n"}},
+      "camera: {xi: 0.9, fx_px: 200}\ntruck: {max_speed_mps: 0.8}\n"));
+  ASSERT_EQ(c.robots.size(), 2u);
+  EXPECT_EQ(c.robots[0].id, 1);  // sorted by id
+  EXPECT_DOUBLE_EQ(c.Robot(1).camera.xi, 0.9);
+  EXPECT_DOUBLE_EQ(c.Robot(2).camera.xi, 0.8);
+  EXPECT_DOUBLE_EQ(c.Robot(2).camera.fx, 200.0);
+  EXPECT_DOUBLE_EQ(c.Robot(2).truck.max_speed, 0.8);
+}
+
+TEST(ScenarioConfig, RejectsATypoedKey) {
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "gains: {k1: 1, kk2: 2}\n")); }),
+              HasSubstr("s.yaml: gains.kk2: unknown key (did you mean k2?)"));
+}
+
+TEST(ScenarioConfig, RejectsAWrongTypeDeepInARobot) {
+  EXPECT_EQ(ErrorOf([] {
+              Load(Scenario({{"robots",
+                              "robots:\n  - {id: 1, color: red}\n"
+                              "  - {id: 2, color: green, camera: {xi: abc}}\n"}}));
+            }),
+            "s.yaml: robots[1].camera.xi: expected a number >= 0, got the string \"abc\"");
+}
+
+TEST(ScenarioConfig, RejectsAnOutOfRangeGain) {
+  EXPECT_EQ(ErrorOf([] { Load(Scenario({}, "gains: {k1: -1}\n")); }),
+            "s.yaml: gains.k1: expected a number > 0, got -1");
+}
+
+TEST(ScenarioConfig, RejectsAMissingRequiredKey) {
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({{"leader", "leader: {mode: path}\n"}})); }),
+              HasSubstr("s.yaml: leader.segments: required key is missing"));
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({{"leader", "leader:\n  segments:\n    - {type: arc, speed_mps: 0.3, radius_m: 1}\n"}}));
+              }),
+              HasSubstr("leader.segments[0].angle_deg: required key is missing (expected a number"));
+}
+
+TEST(ScenarioConfig, RejectsAMissingFile) {
+  EXPECT_THAT(ErrorOf([] { LoadScenarioConfig("/nonexistent/x.yaml"); }),
+              HasSubstr("/nonexistent/x.yaml: cannot read the configuration: no such file"));
+}
+
+TEST(ScenarioConfig, RejectsR1NotBelowR2) {
+  EXPECT_EQ(ErrorOf([] { Load(Scenario({}, "switching: {r1_m: 3.0, r2_m: 2.0}\n")); }),
+            "s.yaml: switching.r1_m: expected r1_m < r2_m (2), got 3");
+}
+
+TEST(ScenarioConfig, RejectsDeltaONotBelowDeltaSafe) {
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "switching: {delta_safe_m: 0.5, delta_o_m: 0.6}\n")); }),
+              HasSubstr("s.yaml: switching.delta_o_m: expected delta_o_m < delta_safe_m (0.5), got 0.6"));
+}
+
+TEST(ScenarioConfig, RejectsNonContiguousRobotIds) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({{"robots", "robots:\n  - {id: 1, color: red}\n  - {id: 3, color: green}\n"}}));
+              }),
+              HasSubstr("s.yaml: robots[1].id: expected an id in 1..2"));
+}
+
+TEST(ScenarioConfig, RejectsDuplicateRobotIds) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({{"robots", "robots:\n  - {id: 1, color: red}\n  - {id: 1, color: green}\n"}}));
+              }),
+              HasSubstr("s.yaml: robots[1].id: expected unique ids, got 1 again (also robots[0])"));
+}
+
+TEST(ScenarioConfig, RejectsAnEdgeFromAHigherToALowerId) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Triangle("        - {from: 1, to: 2, controller: SBC}\n"
+                              "        - {from: 3, to: 2, controller: SBC}\n"));
+              }),
+              HasSubstr("s.yaml: formations.shapes[0].edges[1].to: expected from < to"));
+}
+
+TEST(ScenarioConfig, RejectsAnEdgeToAMissingRobot) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Triangle("        - {from: 1, to: 2, controller: SBC}\n"
+                              "        - {from: 1, to: 4, controller: SBC}\n"));
+              }),
+              HasSubstr("formations.shapes[0].edges[1].to: expected an existing robot id in 1..3, got 4"));
+}
+
+TEST(ScenarioConfig, RejectsMoreThanTwoIncomingEdges) {
+  const std::string four =
+      Scenario({{"robots",
+                 "robots:\n  - {id: 1, color: red}\n  - {id: 2, color: green}\n"
+                 "  - {id: 3, color: blue}\n  - {id: 4, color: yellow}\n"},
+                {"formations",
+                 "formations:\n  shapes:\n    - name: diamond\n      shape:\n"
+                 "        - {robot: 1, x_m: 0, y_m: 0}\n        - {robot: 2, x_m: -1, y_m: 1}\n"
+                 "        - {robot: 3, x_m: -1, y_m: -1}\n        - {robot: 4, x_m: -2, y_m: 0.1}\n"
+                 "      edges:\n        - {from: 1, to: 2, controller: SBC}\n"
+                 "        - {from: 1, to: 3, controller: SBC}\n"
+                 "        - {from: 1, to: 4, controller: SSC}\n"
+                 "        - {from: 2, to: 4, controller: SSC}\n"
+                 "        - {from: 3, to: 4, controller: SSC}\n"}});
+  EXPECT_THAT(ErrorOf([&] { Load(four); }),
+              HasSubstr("formations.shapes[0].edges[4].to: expected at most two incoming edges per "
+                        "robot, robot 4 has more"));
+}
+
+TEST(ScenarioConfig, AcceptsTheSscTriangleAndChecksItsEdgeCount) {
+  EXPECT_NO_THROW(Load(Triangle("        - {from: 1, to: 2, controller: SBC, l_m: 1.2, psi_deg: 150}\n"
+                                "        - {from: 1, to: 3, controller: SSC}\n"
+                                "        - {from: 2, to: 3, controller: SSC}\n")));
+  EXPECT_THAT(ErrorOf([] {
+                Load(Triangle("        - {from: 1, to: 2, controller: SBC}\n"
+                              "        - {from: 1, to: 3, controller: SSC}\n"));
+              }),
+              HasSubstr("SSC into robot 3 expects two incoming edges, got 1"));
+  EXPECT_THAT(ErrorOf([] {
+                Load(Triangle("        - {from: 1, to: 2, controller: SBC}\n"
+                              "        - {from: 1, to: 3, controller: SSC}\n"
+                              "        - {from: 2, to: 3, controller: SBC}\n"));
+              }),
+              HasSubstr("edges[2].controller: expected the same controller on all edges into robot 3"));
+  EXPECT_THAT(ErrorOf([] { Load(Triangle("        - {from: 1, to: 2, controller: SBC}\n")); }),
+              HasSubstr("formations.shapes[0].edges: expected an incoming edge for every follower, robot 3"));
+}
+
+TEST(ScenarioConfig, RejectsDuplicateCollarColours) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({{"robots", "robots:\n  - {id: 1, color: red}\n  - {id: 2, color: red}\n"}}));
+              }),
+              HasSubstr("s.yaml: robots[1].color: expected distinct collar colours"));
+}
+
+TEST(ScenarioConfig, RejectsAnUndefinedColour) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({}, "colors:\n  - {name: red, v: [150, 255]}\n  - {name: blue, u: [150, 255]}\n"));
+              }),
+              HasSubstr("s.yaml: robots[1].color: expected one of the colors (blue|red), got \"green\""));
+}
+
+TEST(ScenarioConfig, RejectsDuplicateColourNames) {
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "colors:\n  - {name: red}\n  - {name: red}\n")); }),
+              HasSubstr("s.yaml: colors[1].name: expected distinct colour names"));
+}
+
+TEST(ScenarioConfig, RejectsMoreThanEightColours) {
+  std::string colors = "colors:\n";
+  for (int i = 0; i < 9; ++i) colors += "  - {name: c" + std::to_string(i) + "}\n";
+  EXPECT_THAT(ErrorOf([&] { Load(Scenario({}, colors)); }),
+              HasSubstr("s.yaml: colors: expected at most 8 colours"));
+}
+
+TEST(ScenarioConfig, RejectsAFaultThatEndsBeforeItStarts) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({}, "faults:\n  - {type: restrain, robot: 2, start_s: 65, end_s: 60}\n"));
+              }),
+              HasSubstr("s.yaml: faults[0].end_s: expected end_s > start_s (65), got 60"));
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({}, "faults:\n  - {type: unplug, robot: 2, start_s: 1, end_s: 2}\n"));
+              }),
+              HasSubstr("faults[0].type: expected one of restrain|drop|delay|kill_link"));
+}
+
+TEST(ScenarioConfig, ChecksPolygonsAndStoresThemCounterClockwise) {
+  const ScenarioConfig c = Load(Scenario(
+      {}, "obstacles:\n  - {type: polygon, vertices_m: [0, 0, 0, 1, 1, 1, 1, 0]}\n"));
+  ASSERT_EQ(c.obstacles.at(0).vertices.size(), 4u);
+  EXPECT_DOUBLE_EQ(c.obstacles[0].vertices[0][0], 1.0);  // reversed from clockwise
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({}, "obstacles:\n  - {type: polygon, vertices_m: [0, 0, 2, 0, 1, 0.2, 2, 2, 0, 2]}\n"));
+              }),
+              HasSubstr("s.yaml: obstacles[0].vertices_m: expected a convex polygon"));
+}
+
+TEST(ScenarioConfig, RejectsALeaderReferenceTheTruckCannotDrive) {
+  EXPECT_THAT(ErrorOf([] {
+                Load(Scenario({{"leader", "leader:\n  segments:\n    - {type: circle, radius_m: 0.2, speed_mps: 0.3, duration_s: 5}\n"}}));
+              }),
+              HasSubstr("leader.segments[0].radius_m: expected at least the leader's minimum turning radius"));
+}
+
+TEST(ScenarioConfig, ValidatesConfigsBuiltInCode) {
+  ScenarioConfig c = Load(Scenario());
+  c.source = "code";
+  c.switching.r1 = c.switching.r2;
+  EXPECT_THAT(ErrorOf([&] { ValidateScenarioConfig(c); }), HasSubstr("code: switching.r1_m:"));
+}
+
+}  // namespace
+}  // namespace omniform::config

@@ -1,0 +1,7 @@
+if(TARGET formation_node)
+  omniform_test(formation_node_test SOURCES formation_node_test.cc DEPS omniform::messages
+                LABELS threaded)
+  target_compile_definitions(formation_node_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(formation_node_test formation_node)
+endif()

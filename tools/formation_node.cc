@@ -1,0 +1,133 @@
+// formation_node --robot I CONFIG: one robot's agents in one process
+// (DESIGN.md "Processes and data flow").
+//
+// Today it validates the whole config (exit 2 on any error, before a thread
+// starts), joins the bus at --lcm-url, announces the robot with a heartbeat
+// and, with --log, records every channel. The perception, estimation and
+// control agents join it as their issues land; nothing here pretends they run.
+//
+// Exit codes: 0 done (duration reached, SIGINT or SIGTERM), 1 an agent failed,
+// 2 bad arguments or config.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "cli/command_line.h"
+#include "omniform/agents/bus.h"
+#include "omniform/agents/clock.h"
+#include "omniform/agents/heartbeat_agent.h"
+#include "omniform/agents/log_recorder.h"
+#include "omniform/agents/process.h"
+#include "omniform/config/scenario_config.h"
+
+namespace {
+
+const char* kKeys =
+    "{@config   |        | scenario YAML (see configs/README.md)}"
+    "{robot     |        | robot number I, 1..n}"
+    "{lcm-url   | memq:// | LCM URL: memq:// (one process), udpm://239.255.76.67:7667?ttl=0 (LAN)}"
+    "{log       |        | record every channel to this LCM log file}"
+    "{duration  | -1     | stop after S seconds of wall time (default: run until SIGINT/SIGTERM)}"
+    "{clock     | sim    | the run's clock: sim (driven by SIM.CLOCK) or wall}"
+    "{quiet     | false  | no status lines}";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace omniform;
+  agents::BlockTerminationSignals();
+  cli::CommandLine command_line(argc, argv, kKeys,
+                                "formation_node: one robot's agents (omniform). Usage: "
+                                "formation_node --robot I CONFIG [options]");
+  if (!command_line.Ok()) return command_line.ExitCode();
+  const std::string config_path = command_line.Positional(0);
+  const bool quiet = command_line.Get<bool>("quiet");
+  const std::string clock_name = command_line.Get<std::string>("clock");
+  const double duration = command_line.Get<double>("duration");
+  if (config_path.empty()) {
+    std::fprintf(stderr, "formation_node: a CONFIG file is required (see --help)\n");
+    return cli::kExitBadInput;
+  }
+  if (!command_line.Has("robot")) {
+    std::fprintf(stderr, "formation_node: --robot I is required (see --help)\n");
+    return cli::kExitBadInput;
+  }
+  const int robot = command_line.Get<int>("robot");
+  if (clock_name != "sim" && clock_name != "wall") {
+    std::fprintf(stderr, "formation_node: --clock %s: expected sim or wall\n", clock_name.c_str());
+    return cli::kExitBadInput;
+  }
+
+  config::ScenarioConfig scenario;
+  try {
+    scenario = config::LoadScenarioConfig(config_path);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return cli::kExitBadInput;
+  }
+  if (robot < 1 || robot > static_cast<int>(scenario.robots.size())) {
+    std::fprintf(stderr, "formation_node: --robot %d: %s has robots 1..%zu\n", robot,
+                 config_path.c_str(), scenario.robots.size());
+    return cli::kExitBadInput;
+  }
+
+  std::unique_ptr<agents::Bus> bus;
+  try {
+    bus = std::make_unique<agents::Bus>(command_line.Get<std::string>("lcm-url"));
+  } catch (const agents::BusError& e) {
+    std::fprintf(stderr, "formation_node: --lcm-url: %s\n", e.what());
+    return cli::kExitBadInput;
+  }
+  agents::WallClock wall_clock;
+  agents::SimulatedClock sim_clock;
+  agents::Clock& run_clock = clock_name == "sim" ? static_cast<agents::Clock&>(sim_clock) : wall_clock;
+  if (clock_name == "sim") bus->DriveClock(&sim_clock);
+
+  std::unique_ptr<agents::LogRecorder> recorder;
+  if (command_line.Has("log")) {
+    try {
+      recorder = std::make_unique<agents::LogRecorder>(*bus, wall_clock, command_line.Get<std::string>("log"));
+    } catch (const agents::BusError& e) {
+      std::fprintf(stderr, "formation_node: --log: %s\n", e.what());
+      return cli::kExitBadInput;
+    }
+  }
+  agents::HeartbeatAgent heartbeat(*bus, wall_clock, run_clock, robot, "formation_node");
+
+  bus->Start();
+  if (recorder) recorder->Start();
+  heartbeat.Start();
+  if (!quiet) {
+    std::fprintf(stderr,
+                 "formation_node: robot %d of '%s' (%zu robots) on %s, %s clock; running: heartbeat%s. "
+                 "Perception, estimation and control agents are not built yet.\n",
+                 robot, scenario.name.c_str(), scenario.robots.size(), bus->url().c_str(),
+                 clock_name.c_str(), recorder ? ", log recorder" : "");
+  }
+
+  const agents::ExitRequest request = agents::WaitForExit(duration);
+  // Producers first, then the recorder, so that the log holds the last words.
+  heartbeat.Stop();
+  if (recorder) {
+    // Let the dispatch thread hand over what is already published.
+    const auto settle = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+    while (std::chrono::steady_clock::now() < settle) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    recorder->Stop();
+  }
+  bus->Stop();
+  if (!quiet) {
+    std::fprintf(stderr, "formation_node: stopped (%s); %lld heartbeats", request.reason.c_str(),
+                 static_cast<long long>(heartbeat.sent()));
+    if (recorder) {
+      std::fprintf(stderr, "; log %s: %llu messages written, %llu dropped, %llu write errors",
+                   recorder->path().c_str(), static_cast<unsigned long long>(recorder->written()),
+                   static_cast<unsigned long long>(recorder->dropped()),
+                   static_cast<unsigned long long>(recorder->write_errors()));
+    }
+    std::fprintf(stderr, "; %llu malformed messages rejected\n",
+                 static_cast<unsigned long long>(bus->decode_counters().TotalRejected()));
+  }
+  return request.exit_code;
+}
