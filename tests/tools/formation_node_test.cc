@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -84,6 +85,48 @@ TEST(FormationNode, UnknownConfigKeyExitsTwoNamingTheKey) {
   EXPECT_THAT(result.stderr_text, HasSubstr("typo.yaml"));
   EXPECT_THAT(result.stderr_text, HasSubstr("gains.kk2"));
 }
+
+// One broken config per kind of mistake: each exits 2 with one line naming
+// the file, the key path and what was expected.
+struct ConfigMistake {
+  const char* name;
+  const char* replace;
+  const char* with;
+  const char* key_path;   // expected in the message
+  const char* expected;   // expected in the message
+};
+
+class FormationNodeConfigError : public ::testing::TestWithParam<ConfigMistake> {};
+
+TEST_P(FormationNodeConfigError, ExitsTwoWithOneLineNamingFileAndKey) {
+  const ConfigMistake& mistake = GetParam();
+  std::ifstream in(kConfig);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find(mistake.replace);
+  ASSERT_NE(std::string::npos, at) << mistake.replace;
+  text.replace(at, std::string(mistake.replace).size(), mistake.with);
+  const std::string path = MakeTempDir() + "/" + mistake.name + ".yaml";
+  std::ofstream(path) << text;
+  const ToolResult result = RunTool({kNode, "--robot", "1", path});
+  EXPECT_EQ(2, result.exit_code) << result.stderr_text;
+  EXPECT_THAT(result.stderr_text, HasSubstr(path));
+  EXPECT_THAT(result.stderr_text, HasSubstr(mistake.key_path));
+  EXPECT_THAT(result.stderr_text, HasSubstr(mistake.expected));
+  EXPECT_EQ(1, std::count(result.stderr_text.begin(), result.stderr_text.end(), '\n'))
+      << result.stderr_text;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Mistakes, FormationNodeConfigError,
+    ::testing::Values(
+        ConfigMistake{"syntax", "gains:\n  k1: 1.0", "gains:\n  k1: [1.0", "line", "syntax"},
+        ConfigMistake{"missing_key", "{type: line, length_m: 1.5, speed_mps: 0.3}",
+                      "{type: line, length_m: 1.5}", "leader.segments[0].speed_mps", "required"},
+        ConfigMistake{"unknown_key", "  k2: 1.0", "  kk2: 1.0", "gains.kk2", "unknown key"},
+        ConfigMistake{"wrong_type", "  r2_m: 3.0", "  r2_m: far", "switching.r2_m", "expected a number"},
+        ConfigMistake{"out_of_range", "  k1: 1.0", "  k1: -1.0", "gains.k1", "expected"},
+        ConfigMistake{"semantic", "  r1_m: 1.5", "  r1_m: 3.5", "switching.r1_m", "r1_m < r2_m"}),
+    [](const ::testing::TestParamInfo<ConfigMistake>& param_info) { return std::string(param_info.param.name); });
 
 TEST(FormationNode, BadArgumentsExitTwo) {
   EXPECT_EQ(2, RunTool({kNode, "--robot", "4", kConfig}).exit_code);  // the scenario has 3
