@@ -26,9 +26,15 @@ void Bus::Start() {
     while (running_.load(std::memory_order_acquire)) {
       // Returns 0 on timeout, > 0 after dispatching one message, < 0 on error;
       // an error (a broken socket) must not spin the CPU.
-      if (lcm_.handleTimeout(kDispatchPollMs) < 0) {
+      const int handled = lcm_.handleTimeout(kDispatchPollMs);
+      if (handled < 0) {
         std::this_thread::sleep_for(std::chrono::milliseconds(kDispatchPollMs));
+        continue;
       }
+      for (int burst = 1; handled > 0 && burst < kMaxBurst && lcm_.handleTimeout(0) > 0; ++burst) {
+      }
+      for (const auto& mailbox : to_notify_) mailbox->NotifyIfWaiting();
+      to_notify_.clear();
     }
   });
 }
@@ -169,9 +175,13 @@ void Bus::Dispatch(const lcm::ReceiveBuffer* buffer, const std::string& channel,
 void Bus::Post(const std::shared_ptr<Subscriber>& subscriber,
                const std::shared_ptr<const void>& message) {
   bool dropped = false;
-  subscriber->mailbox->Post(
+  const Mailbox::QuietPost result = subscriber->mailbox->PostQuietly(
       subscriber->id, [subscriber, message] { subscriber->deliver(message); },
       subscriber->max_queued, &dropped);
+  if (result == Mailbox::QuietPost::kQueuedWaiterAsleep &&
+      std::find(to_notify_.begin(), to_notify_.end(), subscriber->mailbox) == to_notify_.end()) {
+    to_notify_.push_back(subscriber->mailbox);
+  }
   if (dropped) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     subscriber->dropped->fetch_add(1, std::memory_order_relaxed);

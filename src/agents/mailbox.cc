@@ -6,11 +6,31 @@ namespace omniform::agents {
 
 bool Mailbox::Post(uint64_t source, std::function<void()> run, size_t max_queued,
                    bool* dropped_oldest) {
+  const QuietPost result = PostQuietly(source, std::move(run), max_queued, dropped_oldest);
+  // A consumer that is busy will find the item without a futex wake-up.
+  if (result == QuietPost::kQueuedWaiterAsleep) ready_.notify_one();
+  return result != QuietPost::kClosed;
+}
+
+void Mailbox::NotifyIfWaiting() {
+  bool sleeping = false;
+  {
+    std::lock_guard lock(mutex_);
+    sleeping = waiting_ > 0;
+  }
+  if (sleeping) ready_.notify_one();
+}
+
+Mailbox::QuietPost Mailbox::PostQuietly(uint64_t source, std::function<void()> run,
+                                        size_t max_queued, bool* dropped_oldest) {
   bool dropped = false;
   bool sleeping = false;
   {
     std::lock_guard lock(mutex_);
-    if (closed_) return false;
+    if (closed_) {
+      if (dropped_oldest != nullptr) *dropped_oldest = false;
+      return QuietPost::kClosed;
+    }
     if (max_queued > 0 && source != 0) {
       size_t& queued = queued_per_source_[source];
       if (queued >= max_queued) {
@@ -25,10 +45,8 @@ bool Mailbox::Post(uint64_t source, std::function<void()> run, size_t max_queued
     items_.push_back(Item{source, std::move(run)});
     sleeping = waiting_ > 0;
   }
-  // A consumer that is busy will find the item without a futex wake-up.
-  if (sleeping) ready_.notify_one();
   if (dropped_oldest != nullptr) *dropped_oldest = dropped;
-  return true;
+  return sleeping ? QuietPost::kQueuedWaiterAsleep : QuietPost::kQueued;
 }
 
 void Mailbox::Wake() {

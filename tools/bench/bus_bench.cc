@@ -25,7 +25,9 @@ namespace {
 using Steady = std::chrono::steady_clock;
 using omniform_msgs::frame_t;
 
-constexpr int kWindow = 32;  // messages in flight at most, so memq's queue stays small
+// Messages in flight at most: enough that the publisher rarely waits, few
+// enough that memq's queue stays under about 8 MB.
+int Window(int bytes) { return std::max(8, std::min(1024, (8 << 20) / bytes)); }
 
 int64_t SteadyMicros() {
   return std::chrono::duration_cast<std::chrono::microseconds>(Steady::now().time_since_epoch()).count();
@@ -56,9 +58,10 @@ struct Sink {
 
 template <typename PublishFn>
 double Throughput(PublishFn publish, Sink& sink, frame_t frame, int count) {
+  const int window = Window(frame.getEncodedSize());
   const auto start = Steady::now();
   for (int i = 0; i < count; ++i) {
-    while (i - sink.received.load(std::memory_order_acquire) >= kWindow) std::this_thread::yield();
+    while (i - sink.received.load(std::memory_order_acquire) >= window) std::this_thread::yield();
     frame.utime = i;
     publish(frame);
   }

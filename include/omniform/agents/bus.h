@@ -61,6 +61,11 @@ class Bus {
   /// Stops and joins the dispatch thread; returns within about 60 ms.
   void Stop();
 
+  /// The dispatch thread handles up to this many messages that are already
+  /// waiting before it wakes their consumers: under load one wake-up serves
+  /// a burst; an isolated message is delivered at once.
+  static constexpr int kMaxBurst = 64;
+
   const std::string& url() const { return url_; }
 
   /// Encodes and publishes. Thread-safe. Returns false (and counts it) if LCM refused.
@@ -139,6 +144,9 @@ class Bus {
   SimulatedClock* driven_clock_ = nullptr;
   std::atomic<bool> running_{false};
   std::thread dispatch_thread_;
+  // Consumers posted to during the current burst, woken when it ends
+  // (dispatch thread only).
+  std::vector<std::shared_ptr<Mailbox>> to_notify_;
   messages::DecodeCounters decode_counters_;
   std::atomic<uint64_t> published_{0};
   std::atomic<uint64_t> publish_failures_{0};
@@ -146,6 +154,50 @@ class Bus {
 };
 
 // ------------------------------------------------------------------ templates
+
+namespace internal {
+
+/// Recycles decoded messages of one type: a camera frame's 614 KB buffer is
+/// reused instead of allocated (and page-faulted) on one thread and freed on
+/// another for every frame. Holds at most kCapacity idle messages.
+template <typename Message>
+class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
+ public:
+  static constexpr size_t kCapacity = 8;
+
+  /// A message to decode into; when the last reference goes it comes back here.
+  std::shared_ptr<Message> Acquire() {
+    Message* message = nullptr;
+    {
+      std::lock_guard lock(mutex_);
+      if (!idle_.empty()) {
+        message = idle_.back().release();
+        idle_.pop_back();
+      }
+    }
+    if (message == nullptr) message = new Message();
+    std::weak_ptr<MessagePool> pool = this->shared_from_this();
+    return std::shared_ptr<Message>(message, [pool](Message* m) {
+      if (auto p = pool.lock()) {
+        p->Release(m);
+      } else {
+        delete m;
+      }
+    });
+  }
+
+ private:
+  void Release(Message* message) {
+    std::unique_ptr<Message> owned(message);
+    std::lock_guard lock(mutex_);
+    if (idle_.size() < kCapacity) idle_.push_back(std::move(owned));
+  }
+
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Message>> idle_;
+};
+
+}  // namespace internal
 
 template <typename Message>
 bool Bus::Publish(const std::string& channel, const Message& message) {
@@ -173,9 +225,10 @@ Bus::SubscriptionId Bus::Subscribe(const std::string& channel, std::shared_ptr<M
   subscriber->deliver = [handler = std::move(handler)](const std::shared_ptr<const void>& message) {
     handler(*static_cast<const Message*>(message.get()));
   };
-  auto decode = [](const void* data, size_t size,
-                   messages::DecodeStatus* status) -> std::shared_ptr<const void> {
-    auto message = std::make_shared<Message>();
+  auto pool = std::make_shared<internal::MessagePool<Message>>();
+  auto decode = [pool](const void* data, size_t size,
+                       messages::DecodeStatus* status) -> std::shared_ptr<const void> {
+    std::shared_ptr<Message> message = pool->Acquire();
     *status = messages::GuardedDecode(data, size, message.get());
     if (*status != messages::DecodeStatus::kOk) return nullptr;
     return message;

@@ -31,6 +31,16 @@ class Mailbox {
   bool Post(uint64_t source, std::function<void()> run, size_t max_queued = 0,
             bool* dropped_oldest = nullptr);
 
+  enum class QuietPost { kQueued, kQueuedWaiterAsleep, kClosed };
+  /// As Post(), but leaves the waiter asleep; after kQueuedWaiterAsleep,
+  /// NotifyIfWaiting() must follow. The Bus posts a burst of messages this
+  /// way and wakes each consumer once: one futex wake-up per burst instead
+  /// of one per message, which on a virtual machine costs more than the
+  /// delivery itself.
+  QuietPost PostQuietly(uint64_t source, std::function<void()> run, size_t max_queued,
+                        bool* dropped_oldest);
+  void NotifyIfWaiting();
+
   /// Makes a pending or the next Wait() return kWoken (e.g. the simulated
   /// clock moved and timers must be looked at).
   void Wake();
