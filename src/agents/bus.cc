@@ -4,6 +4,20 @@
 
 #include "omniform/messages/messages.h"
 
+// LCM's memq:// provider hands a message from the publishing thread to the
+// dispatch thread through GLib's locks, which ThreadSanitizer cannot see (GLib
+// is not instrumented). Publishing releases, and the dispatch callback
+// acquires, one address, which is exactly the order the queue guarantees.
+#if defined(__SANITIZE_THREAD__)
+extern "C" void __tsan_acquire(void* address);
+extern "C" void __tsan_release(void* address);
+#define OMNIFORM_TSAN_ACQUIRE(address) __tsan_acquire(address)
+#define OMNIFORM_TSAN_RELEASE(address) __tsan_release(address)
+#else
+#define OMNIFORM_TSAN_ACQUIRE(address) static_cast<void>(address)
+#define OMNIFORM_TSAN_RELEASE(address) static_cast<void>(address)
+#endif
+
 namespace omniform::agents {
 
 namespace {
@@ -45,6 +59,7 @@ void Bus::Stop() {
 }
 
 bool Bus::PublishRaw(const std::string& channel, const void* data, size_t size) {
+  OMNIFORM_TSAN_RELEASE(&tsan_sync_);
   if (size > static_cast<size_t>(INT32_MAX) ||
       lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
     publish_failures_.fetch_add(1, std::memory_order_relaxed);
@@ -65,7 +80,9 @@ Bus::Channel& Bus::ChannelLocked(const std::string& pattern) {
   // LCM subscriptions are never removed: an empty entry costs nothing, and
   // unsubscribing while the dispatch thread is inside handle() is not safe
   // in every LCM provider.
-  lcm_.subscribeFunction(pattern, &Bus::OnMessage, raw);
+  if (lcm_subscribe(lcm_.getUnderlyingLCM(), pattern.c_str(), &OmniformBusOnMessage, raw) == nullptr) {
+    throw BusError("LCM refused a subscription to '" + pattern + "' (not a valid channel regex?)");
+  }
   return *raw;
 }
 
@@ -125,14 +142,10 @@ void Bus::Unsubscribe(SubscriptionId id) {
 
 void Bus::DriveClock(SimulatedClock* clock) {
   driven_clock_ = clock;
-  lcm_.subscribeFunction(messages::kSimClockChannel, &Bus::OnClockMessage, this);
+  lcm_subscribe(lcm_.getUnderlyingLCM(), messages::kSimClockChannel, &OmniformBusOnClock, this);
 }
 
-void Bus::OnClockMessage(const lcm::ReceiveBuffer* buffer, const std::string& channel, Bus* bus) {
-  bus->OnClock(buffer, channel);
-}
-
-void Bus::OnClock(const lcm::ReceiveBuffer* buffer, const std::string& channel) {
+void Bus::OnClock(const lcm_recv_buf_t* buffer, const std::string& channel) {
   omniform_msgs::sim_clock_t tick;
   const messages::DecodeStatus status =
       messages::GuardedDecode(buffer->data, buffer->data_size, &tick);
@@ -143,11 +156,7 @@ void Bus::OnClock(const lcm::ReceiveBuffer* buffer, const std::string& channel) 
   if (driven_clock_ != nullptr) driven_clock_->Advance(tick.utime);
 }
 
-void Bus::OnMessage(const lcm::ReceiveBuffer* buffer, const std::string& channel, Channel* entry) {
-  entry->bus->Dispatch(buffer, channel, entry);
-}
-
-void Bus::Dispatch(const lcm::ReceiveBuffer* buffer, const std::string& channel, Channel* entry) {
+void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Channel* entry) {
   std::shared_ptr<const Subscribers> snapshot;
   {
     std::lock_guard lock(mutex_);
@@ -195,3 +204,17 @@ uint64_t Bus::dropped(SubscriptionId id) const {
 }
 
 }  // namespace omniform::agents
+
+// The C API, not lcm::LCM::subscribeFunction: its wrapper reads the receive
+// buffer before our code runs, i.e. before the acquire above.
+extern "C" void OmniformBusOnMessage(const lcm_recv_buf_t* buffer, const char* channel, void* entry) {
+  auto* channel_entry = static_cast<omniform::agents::Bus::Channel*>(entry);
+  OMNIFORM_TSAN_ACQUIRE(&channel_entry->bus->tsan_sync_);
+  channel_entry->bus->Dispatch(buffer, channel, channel_entry);
+}
+
+extern "C" void OmniformBusOnClock(const lcm_recv_buf_t* buffer, const char* channel, void* bus) {
+  auto* self = static_cast<omniform::agents::Bus*>(bus);
+  OMNIFORM_TSAN_ACQUIRE(&self->tsan_sync_);
+  self->OnClock(buffer, channel);
+}

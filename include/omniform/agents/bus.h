@@ -25,6 +25,9 @@
 #include "omniform/agents/mailbox.h"
 #include "omniform/messages/guarded_decode.h"
 
+extern "C" void OmniformBusOnMessage(const lcm_recv_buf_t* buffer, const char* channel, void* entry);
+extern "C" void OmniformBusOnClock(const lcm_recv_buf_t* buffer, const char* channel, void* bus);
+
 namespace omniform::agents {
 
 class BusError : public std::runtime_error {
@@ -129,11 +132,12 @@ class Bus {
                                    decode,
                                std::shared_ptr<Subscriber> subscriber);
   Channel& ChannelLocked(const std::string& pattern);
-  static void OnMessage(const lcm::ReceiveBuffer* buffer, const std::string& channel, Channel* entry);
-  void Dispatch(const lcm::ReceiveBuffer* buffer, const std::string& channel, Channel* entry);
+  void Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Channel* entry);
   void Post(const std::shared_ptr<Subscriber>& subscriber, const std::shared_ptr<const void>& message);
-  void OnClock(const lcm::ReceiveBuffer* buffer, const std::string& channel);
-  static void OnClockMessage(const lcm::ReceiveBuffer* buffer, const std::string& channel, Bus* bus);
+  void OnClock(const lcm_recv_buf_t* buffer, const std::string& channel);
+  friend void ::OmniformBusOnMessage(const lcm_recv_buf_t*, const char*, void*);
+  friend void ::OmniformBusOnClock(const lcm_recv_buf_t*, const char*, void*);
+  char tsan_sync_ = 0;  // an address for ThreadSanitizer's happens-before annotations
 
   std::string url_;
   lcm::LCM lcm_;
