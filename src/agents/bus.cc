@@ -47,8 +47,7 @@ void Bus::Start() {
       }
       for (int burst = 1; handled > 0 && burst < kMaxBurst && lcm_.handleTimeout(0) > 0; ++burst) {
       }
-      for (const auto& mailbox : to_notify_) mailbox->NotifyIfWaiting();
-      to_notify_.clear();
+      NotifyBurst();
     }
   });
 }
@@ -156,6 +155,13 @@ void Bus::OnClock(const lcm_recv_buf_t* buffer, const std::string& channel) {
   if (driven_clock_ != nullptr) driven_clock_->Advance(tick.utime);
 }
 
+void Bus::NotifyBurst() {
+  for (const auto& mailbox : to_notify_) mailbox->NotifyIfWaiting();
+  to_notify_.clear();
+  burst_bytes_ = 0;
+  burst_messages_ = 0;
+}
+
 void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Channel* entry) {
   std::shared_ptr<const Subscribers> snapshot;
   {
@@ -179,17 +185,26 @@ void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Cha
     if (!message) continue;
     for (const auto& subscriber : decoder.subscribers) Post(subscriber, message);
   }
+  burst_bytes_ += buffer->data_size;
+  ++burst_messages_;
+  if (burst_bytes_ >= kMaxBurstBytes) NotifyBurst();
 }
 
 void Bus::Post(const std::shared_ptr<Subscriber>& subscriber,
                const std::shared_ptr<const void>& message) {
   bool dropped = false;
-  const Mailbox::QuietPost result = subscriber->mailbox->PostQuietly(
-      subscriber->id, [subscriber, message] { subscriber->deliver(message); },
-      subscriber->max_queued, &dropped);
-  if (result == Mailbox::QuietPost::kQueuedWaiterAsleep &&
-      std::find(to_notify_.begin(), to_notify_.end(), subscriber->mailbox) == to_notify_.end()) {
-    to_notify_.push_back(subscriber->mailbox);
+  auto run = [subscriber, message] { subscriber->deliver(message); };
+  if (burst_messages_ == 0) {
+    // The first message of a burst: nothing to batch it with yet, so the
+    // consumer is woken now (latency); later ones wait for the burst's end.
+    subscriber->mailbox->Post(subscriber->id, std::move(run), subscriber->max_queued, &dropped);
+  } else {
+    const Mailbox::QuietPost result =
+        subscriber->mailbox->PostQuietly(subscriber->id, std::move(run), subscriber->max_queued, &dropped);
+    if (result == Mailbox::QuietPost::kQueuedWaiterAsleep &&
+        std::find(to_notify_.begin(), to_notify_.end(), subscriber->mailbox) == to_notify_.end()) {
+      to_notify_.push_back(subscriber->mailbox);
+    }
   }
   if (dropped) {
     dropped_.fetch_add(1, std::memory_order_relaxed);

@@ -151,9 +151,10 @@ std::vector<Result> BusBenchmarks() {
   for (const auto& size : sizes) {
     const frame_t frame = Payload(size.bytes);
     double ours = 0, peer = 0;
-    // Alternate and keep the best of three, so that neither side pays for
-    // the other's warm-up or for a noisy neighbour.
-    for (int round = 0; round < 3; ++round) {
+    // Alternate and keep the best of five, so that neither side pays for
+    // the other's warm-up or for a noisy neighbour (large frames especially:
+    // their cost is mostly page faults, which vary from run to run).
+    for (int round = 0; round < 5; ++round) {
       {
         RawLcm raw(false);
         const double t = Throughput([&](const frame_t& f) { raw.Publish(f); }, raw.sink, frame, size.count);

@@ -64,10 +64,12 @@ class Bus {
   /// Stops and joins the dispatch thread; returns within about 60 ms.
   void Stop();
 
-  /// The dispatch thread handles up to this many messages that are already
-  /// waiting before it wakes their consumers: under load one wake-up serves
-  /// a burst; an isolated message is delivered at once.
+  /// The dispatch thread handles up to kMaxBurst messages, or kMaxBurstBytes,
+  /// that are already waiting before it wakes their consumers: under load
+  /// one wake-up serves a burst of small messages; the first message of a
+  /// burst, and a large one such as a camera frame, is handed over at once.
   static constexpr int kMaxBurst = 64;
+  static constexpr size_t kMaxBurstBytes = 64 * 1024;
 
   const std::string& url() const { return url_; }
 
@@ -151,6 +153,9 @@ class Bus {
   // Consumers posted to during the current burst, woken when it ends
   // (dispatch thread only).
   std::vector<std::shared_ptr<Mailbox>> to_notify_;
+  size_t burst_bytes_ = 0;
+  int burst_messages_ = 0;
+  void NotifyBurst();
   messages::DecodeCounters decode_counters_;
   std::atomic<uint64_t> published_{0};
   std::atomic<uint64_t> publish_failures_{0};
