@@ -13,16 +13,9 @@
 namespace omniform::agents {
 namespace {
 
+using omniform::testing::Command;
 using omniform::testing::WaitFor;
 using omniform_msgs::command_t;
-
-command_t Command(int64_t seq) {
-  command_t c{};
-  c.robot = 2;
-  c.seq = seq;
-  c.v = 0.1 * static_cast<double>(seq);
-  return c;
-}
 
 // Drains a mailbox on a thread of its own, as a live object would.
 class Drainer {

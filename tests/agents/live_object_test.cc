@@ -17,14 +17,9 @@
 namespace omniform::agents {
 namespace {
 
+using omniform::testing::Command;
 using omniform::testing::WaitFor;
 using omniform_msgs::command_t;
-
-command_t Command(int64_t seq) {
-  command_t c{};
-  c.seq = seq;
-  return c;
-}
 
 // Records the thread every callback runs on.
 class ThreadRecorder : public LiveObject {

@@ -5,6 +5,8 @@
 #include <functional>
 #include <thread>
 
+#include "omniform/messages/messages.h"
+
 namespace omniform::testing {
 
 /// Polls `done` every millisecond for up to `timeout_s`; true if it became true.
@@ -15,6 +17,15 @@ inline bool WaitFor(const std::function<bool()>& done, double timeout_s = 10.0) 
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return true;
+}
+
+/// A command message that carries `seq` (and a speed derived from it).
+inline omniform_msgs::command_t Command(int64_t seq) {
+  omniform_msgs::command_t c{};
+  c.robot = 2;
+  c.seq = seq;
+  c.v = 0.1 * static_cast<double>(seq);
+  return c;
 }
 
 }  // namespace omniform::testing

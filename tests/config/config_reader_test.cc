@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "config/config_test_util.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,17 +18,8 @@ using ::testing::HasSubstr;
 using ::testing::MatchesRegex;
 using ::testing::Not;
 
-constexpr double kPi = 3.14159265358979323846;
-
-// what() of the ConfigError that `action` throws, or a marker that fails every match.
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "<no ConfigError thrown>";
-}
+using testing::ErrorOf;
+using testing::kPi;
 
 ConfigReader Parse(const std::string& body) {
   return ConfigReader::FromString("%YAML:1.0\n" + body, "t.yaml");

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "config/config_test_util.h"
+
 #include <cmath>
 #include <functional>
 #include <map>
@@ -13,16 +15,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-constexpr double kPi = 3.14159265358979323846;
-
-std::string ErrorOf(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "<no ConfigError thrown>";
-}
+using testing::ErrorOf;
+using testing::kPi;
 
 // A small valid two-robot scenario; a test replaces whole sections by key and
 // may append more.
