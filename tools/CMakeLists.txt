@@ -4,9 +4,17 @@ target_include_directories(omniform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(omniform_cli PRIVATE ${OMNIFORM_WARNINGS})
 target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS})
 
-omniform_tool(formation_bench
-  SOURCES formation_bench.cc bench/benchmark.cc bench/bus_bench.cc
-  DEPS omniform::agents omniform_cli)
+# formation_bench: one bench/<area>_bench.cc per library area, built in when
+# the area's library exists.
+set(bench_sources formation_bench.cc bench/benchmark.cc bench/bus_bench.cc)
+set(bench_deps omniform::agents omniform_cli)
+foreach(area controllers formation estimators vision sim)
+  if(TARGET omniform_${area} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/${area}_bench.cc)
+    list(APPEND bench_sources bench/${area}_bench.cc)
+    list(APPEND bench_deps omniform::${area})
+  endif()
+endforeach()
+omniform_tool(formation_bench SOURCES ${bench_sources} DEPS ${bench_deps})
 target_include_directories(formation_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 if(TARGET omniform_config)

@@ -1,0 +1,1 @@
+# placeholder: no library here yet
