@@ -12,4 +12,5 @@ omniform_library(config
     world_config.cc
     scenario_config.cc
     scenario_validation.cc
+    control_graph_rules.cc
   DEPS ${OpenCV_LIBS} Eigen3::Eigen)

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "omniform/config/control_graph_rules.h"
 #include "omniform/config/scenario_config.h"
 
 namespace omniform::config {
@@ -177,56 +178,27 @@ class Validator {
                                   std::to_string(id) + " has none");
       }
     }
+    if (const auto problem = FindControlGraphProblem(RobotCount(), formation.edges)) {
+      const std::string edge_path = Indexed(path + ".edges", problem->edge);
+      Fail(problem->whole_graph ? path + ".edges"
+                                : problem->field.empty() ? edge_path : edge_path + "." + problem->field,
+           problem->detail);
+    }
     std::map<int, std::vector<std::size_t>> incoming;
-    std::set<std::pair<int, int>> pairs;
     for (std::size_t e = 0; e < formation.edges.size(); ++e) {
       const EdgeConfig& edge = formation.edges[e];
-      const std::string edge_path = Indexed(path + ".edges", e);
-      CheckRobotId(edge_path + ".from", edge.from);
-      CheckRobotId(edge_path + ".to", edge.to);
-      if (edge.from >= edge.to) {
-        Fail(edge_path + ".to", "expected from < to (edges go from lower to higher id), got " +
-                                    std::to_string(edge.from) + " -> " + std::to_string(edge.to));
-      }
-      if (!pairs.emplace(edge.from, edge.to).second) {
-        Fail(edge_path, "expected each edge once, got " + std::to_string(edge.from) + " -> " +
-                            std::to_string(edge.to) + " again");
-      }
+      incoming[edge.to].push_back(e);
       const auto& a = where.at(edge.from);
       const auto& b = where.at(edge.to);
       if (!edge.separation && std::hypot(a[0] - b[0], a[1] - b[1]) < kGeometryTolerance) {
-        Fail(edge_path, "expected distinct shape vectors for robots " + std::to_string(edge.from) +
-                            " and " + std::to_string(edge.to) + " (separation 0)");
-      }
-      std::vector<std::size_t>& into = incoming[edge.to];
-      into.push_back(e);
-      if (into.size() > 2) {
-        Fail(edge_path + ".to", "expected at most two incoming edges per robot, robot " +
-                                    std::to_string(edge.to) + " has more");
-      }
-      const EdgeController first = formation.edges[into.front()].controller;
-      if (edge.controller != first) {
-        Fail(edge_path + ".controller", "expected the same controller on all edges into robot " +
-                                            std::to_string(edge.to) + " (" + ToString(first) +
-                                            "), got " + ToString(edge.controller));
+        Fail(Indexed(path + ".edges", e), "expected distinct shape vectors for robots " +
+                                              std::to_string(edge.from) + " and " +
+                                              std::to_string(edge.to) + " (separation 0)");
       }
     }
-    for (int id = 2; id <= RobotCount(); ++id) {
-      const auto found = incoming.find(id);
-      if (found == incoming.end()) {
-        Fail(path + ".edges", "expected an incoming edge for every follower, robot " +
-                                  std::to_string(id) + " has none");
-      }
-      const std::vector<std::size_t>& into = found->second;
+    for (const auto& [id, into] : incoming) {
       const EdgeController controller = formation.edges[into.front()].controller;
-      const bool two = controller == EdgeController::kSeparationSeparation ||
-                       controller == EdgeController::kDilation;
-      if (into.size() != (two ? 2u : 1u)) {
-        Fail(Indexed(path + ".edges", into.back()) + ".controller",
-             ToString(controller) + " into robot " + std::to_string(id) + " expects " +
-                 (two ? "two incoming edges" : "one incoming edge") + ", got " +
-                 std::to_string(into.size()));
-      }
+      const bool two = LeaderCount(controller) == 2;
       if (two) {
         // Remark 2: collinear robots make G of the two-leader controllers singular.
         const auto& i = where.at(formation.edges[into[0]].from);
