@@ -45,6 +45,9 @@ FormationsConfig ReadFormationsConfig(const ConfigNode& n) {
   for (const ConfigNode& shape : n.Sequence("shapes")) f.shapes.push_back(ReadFormation(shape));
   f.initial = n.String("initial", f.shapes.empty() ? "" : f.shapes.front().name);
   f.on_obstacle = n.String("on_obstacle", f.on_obstacle);
+  f.switch_distance = n.Double("switch_distance_m", f.switch_distance, Range::Positive());
+  f.ahead_half_angle = n.Angle("ahead_half_angle_deg", f.ahead_half_angle, Range::OpenClosed(0, 180));
+  f.clear_time = n.Double("clear_s", f.clear_time, Range::NonNegative());
   return f;
 }
 

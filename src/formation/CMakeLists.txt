@@ -1,1 +1,9 @@
-# placeholder: no library here yet
+# Formations F = (g, r, H), control graphs, palettes and the switching strategy (paper §IV).
+omniform_library(formation
+  SOURCES
+    control_graph.cc
+    controller_choice.cc
+    follower_mode_selector.cc
+    formation_coordinator.cc
+    formation_shape.cc
+  DEPS omniform::config omniform::hybrid Eigen3::Eigen)

@@ -48,6 +48,9 @@ struct FormationsConfig {
   std::string initial;      ///< name of the formation at t = 0 (default: the first)
   std::string on_obstacle;  ///< formation to switch to near obstacles ("" = none; §VI-B.3)
   std::vector<FormationConfig> shapes;
+  double switch_distance = 1.5;     ///< [m] an obstacle ahead of R_1 nearer than this switches
+  double ahead_half_angle = 0.7854;  ///< [rad] "ahead": within this of R_1's heading (45°)
+  double clear_time = 2.0;          ///< [s] nothing ahead for this long switches back
 };
 
 // ---------------------------------------------------- control, switching

@@ -1,0 +1,99 @@
+#pragma once
+// FollowerModeSelector: the switching strategy S_w of §IV-A for one follower
+// R_j, generalized from the paper's three robots to n by visibility and range.
+//
+// In priority order, from what R_j itself measures:
+//  1. the collision detector fired                → CollisionRecovery;
+//  2. no leader i < j visible within r2           → AutonNavig
+//     (paper: (l13 > r2) & (l23 > r2), (l12 > r2) & (δ > δ_safe));
+//  3. an obstacle nearer than δ_safe on the side β_io < π of the leader
+//     line, the leader within r2                  → SD_ioC
+//     (paper, Fig. 7: (δ < δ_safe) & (β1o < π) & (l12 < r2)); once in it,
+//     it stays until δ > δ_safe (no rule of the paper fires in between);
+//  4. H asks for a two-leader controller (SSC or dilation) and both leaders
+//     are within r1 and not collinear (the triangle inequality holds)
+//                                                → that controller
+//     (paper, Fig. 6: (l13 < r1) & (l23 < r1) → S13S23C);
+//  5. otherwise SB_ijC with H's leader if it is within r2, else with the
+//     nearest leader within r2 (paper: (l13 < l23) & (l23 > r1) & (l13 < r2)
+//     → SB13C, and symmetrically SB23C).
+// Every boundary (r1, r2, δ_safe) is a Schmitt trigger entered at the
+// boundary and left `hysteresis` beyond it, and collinearity a trigger on the
+// angle between the two leaders' bearings, so that measurement noise cannot
+// make the choice chatter. The dwell time of a mode is the controller
+// automaton's business (hybrid/hybrid_automaton.h), not this class's.
+// Units: metres, radians (bearings in R_j's body frame).
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "omniform/config/formation_config.h"
+#include "omniform/formation/controller_choice.h"
+#include "omniform/hybrid/hysteresis.h"
+
+namespace omniform::formation {
+
+/// What R_j knows of one possible leader i < j this step.
+struct LeaderObservation {
+  int robot = 0;
+  bool visible = false;     ///< detected (or estimated) this step
+  double separation = 0.0;  ///< l_ij [m]
+  double bearing = 0.0;     ///< direction of R_i in R_j's body frame [rad]
+};
+
+/// The obstacle and collision detectors' output for R_j (obstacle_t).
+struct ObstacleObservation {
+  bool valid = false;      ///< an obstacle point was found
+  double distance = 0.0;   ///< δ [m]
+  double direction = 0.0;  ///< direction of the nearest point in R_j's body frame [rad]
+  bool collision = false;
+};
+
+struct FollowerObservation {
+  std::vector<LeaderObservation> leaders;  ///< robots i < j; absent = not seen
+  ObstacleObservation obstacle;
+};
+
+struct ModeDecision {
+  ControllerChoice choice;
+  std::string guard;  ///< the rule that decided, e.g. "l13 < r1 and l23 < r1"
+};
+
+class FollowerModeSelector {
+ public:
+  /// Smallest angle between two leaders' bearings (other than 0 or π) for
+  /// which a two-leader controller is used: the paper's 10° of §V-B, below
+  /// which the triangle is too thin for SSC (Remark 2).
+  static constexpr double kCollinearAngle = 10.0 * 3.14159265358979323846 / 180.0;
+
+  FollowerModeSelector(int follower, const config::SwitchingParams& params);
+
+  /// The mode for this step. `preferred` is what H asks of R_j
+  /// (ChoiceFromEdges of its incoming edges).
+  ModeDecision Decide(const FollowerObservation& observation, const ControllerChoice& preferred);
+
+  const ModeDecision& last() const { return last_; }
+
+ private:
+  struct LeaderTriggers {
+    hybrid::Hysteresis within_r1;
+    hybrid::Hysteresis within_r2;
+  };
+  LeaderTriggers& TriggersFor(int leader);
+  ControllerChoice Single(FollowerMode mode, int leader) const;
+
+  int follower_;
+  config::SwitchingParams params_;
+  double margin_;
+  std::map<int, LeaderTriggers> triggers_;
+  hybrid::Hysteresis obstacle_near_;
+  hybrid::Hysteresis thin_triangle_;  // on: the two leaders are (nearly) collinear seen from R_j
+  ModeDecision last_;
+};
+
+/// β_io of Fig. 7: the angle from the vector l_ij (leader → follower) to the
+/// vector δ (follower → nearest obstacle point), in [0, 2π).
+double ObstacleLeaderAngle(double leader_bearing, double obstacle_direction);
+
+}  // namespace omniform::formation

@@ -1,0 +1,137 @@
+#include "omniform/formation/follower_mode_selector.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace omniform::formation {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+config::SwitchingParams Params() {
+  config::SwitchingParams p;
+  p.r1 = 1.5;
+  p.r2 = 3.0;
+  p.delta_safe = 0.8;
+  p.delta_o = 0.5;
+  p.hysteresis = 0.05;
+  return p;
+}
+
+// R3 sees R1 at (l13, bearing b1) and R2 at (l23, bearing b2).
+FollowerObservation SeesBoth(double l13, double l23, double b1 = 2.6, double b2 = -2.6) {
+  FollowerObservation o;
+  o.leaders = {{1, true, l13, b1}, {2, true, l23, b2}};
+  return o;
+}
+
+const ControllerChoice kSsc{FollowerMode::kSeparationSeparation, 1, 2, 3};
+const ControllerChoice kSb12{FollowerMode::kSeparationBearing, 1, 0, 2};
+
+std::string Decide(double l13, double l23) {
+  FollowerModeSelector selector(3, Params());
+  return ToString(selector.Decide(SeesBoth(l13, l23), kSsc).choice);
+}
+
+TEST(FollowerModeSelector, ThirdRobotFollowsFig6) {
+  // (l13 < l23) & (l23 > r1) & (l13 < r2) -> SB13C
+  EXPECT_EQ("SB13C", Decide(1.0, 2.0));
+  EXPECT_EQ("SB13C", Decide(2.0, 2.5));
+  // (l13 > l23) & (l13 > r1) & (l23 < r2) -> SB23C
+  EXPECT_EQ("SB23C", Decide(2.0, 1.0));
+  EXPECT_EQ("SB23C", Decide(3.5, 2.9));
+  // (l13 < r1) & (l23 < r1) -> S13S23C
+  EXPECT_EQ("S13S23C", Decide(1.0, 1.2));
+  // (l13 > r2) & (l23 > r2) -> AutonNavig
+  EXPECT_EQ("AutonNavig", Decide(3.5, 4.0));
+}
+
+TEST(FollowerModeSelector, CollinearLeadersFallBackToSbc) {
+  FollowerModeSelector selector(3, Params());
+  // Both within r1 but seen 3° apart: SSC is not defined (Remark 2).
+  const ModeDecision d = selector.Decide(SeesBoth(1.0, 1.4, 3.0, 3.0 - 3.0 * kPi / 180), kSsc);
+  EXPECT_EQ("SB13C", ToString(d.choice));
+  EXPECT_NE(std::string::npos, d.guard.find("collinear"));
+  // Opening to 30° brings SSC back.
+  EXPECT_EQ("S13S23C", ToString(selector.Decide(SeesBoth(1.0, 1.4, 2.8, 2.8 - 30 * kPi / 180), kSsc).choice));
+}
+
+TEST(FollowerModeSelector, SecondRobotFollowsFig7) {
+  FollowerModeSelector selector(2, Params());
+  FollowerObservation o;
+  o.leaders = {{1, true, 1.0, kPi / 2}};  // R1 on R2's left
+  // (δ > δ_safe) & (l12 < r2) -> SB12C
+  o.obstacle = {true, 1.2, 0.0, false};
+  EXPECT_EQ("SB12C", ToString(selector.Decide(o, kSb12).choice));
+  // (δ < δ_safe) & (β1o < π) & (l12 < r2) -> SD12oC. l12 points from R1 to R2
+  // (towards -y of R2), δ straight ahead (+x): β1o = π/2.
+  o.obstacle = {true, 0.6, 0.0, false};
+  EXPECT_NEAR(kPi / 2, ObstacleLeaderAngle(kPi / 2, 0.0), 1e-12);
+  const ModeDecision sdoc = selector.Decide(o, kSb12);
+  EXPECT_EQ("SD12oC", ToString(sdoc.choice));
+  EXPECT_NE(std::string::npos, sdoc.guard.find("delta < delta_safe"));
+  // Still inside δ_safe + hysteresis: stays.
+  o.obstacle.distance = 0.83;
+  EXPECT_EQ("SD12oC", ToString(selector.Decide(o, kSb12).choice));
+  // Negotiated: back to SB12C.
+  o.obstacle.distance = 0.9;
+  EXPECT_EQ("SB12C", ToString(selector.Decide(o, kSb12).choice));
+  // (l12 > r2) & (δ > δ_safe) -> AutonNavig
+  o.leaders[0].separation = 3.5;
+  EXPECT_EQ("AutonNavig", ToString(selector.Decide(o, kSb12).choice));
+}
+
+TEST(FollowerModeSelector, ObstacleOnTheOtherSideOfTheLeaderLineIsNotSdoc) {
+  FollowerModeSelector selector(2, Params());
+  FollowerObservation o;
+  o.leaders = {{1, true, 1.0, kPi / 2}};
+  o.obstacle = {true, 0.6, kPi, false};  // behind: β1o = 3π/2 > π
+  EXPECT_EQ("SB12C", ToString(selector.Decide(o, kSb12).choice));
+}
+
+TEST(FollowerModeSelector, CollisionAndLostLeaders) {
+  FollowerModeSelector selector(3, Params());
+  FollowerObservation o = SeesBoth(1.0, 1.2);
+  o.obstacle.collision = true;
+  EXPECT_EQ("CollisionRecovery", ToString(selector.Decide(o, kSsc).choice));
+  // R1 occluded: R3 follows R2 alone.
+  FollowerObservation occluded = SeesBoth(1.0, 1.2);
+  occluded.leaders[0].visible = false;
+  EXPECT_EQ("SB23C", ToString(selector.Decide(occluded, kSsc).choice));
+  // Nobody visible: autonomous navigation; a NaN range counts as not seen.
+  FollowerObservation blind = SeesBoth(std::nan(""), 1.2);
+  blind.leaders[1].visible = false;
+  EXPECT_EQ("AutonNavig", ToString(selector.Decide(blind, kSsc).choice));
+  // H's leader of an SBC robot lost, another leader in range: use it.
+  FollowerModeSelector fourth(4, Params());
+  FollowerObservation four;
+  four.leaders = {{1, true, 2.0, 3.0}, {3, false, 1.0, 3.0}};
+  EXPECT_EQ("SB14C", ToString(fourth.Decide(four, {FollowerMode::kSeparationBearing, 3, 0, 4}).choice));
+}
+
+TEST(FollowerModeSelector, NoiseAtABoundaryDoesNotChatter) {
+  // l13 ramps slowly through r1 once while l23 stays inside; with noise of
+  // 1 cm a plain threshold switches many times, the selector once per way.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  FollowerModeSelector selector(3, Params());
+  int selector_switches = 0, threshold_switches = 0;
+  bool plain_inside = true;
+  ControllerChoice last = selector.Decide(SeesBoth(1.3, 1.2), kSsc).choice;
+  for (int k = 0; k <= 2000; ++k) {
+    const double l13 = 1.3 + 0.4 * std::sin(kPi * k / 2000.0) + noise(rng);  // up to 1.7 and back
+    const ControllerChoice now = selector.Decide(SeesBoth(l13, 1.2), kSsc).choice;
+    selector_switches += now != last;
+    last = now;
+    const bool inside = l13 < Params().r1;
+    threshold_switches += inside != plain_inside;
+    plain_inside = inside;
+  }
+  EXPECT_EQ(2, selector_switches);  // SSC -> SB23C -> SSC
+  EXPECT_GT(threshold_switches, 10);
+}
+
+}  // namespace
+}  // namespace omniform::formation

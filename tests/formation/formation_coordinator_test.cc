@@ -1,0 +1,81 @@
+#include "omniform/formation/formation_coordinator.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "omniform/config/scenario_config.h"
+
+namespace omniform::formation {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+config::FormationsConfig Formations() {
+  config::FormationsConfig f;
+  f.initial = "triangle";
+  f.on_obstacle = "in_line";
+  f.switch_distance = 1.5;
+  f.ahead_half_angle = kPi / 4;
+  f.clear_time = 2.0;
+  return f;
+}
+
+TEST(FormationCoordinator, TriangleToInLineAndBack) {
+  FormationCoordinator coordinator(Formations(), 0.05);
+  EXPECT_EQ("triangle", coordinator.current().formation);
+  const ObstacleObservation ahead{true, 1.2, 0.2, false};
+  const ObstacleObservation none{false, 0, 0, false};
+  auto d = coordinator.Update(0.0, none);
+  EXPECT_EQ("triangle", d.formation);
+  d = coordinator.Update(1.0, ahead);
+  EXPECT_TRUE(d.changed);
+  EXPECT_EQ("in_line", d.formation);
+  EXPECT_EQ(1, d.seq);
+  // Clear, but not yet for clear_s.
+  EXPECT_EQ("in_line", coordinator.Update(2.0, none).formation);
+  EXPECT_EQ("in_line", coordinator.Update(2.9, none).formation);
+  d = coordinator.Update(3.0, none);
+  EXPECT_EQ("triangle", d.formation);
+  EXPECT_EQ(2, d.seq);
+  EXPECT_TRUE(d.changed);
+}
+
+TEST(FormationCoordinator, ObstaclesBesideOrBehindDoNotSwitch) {
+  FormationCoordinator coordinator(Formations(), 0.05);
+  EXPECT_EQ("triangle", coordinator.Update(0.0, {true, 0.5, kPi / 2, false}).formation);
+  EXPECT_EQ("triangle", coordinator.Update(0.1, {true, 0.5, kPi, false}).formation);
+  EXPECT_EQ("triangle", coordinator.Update(0.2, {true, 2.0, 0.0, false}).formation);
+  EXPECT_EQ(0, coordinator.current().seq);
+}
+
+TEST(FormationCoordinator, NoiseAtTheSwitchDistanceDoesNotChatter) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  FormationCoordinator coordinator(Formations(), 0.05);
+  // The leader approaches an obstacle and then hovers about 1.5 m from it.
+  for (int k = 0; k < 400; ++k) {
+    const double distance = std::max(1.5, 3.0 - 0.01 * k) + noise(rng);
+    coordinator.Update(0.05 * k, {true, distance, 0.0, false});
+  }
+  EXPECT_EQ(1, coordinator.current().seq);
+}
+
+TEST(FormationCoordinator, WithoutOnObstacleNeverSwitches) {
+  config::FormationsConfig f = Formations();
+  f.on_obstacle = "";
+  FormationCoordinator coordinator(f, 0.05);
+  EXPECT_EQ("triangle", coordinator.Update(0.0, {true, 0.3, 0.0, false}).formation);
+}
+
+TEST(FormationCoordinator, ReadsItsSettingsFromThePaperConfig) {
+  const config::ScenarioConfig scenario =
+      config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
+  FormationCoordinator coordinator(scenario.formations, scenario.switching.hysteresis);
+  EXPECT_EQ(scenario.formations.initial, coordinator.current().formation);
+  const auto d = coordinator.Update(0.0, {true, scenario.formations.switch_distance * 0.5, 0.0, false});
+  EXPECT_EQ(scenario.formations.on_obstacle, d.formation);
+}
+
+}  // namespace
+}  // namespace omniform::formation
