@@ -47,6 +47,7 @@ CameraParams ReadCameraParams(const ConfigNode& n, const CameraParams& defaults)
   p.skew = n.Double("skew", p.skew, Range::Any());
   p.distortion = n.Array<4>("distortion", p.distortion, Range::Any());
   p.mount_height = n.Double("mount_height_m", p.mount_height, Range::Positive());
+  p.max_elevation = n.Angle("max_elevation_deg", p.max_elevation, Range::Closed(-89, 89));
   return p;
 }
 
@@ -54,6 +55,11 @@ CollarParams ReadCollarParams(const ConfigNode& n, const CollarParams& defaults)
   CollarParams p = defaults;
   p.radius = n.Double("radius_m", p.radius, Range::Positive());
   p.height = n.Double("height_m", p.height, Range::Positive());
+  p.band_height = n.Double("band_height_m", p.band_height, Range::Positive());
+  if (p.band_height / 2 >= p.height) {
+    n.Fail("band_height_m", "expected a band above the floor (band_height_m / 2 < height_m = " +
+                                std::to_string(p.height) + "), got " + std::to_string(p.band_height));
+  }
   return p;
 }
 

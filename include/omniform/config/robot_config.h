@@ -40,12 +40,14 @@ struct CameraParams {
   double skew = 0.0;                        ///< K(0,1), cv::omnidir's `s`
   std::array<double, 4> distortion{};       ///< k1, k2, p1, p2
   double mount_height = 0.40;               ///< [m] single viewpoint above the floor
+  double max_elevation = 0.3490659;         ///< [rad] the mirror's rim: highest ray above the horizon (20°)
 };
 
 /// The coloured collar a robot wears so that teammates can see it.
 struct CollarParams {
-  double radius = 0.10;  ///< [m]
-  double height = 0.20;  ///< [m] height of the collar's centre above the floor
+  double radius = 0.10;       ///< [m]
+  double height = 0.20;       ///< [m] height of the collar's centre above the floor
+  double band_height = 0.10;  ///< [m] vertical extent of the coloured band, centred at `height`
 };
 
 struct Pose2 {
