@@ -1,0 +1,56 @@
+#pragma once
+// SB_ijC, the separation–bearing (basic leader-following) controller of paper
+// §III-B, eqs. 2–4: follower R_j keeps separation l_ij^d and bearing ψ_ij^d
+// to leader R_i.
+//
+//   ż_j = G1(z_j) u_j + F1(z_j, u_i),   z_j = (l_ij, ψ_ij),  u = (v, ω)   (eq. 2)
+//   G1 = [ cos γ_ij        d sin γ_ij      ]    F1 = [ −v_i cos ψ_ij          ]
+//        [ −sin γ_ij / l   d cos γ_ij / l  ]         [ v_i sin ψ_ij / l − ω_i ]
+//   u_j = G1⁻¹ (p1 − F1),   p1 = (k1 (l^d − l), k2 (ψ^d − ψ))                (eq. 3)
+// so that ż_j = p1 (eq. 4). G1⁻¹ is used in its closed form
+//   G1⁻¹ = [ cos γ        −l sin γ     ]
+//          [ sin γ / d    l cos γ / d  ],  det G1 = d / l,
+// which never needs a numerical inverse. The bearing error ψ^d − ψ is wrapped
+// into (-π, π] so that the follower turns the short way.
+//
+// Feed-forward (§VI-B.2 compares both): with an estimate of the leader's
+// velocity u_i the law cancels F1 exactly; without one (std::nullopt) it is
+// pure feedback, u_j = G1⁻¹ p1, and ż_j = p1 + F1 — the steady lag the paper
+// reports in Figs. 14–15.
+//
+// Singularity: G1 is invertible for every l > 0 (det = d / l), but ψ is
+// undefined at l = 0 and F1 grows as 1/l, so the law returns kSingular when
+// l < SingularityParams::min_separation. The normalized block (rows at unit
+// norm, ω column divided by d) is a rotation: condition_number is 1.
+//
+// Frames and units: relative_state.h (l from the leader's centre to the
+// follower's reference point, ψ in the leader's frame); metres, seconds, radians.
+
+#include <optional>
+
+#include "omniform/controllers/controller_types.h"
+#include "omniform/controllers/relative_state.h"
+
+namespace omniform::controllers {
+
+/// z_j^d = (l_ij^d, ψ_ij^d).
+struct SeparationBearingTarget {
+  double separation = 1.0;  ///< l_ij^d [m], > 0
+  double bearing = 3.14159265358979323846;  ///< ψ_ij^d [rad]; π = straight behind the leader
+};
+
+/// Eq. 3: the follower's (v_j, ω_j). Throws std::invalid_argument on bad
+/// gains (ValidateGains); k1, k2 and d are used.
+ControlOutput SeparationBearingControl(const SeparationBearingState& state,
+                                       const SeparationBearingTarget& desired,
+                                       const std::optional<VelocityCommand>& leader_velocity,
+                                       const ControllerGains& gains,
+                                       const SingularityParams& singularity = {});
+
+/// u_j = G1⁻¹ (p − F1) for a given auxiliary input p = (p_l, p_ψ) and leader
+/// velocity (zero for pure feedback); no checks. The block the dilation and
+/// SSC laws share for R_2 and the convoy for every link.
+VelocityCommand SolveSeparationBearing(const SeparationBearingState& state, double p_separation,
+                                       double p_bearing, const VelocityCommand& leader_velocity, double d);
+
+}  // namespace omniform::controllers

@@ -1,0 +1,188 @@
+#pragma once
+// LeaderEkf: the decentralized leader observer of §V-A (Fig. 8). Follower R_j
+// estimates, from its own range and bearing measurements of leader R_i
+// (eq. 25) and its own commanded velocities (v_j, ω_j), the relative pose of
+// the leader and the leader's linear and angular velocity — the feed-forward
+// terms its controller needs. Pure core: no threads, no I/O, no clock; the
+// caller passes the time step. Units: metres, seconds, radians.
+//
+// State (n = 5), in this order:
+//   x = [ρ, β, φ, v_i, ω_i]
+//   ρ = ρ_ij  separation of the robots' reference points [m]
+//   β = β_ij  bearing of R_i in R_j's body frame, zero along R_j's heading,
+//             counter-clockwise positive [rad, wrapped to (−π, π]]
+//   φ = θ_i − θ_j  relative heading [rad, wrapped]
+//   v_i, ω_i  the leader's linear [m/s] and angular [rad/s] velocity
+// Input u = [v_j, ω_j], the follower's commanded velocities.
+//
+// Measurement (eq. 25): z = [ρ, β] with ρ² = (x_i−x_j)² + (y_i−y_j)² and
+//   β = atan2(y_i − y_j, x_i − x_j) − θ_j.
+// Eq. 25 adds a constant π/2, which only moves the zero of the camera's bearing;
+// detection_t.bearing is in the observer's body frame (zero along the heading),
+// so it is left out here. H = [I₂ 0] (what eq. 33 means once the state has
+// five entries). R = diag(range_sigma², bearing_sigma²) from the detection.
+//
+// Relative kinematics, derived from eqs. 1 and 25 (eqs. 26–27 of the extracted
+// paper text are garbled). Let Δp = p_i − p_j and λ = atan2(Δp) = θ_j + β. With
+// ṗ_i = v_i(cos θ_i, sin θ_i) and ṗ_j = v_j(cos θ_j, sin θ_j):
+//   ρ̇ = Δp·Δṗ/ρ       = v_i cos(φ − β) − v_j cos β
+//   λ̇ = (Δp × Δṗ)/ρ²  = (v_i sin(φ − β) + v_j sin β)/ρ
+//   β̇ = λ̇ − ω_j       = (v_i sin(φ − β) + v_j sin β)/ρ − ω_j
+//   φ̇ = ω_i − ω_j,  v̇_i = 0,  ω̇_i = 0   (+ process noise)
+// (the paper's α_ij = β_ij + θ_j − θ_i is −(φ − β)). Observability: with
+// v_i ≠ 0 the two measured rates fix (v_i, φ) and the change of φ fixes ω_i;
+// with v_i = 0 the relative heading is unobservable (its covariance stays
+// large, nothing diverges).
+//
+// Discrete model (eq. 29), exact for velocities held over the step: each
+// robot moves on its arc, d(v, ω) = v·(sin ωΔT/ω, (1 − cos ωΔT)/ω) in its own
+// frame (series near ω = 0). In R_j's old frame the leader ends at
+//   q = ρ(cos β, sin β) + Rot(φ) d(v_i, ω_i) − d(v_j, ω_j),
+// so ρ' = |q|, β' = atan2(q) − ω_jΔT, φ' = φ + (ω_i − ω_j)ΔT; v_i, ω_i held.
+// RelativeKinematics() is the continuous model above; Transition() is the
+// discrete one with its analytic Jacobians (both checked numerically in
+// tests/estimators/leader_ekf_test.cc).
+//
+// Process noise: the leader's velocities are random walks driven by white
+// accelerations (spectral densities σ_a², σ_α²: Q_vv = σ_a²ΔT, Q_ωω = σ_α²ΔT),
+// and the follower's executed velocities differ from the commanded ones by
+// held white errors (σ_vj, σ_ωj): Q += G_u diag(σ_vj², σ_ωj²) G_uᵀ, G_u = ∂F/∂u.
+//
+// Run-time outcomes are status values, never exceptions: a missing frame
+// predicts only (covariance grows); an innovation whose squared Mahalanobis
+// distance exceeds the gate (χ²₂ quantile, 13.82 = 99.9 % by default) is
+// rejected and reported; several rejections in a row, or a measurement after
+// more than `lost_after` seconds without one, re-initialize the filter from
+// the measurement; a non-finite measurement or command is rejected; a
+// non-finite or non-positive covariance (never expected) resets the filter.
+// Only bad parameters throw (std::invalid_argument naming the field).
+
+#include <Eigen/Core>
+
+namespace omniform::estimators {
+
+/// Settings of the leader observer; defaults fit the paper's trucks at ΔT = 50 ms.
+struct LeaderEkfParams {
+  double leader_acceleration_sigma = 0.05;          ///< σ_a, m/s² per √Hz (v_i random walk)
+  double leader_angular_acceleration_sigma = 0.05;  ///< σ_α, rad/s² per √Hz (ω_i random walk)
+  double follower_speed_sigma = 0.01;               ///< σ_vj, m/s, executed − commanded v_j
+  double follower_turn_rate_sigma = 0.01;           ///< σ_ωj, rad/s, executed − commanded ω_j
+  double initial_relative_heading = 0.0;            ///< prior mean of φ at (re-)initialization, rad
+  double initial_relative_heading_sigma = 0.7;      ///< rad
+  double initial_leader_speed = 0.0;                ///< prior mean of v_i, m/s
+  double initial_leader_speed_sigma = 0.5;          ///< m/s
+  double initial_leader_turn_rate = 0.0;            ///< prior mean of ω_i, rad/s
+  double initial_leader_turn_rate_sigma = 0.5;      ///< rad/s
+  double gate_chi_square = 13.8155;                 ///< χ²₂ at 99.9 %: larger innovations are outliers
+  int max_consecutive_rejections = 5;               ///< then re-initialize from the measurement
+  double lost_after = 1.0;                          ///< s without a measurement → kLost
+  double max_prediction_step = 0.05;                ///< s; a longer dt is integrated in sub-steps
+  double min_range = 0.05;                          ///< m; ρ is kept above (β is singular at 0)
+  double max_leader_speed = 5.0;                    ///< m/s; |v_i| is clamped (guard, not a model)
+  double max_leader_turn_rate = 10.0;               ///< rad/s; |ω_i| is clamped
+
+  /// Throws std::invalid_argument naming the first field out of range.
+  void Validate() const;
+};
+
+/// One range-bearing measurement of the leader (the fields of detection_t).
+struct RangeBearing {
+  double range = 0;          ///< m
+  double bearing = 0;        ///< rad, follower's body frame
+  double range_sigma = 0;    ///< m, > 0
+  double bearing_sigma = 0;  ///< rad, > 0
+};
+
+/// The follower's commanded velocities (command_t.v, command_t.omega).
+struct FollowerCommand {
+  double v = 0;      ///< m/s
+  double omega = 0;  ///< rad/s
+};
+
+/// Track state; the values are leader_estimate_t's STATUS_* constants.
+enum class LeaderTrack : int {
+  kUninitialized = 0,
+  kTracking = 1,    ///< a measurement was accepted this step
+  kPredicting = 2,  ///< no accepted measurement this step; covariance grows
+  kLost = 3,        ///< longer than lost_after without a measurement; do not use
+};
+
+/// What became of this step's measurement.
+enum class MeasurementOutcome {
+  kNone,           ///< no measurement was given
+  kAccepted,       ///< EKF update
+  kInitialized,    ///< first measurement: ρ, β from it, the rest from the prior
+  kReinitialized,  ///< after a long loss or repeated rejections
+  kGated,          ///< innovation outside the χ² gate: rejected as an outlier
+  kInvalid,        ///< non-finite value, non-positive range or sigma: rejected
+};
+
+/// Report of one Step().
+struct LeaderEkfStep {
+  LeaderTrack track = LeaderTrack::kUninitialized;
+  MeasurementOutcome measurement = MeasurementOutcome::kNone;
+  double innovation_chi_square = 0;  ///< νᵀS⁻¹ν of the measurement, 0 if none
+  bool command_invalid = false;      ///< non-finite command: the last valid one was used
+  bool dt_invalid = false;           ///< non-finite or negative dt: no prediction
+  bool reset_by_guard = false;       ///< the state became non-finite and was cleared
+};
+
+class LeaderEkf {
+ public:
+  static constexpr int kStateSize = 5;
+  static constexpr int kRho = 0, kBeta = 1, kRelativeHeading = 2, kLeaderSpeed = 3, kLeaderTurnRate = 4;
+  using Vector = Eigen::Matrix<double, kStateSize, 1>;
+  using Matrix = Eigen::Matrix<double, kStateSize, kStateSize>;
+  using InputMatrix = Eigen::Matrix<double, kStateSize, 2>;
+  using MeasurementMatrix = Eigen::Matrix<double, 2, kStateSize>;
+
+  /// Throws std::invalid_argument if params.Validate() does.
+  explicit LeaderEkf(const LeaderEkfParams& params = {});
+
+  /// One filter cycle: predict over dt [s] with the command held since the
+  /// previous step, then update with the measurement if one is given
+  /// (nullptr: the frame was missing, corrupt, or the leader not seen).
+  LeaderEkfStep Step(double dt, const FollowerCommand& command, const RangeBearing* measurement);
+
+  /// Forgets everything; the next measurement initializes.
+  void Clear();
+  /// Sets the estimate explicitly (e.g. from another source). Throws
+  /// std::invalid_argument for a non-finite mean or a covariance that is not
+  /// symmetric positive definite.
+  void Reset(const Vector& mean, const Matrix& covariance);
+
+  LeaderTrack track() const { return track_; }
+  bool initialized() const { return track_ != LeaderTrack::kUninitialized; }
+  const Vector& mean() const { return mean_; }
+  const Matrix& covariance() const { return covariance_; }
+  double seconds_since_measurement() const { return seconds_since_measurement_; }
+  const LeaderEkfParams& params() const { return params_; }
+
+  /// Continuous relative kinematics ẋ = f(x, u) (header comment), noise-free.
+  static Vector RelativeKinematics(const Vector& x, const FollowerCommand& u);
+  /// Discrete transition x(k+1) = F(x(k), u(k)) over dt, exact for held
+  /// velocities; fills the Jacobians ∂F/∂x and ∂F/∂u if non-null.
+  /// Precondition: x finite with ρ > 0 (the filter keeps ρ ≥ min_range).
+  static Vector Transition(const Vector& x, const FollowerCommand& u, double dt,
+                           Matrix* state_jacobian = nullptr, InputMatrix* input_jacobian = nullptr);
+  /// h(x) = [ρ, β]ᵀ and its Jacobian H = [I₂ 0].
+  static Eigen::Vector2d MeasurementModel(const Vector& x);
+  static MeasurementMatrix MeasurementJacobian();
+
+ private:
+  void Predict(double dt, const FollowerCommand& command);
+  MeasurementOutcome Update(const RangeBearing& measurement, double* chi_square);
+  void InitializeFrom(const RangeBearing& measurement, bool keep_velocity);
+  bool Guard();
+  bool Lost() const;  // clamps, wraps, symmetrizes; false if the state was non-finite and got cleared
+
+  LeaderEkfParams params_;
+  Vector mean_ = Vector::Zero();
+  Matrix covariance_ = Matrix::Identity();
+  LeaderTrack track_ = LeaderTrack::kUninitialized;
+  FollowerCommand last_valid_command_{};
+  double seconds_since_measurement_ = 0;
+  int consecutive_rejections_ = 0;
+};
+
+}  // namespace omniform::estimators

@@ -1,0 +1,101 @@
+#pragma once
+// SimulatorAgent: the live object that owns the SimWorld (DESIGN.md "Time",
+// "Processes and data flow"; issue 4 items 2, 4, 5).
+//
+// @system SimulatorAgent
+// @input  R<i>.CMD         (command_t) for every robot i
+// @output SIM.CLOCK        (sim_clock_t)   once per tick, before the tick's other messages
+//         R<i>.POSE_TRUTH  (pose_truth_t)  every robot, every tick
+//         R<i>.IMAGE       (frame_t)       every robot, every tick, when a FrameRenderer is given
+// @endsystem
+//
+// Time modes (config run.time_mode):
+//  - lockstep: publishes tick k, then steps as soon as every robot it waits
+//    for has answered with a CMD stamped k, or when lockstep_deadline (wall
+//    seconds) passes. A robot that missed tick k is counted; its truck keeps
+//    its last command for that one step, and stops if it misses the next
+//    one too. Deterministic for a given seed when no deadline passes.
+//  - realtime: steps every control period of wall time with the commands in.
+//  - fast: steps as fast as it can without waiting (open-loop tests).
+// Faults (config faults): restrain holds a truck in place; kill_link ignores
+// a robot's commands and withholds its frames; drop drops each of its
+// commands and frames with a probability (seeded); delay applies its
+// commands that many seconds later. A robot whose link is killed or delayed
+// is not waited for in lockstep.
+// The run ends when simulated time reaches duration: a last SIM.CLOCK with
+// running = false, then `on_finished` (on the agent's thread).
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "omniform/agents/live_object.h"
+#include "omniform/config/scenario_config.h"
+#include "omniform/messages/messages.h"
+#include "omniform/sim/sim_world.h"
+
+namespace omniform::sim {
+
+/// Fills the frame robot `robot` sees at the world's current state (issue 4
+/// item 3); frame.utime/robot/tick are set by the agent.
+using FrameRenderer = std::function<void(int robot, const SimWorld& world, omniform_msgs::frame_t* frame)>;
+
+struct SimulatorStats {
+  int64_t ticks = 0;
+  std::vector<uint64_t> missed_commands;   ///< per robot (index robot − 1)
+  std::vector<uint64_t> dropped_commands;  ///< by drop/kill_link faults
+  std::vector<uint64_t> withheld_frames;   ///< by drop/kill_link faults
+  uint64_t stale_commands = 0;             ///< stamped with another tick (lockstep)
+  double real_time_factor = 0.0;
+};
+
+class SimulatorAgent final : public agents::LiveObject {
+ public:
+  /// `wall_clock` times the agent (deadlines, real time); simulated time is
+  /// the world's. Throws what SimWorld throws for a bad world.
+  SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock, const config::ScenarioConfig& scenario,
+                 FrameRenderer renderer = nullptr, std::function<void()> on_finished = nullptr);
+  ~SimulatorAgent() override;
+
+  /// A copy of the counters (thread-safe).
+  SimulatorStats stats() const;
+  /// True once the run reached its duration.
+  bool finished() const { return finished_.load(); }
+
+ private:
+  struct PendingCommand {
+    int64_t apply_at_us = 0;
+    controllers::VelocityCommand command;
+  };
+
+  void OnStart() override;
+  void OnCommand(const omniform_msgs::command_t& command);
+  void CheckDeadline();
+  void Advance();
+  void PublishTick();
+  bool Awaited(int robot) const;
+  bool FaultActive(config::FaultType type, int robot, double time_s, const config::FaultConfig** fault = nullptr) const;
+  int64_t SimMicros() const { return tick_ * period_us_; }
+
+  config::ScenarioConfig scenario_;
+  SimWorld world_;
+  FrameRenderer renderer_;
+  std::function<void()> on_finished_;
+  int64_t period_us_;
+  int64_t tick_ = 0;
+  int64_t published_at_wall_us_ = 0;
+  int64_t started_at_wall_us_ = 0;
+  std::vector<bool> answered_;             // lockstep: CMD of tick_ in
+  std::vector<int> consecutive_misses_;
+  std::vector<controllers::VelocityCommand> latest_;
+  std::vector<std::deque<PendingCommand>> delayed_;
+  std::mt19937_64 rng_;
+  std::atomic<bool> finished_{false};
+  mutable std::mutex stats_mutex_;
+  SimulatorStats stats_;
+};
+
+}  // namespace omniform::sim

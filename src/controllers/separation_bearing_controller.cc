@@ -1,0 +1,36 @@
+#include "omniform/controllers/separation_bearing_controller.h"
+
+#include <cmath>
+
+#include "control_output.h"
+
+namespace omniform::controllers {
+
+VelocityCommand SolveSeparationBearing(const SeparationBearingState& state, double p_separation,
+                                       double p_bearing, const VelocityCommand& leader_velocity, double d) {
+  const double l = state.separation;
+  const double gamma = state.bearing + state.relative_heading;  // wrapping is not needed inside sin/cos
+  const double cos_gamma = std::cos(gamma);
+  const double sin_gamma = std::sin(gamma);
+  // q = p − F1
+  const double q1 = p_separation + leader_velocity.v * std::cos(state.bearing);
+  const double q2 = p_bearing - (leader_velocity.v * std::sin(state.bearing) / l - leader_velocity.omega);
+  return {cos_gamma * q1 - l * sin_gamma * q2, (sin_gamma * q1 + l * cos_gamma * q2) / d};
+}
+
+ControlOutput SeparationBearingControl(const SeparationBearingState& state,
+                                       const SeparationBearingTarget& desired,
+                                       const std::optional<VelocityCommand>& leader_velocity,
+                                       const ControllerGains& gains, const SingularityParams& singularity) {
+  ValidateGains(gains);
+  if (!internal::IsUsableDistance(state.separation, singularity)) {
+    return std::isnan(state.separation) ? internal::Invalid() : internal::Singular();
+  }
+  const double p_separation = gains.k1 * (desired.separation - state.separation);
+  const double p_bearing = gains.k2 * WrapAngle(desired.bearing - state.bearing);
+  return internal::Finish(
+      SolveSeparationBearing(state, p_separation, p_bearing, leader_velocity.value_or(VelocityCommand{}), gains.d),
+      1.0);
+}
+
+}  // namespace omniform::controllers

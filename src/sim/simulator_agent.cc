@@ -1,0 +1,201 @@
+#include "omniform/sim/simulator_agent.h"
+
+#include <cmath>
+
+namespace omniform::sim {
+
+namespace {
+// How often the lockstep deadline and the real-time period are looked at.
+constexpr int64_t kPollUs = 2000;
+}  // namespace
+
+SimulatorAgent::SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock,
+                               const config::ScenarioConfig& scenario, FrameRenderer renderer,
+                               std::function<void()> on_finished)
+    : LiveObject("simulator", bus, wall_clock),
+      scenario_(scenario),
+      world_(scenario),
+      renderer_(std::move(renderer)),
+      on_finished_(std::move(on_finished)),
+      period_us_(std::llround(scenario.run.control_period * 1e6)),
+      answered_(scenario.robots.size(), false),
+      consecutive_misses_(scenario.robots.size(), 0),
+      latest_(scenario.robots.size()),
+      delayed_(scenario.robots.size()),
+      rng_(static_cast<uint64_t>(scenario.run.seed) * 0x9E3779B97F4A7C15ULL + 1) {
+  const size_t n = scenario.robots.size();
+  stats_.missed_commands.assign(n, 0);
+  stats_.dropped_commands.assign(n, 0);
+  stats_.withheld_frames.assign(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    Subscribe<omniform_msgs::command_t>(messages::RobotChannel(static_cast<int>(i + 1), messages::kCommand),
+                                        [this](const omniform_msgs::command_t& c) { OnCommand(c); });
+  }
+  if (scenario.run.time_mode != config::TimeMode::kFast) {
+    AddTimer(kPollUs, [this] { CheckDeadline(); });
+  }
+}
+
+SimulatorAgent::~SimulatorAgent() { Stop(); }
+
+SimulatorStats SimulatorAgent::stats() const {
+  std::lock_guard lock(stats_mutex_);
+  return stats_;
+}
+
+void SimulatorAgent::OnStart() {
+  started_at_wall_us_ = NowMicros();
+  PublishTick();
+  if (scenario_.run.time_mode == config::TimeMode::kFast) Post([this] { Advance(); });
+}
+
+bool SimulatorAgent::FaultActive(config::FaultType type, int robot, double time_s,
+                                 const config::FaultConfig** found) const {
+  for (const config::FaultConfig& fault : scenario_.faults) {
+    if (fault.type == type && fault.robot == robot && time_s >= fault.start && time_s < fault.end) {
+      if (found != nullptr) *found = &fault;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool SimulatorAgent::Awaited(int robot) const {
+  const double t = world_.time();
+  return !FaultActive(config::FaultType::kKillLink, robot, t) &&
+         !FaultActive(config::FaultType::kDelay, robot, t) && !FaultActive(config::FaultType::kDrop, robot, t);
+}
+
+void SimulatorAgent::OnCommand(const omniform_msgs::command_t& message) {
+  const int robot = message.robot;
+  if (robot < 1 || robot > world_.robot_count()) return;
+  const size_t index = static_cast<size_t>(robot - 1);
+  const double t = world_.time();
+  const config::FaultConfig* fault = nullptr;
+  if (FaultActive(config::FaultType::kKillLink, robot, t) ||
+      (FaultActive(config::FaultType::kDrop, robot, t, &fault) &&
+       std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < fault->probability)) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.dropped_commands[index];
+    return;
+  }
+  if (finished_.load()) return;
+  const controllers::VelocityCommand command{message.v, message.omega};
+  if (FaultActive(config::FaultType::kDelay, robot, t, &fault)) {
+    delayed_[index].push_back({SimMicros() + std::llround(fault->delay * 1e6), command});
+    return;
+  }
+  const bool lockstep = scenario_.run.time_mode == config::TimeMode::kLockstep;
+  if (lockstep && message.tick != tick_) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.stale_commands;
+    return;
+  }
+  latest_[index] = command;
+  answered_[index] = true;
+  consecutive_misses_[index] = 0;
+  if (!lockstep) return;
+  for (int r = 1; r <= world_.robot_count(); ++r) {
+    if (Awaited(r) && !answered_[static_cast<size_t>(r - 1)]) return;
+  }
+  Advance();
+}
+
+void SimulatorAgent::CheckDeadline() {
+  if (finished_.load()) return;
+  const int64_t waited = NowMicros() - published_at_wall_us_;
+  if (scenario_.run.time_mode == config::TimeMode::kRealtime) {
+    if (waited >= period_us_) Advance();
+    return;
+  }
+  if (waited < std::llround(scenario_.run.lockstep_deadline * 1e6)) return;
+  // Deadline: whoever has not answered keeps its last command for this step,
+  // and stops if it missed the previous step too.
+  for (int r = 1; r <= world_.robot_count(); ++r) {
+    const size_t i = static_cast<size_t>(r - 1);
+    if (!Awaited(r) || answered_[i]) continue;
+    {
+      std::lock_guard lock(stats_mutex_);
+      ++stats_.missed_commands[i];
+    }
+    if (++consecutive_misses_[i] >= 2) latest_[i] = {};
+  }
+  Advance();
+}
+
+void SimulatorAgent::Advance() {
+  if (finished_.load()) return;
+  const double t = world_.time();
+  for (int r = 1; r <= world_.robot_count(); ++r) {
+    const size_t i = static_cast<size_t>(r - 1);
+    while (!delayed_[i].empty() && delayed_[i].front().apply_at_us <= SimMicros()) {
+      latest_[i] = delayed_[i].front().command;
+      delayed_[i].pop_front();
+    }
+    world_.SetRestrained(r, FaultActive(config::FaultType::kRestrain, r, t));
+    world_.SetCommand(r, latest_[i]);
+    answered_[i] = false;
+  }
+  world_.Step(scenario_.run.control_period);
+  ++tick_;
+  PublishTick();
+  if (scenario_.run.time_mode == config::TimeMode::kFast && !finished_.load()) {
+    Post([this] { Advance(); });
+  }
+}
+
+void SimulatorAgent::PublishTick() {
+  const int64_t utime = SimMicros();
+  const double elapsed_wall = static_cast<double>(NowMicros() - started_at_wall_us_) * 1e-6;
+  const bool running = world_.time() < scenario_.run.duration - 1e-9;
+  {
+    std::lock_guard lock(stats_mutex_);
+    stats_.ticks = tick_;
+    stats_.real_time_factor = elapsed_wall > 0 ? world_.time() / elapsed_wall : 0.0;
+  }
+  omniform_msgs::sim_clock_t clock{};
+  clock.utime = utime;
+  clock.tick = tick_;
+  clock.real_time_factor = stats().real_time_factor;
+  clock.running = running;
+  Publish(messages::kSimClockChannel, clock);
+  for (int r = 1; r <= world_.robot_count(); ++r) {
+    const TruckState truck = world_.Truck(r);
+    omniform_msgs::pose_truth_t truth{};
+    truth.utime = utime;
+    truth.robot = r;
+    truth.tick = tick_;
+    truth.x = truck.pose.x;
+    truth.y = truck.pose.y;
+    truth.theta = truck.pose.theta;
+    truth.v = truck.speed;
+    truth.omega = truck.angular_velocity;
+    Publish(messages::RobotChannel(r, messages::kPoseTruth), truth);
+  }
+  if (running && renderer_) {
+    for (int r = 1; r <= world_.robot_count(); ++r) {
+      const double t = world_.time();
+      const config::FaultConfig* fault = nullptr;
+      if (FaultActive(config::FaultType::kKillLink, r, t) ||
+          (FaultActive(config::FaultType::kDrop, r, t, &fault) &&
+           std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < fault->probability)) {
+        std::lock_guard lock(stats_mutex_);
+        ++stats_.withheld_frames[static_cast<size_t>(r - 1)];
+        continue;
+      }
+      omniform_msgs::frame_t frame{};
+      renderer_(r, world_, &frame);
+      frame.utime = utime;
+      frame.robot = r;
+      frame.tick = tick_;
+      Publish(messages::RobotChannel(r, messages::kImage), frame);
+    }
+  }
+  published_at_wall_us_ = NowMicros();
+  if (!running) {
+    finished_.store(true);
+    if (on_finished_) on_finished_();
+  }
+}
+
+}  // namespace omniform::sim

@@ -1,0 +1,11 @@
+# Kinematic integration with exact state, no Box2D (issue 3, "Tests that must hold").
+omniform_test(controllers_test
+  SOURCES
+    separation_bearing_controller_test.cc
+    separation_obstacle_controller_test.cc
+    triangle_controllers_test.cc
+    convoy_controller_test.cc
+    robot_models_test.cc
+    reactive_behaviours_test.cc
+    leader_reference_test.cc
+  DEPS omniform::controllers GTest::gmock)

@@ -1,0 +1,181 @@
+// The simulator agent's time modes and faults, with fake nodes over memq://.
+#include "omniform/sim/simulator_agent.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <thread>
+#include <map>
+#include <mutex>
+
+#include "agents/test_util.h"
+
+namespace omniform::sim {
+namespace {
+
+using omniform::testing::WaitFor;
+
+config::ScenarioConfig Scenario(int robots, config::TimeMode mode, double duration) {
+  config::ScenarioConfig scenario;
+  scenario.run.physics_step = 0.002;
+  scenario.run.control_period = 0.05;
+  scenario.run.duration = duration;
+  scenario.run.time_mode = mode;
+  scenario.run.lockstep_deadline = 2.0;
+  for (int i = 1; i <= robots; ++i) {
+    config::RobotConfig robot;
+    robot.id = i;
+    robot.start = {0.0, 1.0 * i, 0.0};
+    scenario.robots.push_back(robot);
+  }
+  return scenario;
+}
+
+// Answers every tick's POSE_TRUTH with a constant command stamped with the tick,
+// and remembers the truth it saw.
+class FakeNode final : public agents::LiveObject {
+ public:
+  FakeNode(agents::Bus& bus, agents::Clock& clock, int robot, double v, bool answers = true)
+      : LiveObject("fake_node_" + std::to_string(robot), bus, clock), robot_(robot), v_(v) {
+    Subscribe<omniform_msgs::pose_truth_t>(messages::RobotChannel(robot, messages::kPoseTruth),
+                                           [this, answers](const omniform_msgs::pose_truth_t& truth) {
+                                             {
+                                               std::lock_guard lock(mutex_);
+                                               truths_[truth.tick] = truth;
+                                             }
+                                             if (!answers) return;
+                                             omniform_msgs::command_t command{};
+                                             command.robot = robot_;
+                                             command.tick = truth.tick;
+                                             command.seq = truth.tick;
+                                             command.v = v_;
+                                             Publish(messages::RobotChannel(robot_, messages::kCommand), command);
+                                           });
+  }
+  ~FakeNode() override { Stop(); }
+  std::map<int64_t, omniform_msgs::pose_truth_t> truths() {
+    std::lock_guard lock(mutex_);
+    return truths_;
+  }
+
+ private:
+  int robot_;
+  double v_;
+  std::mutex mutex_;
+  std::map<int64_t, omniform_msgs::pose_truth_t> truths_;
+};
+
+struct RunResult {
+  SimulatorStats stats;
+  std::vector<std::map<int64_t, omniform_msgs::pose_truth_t>> truths;
+};
+
+RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> answers, double timeout_s = 60) {
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  std::vector<std::unique_ptr<FakeNode>> nodes;
+  for (size_t i = 0; i < scenario.robots.size(); ++i) {
+    nodes.push_back(std::make_unique<FakeNode>(bus, clock, static_cast<int>(i + 1), 0.4, answers[i]));
+  }
+  std::atomic<bool> done{false};
+  SimulatorAgent simulator(bus, clock, scenario, nullptr, [&] { done = true; });
+  bus.Start();
+  for (auto& node : nodes) node->Start();
+  simulator.Start();
+  EXPECT_TRUE(WaitFor([&] { return done.load(); }, timeout_s));
+  // Let every node see the last tick and answer it (a node that is not
+  // waited for may lag behind on a loaded machine).
+  const int64_t last_tick = simulator.stats().ticks;
+  for (auto& node : nodes) {
+    EXPECT_TRUE(WaitFor([&] { return node->truths().count(last_tick) == 1; }, timeout_s));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  simulator.Stop();
+  RunResult run;
+  run.stats = simulator.stats();
+  for (auto& node : nodes) {
+    node->Stop();
+    run.truths.push_back(node->truths());
+  }
+  bus.Stop();
+  return run;
+}
+
+TEST(SimulatorAgent, LockstepStepsOnEveryCommandAndIsDeterministic) {
+  const config::ScenarioConfig scenario = Scenario(3, config::TimeMode::kLockstep, 2.0);
+  const RunResult a = RunScenario(scenario, {true, true, true});
+  const RunResult b = RunScenario(scenario, {true, true, true});
+  EXPECT_EQ(40, a.stats.ticks);
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(0u, a.stats.missed_commands[static_cast<size_t>(r)]);
+    ASSERT_EQ(41u, a.truths[static_cast<size_t>(r)].size());  // ticks 0..40
+    const auto& last = a.truths[static_cast<size_t>(r)].at(40);
+    EXPECT_EQ(2000000, last.utime);
+    // 0.4 m/s for 2 s behind a 0.15 s lag (one tick late: the first command
+    // acts from tick 1): about 0.8 − 0.05·0.4 − 0.15·0.4 m.
+    EXPECT_NEAR(0.72, last.x, 0.03);
+    EXPECT_EQ(last.x, b.truths[static_cast<size_t>(r)].at(40).x);  // to the bit
+    EXPECT_EQ(last.theta, b.truths[static_cast<size_t>(r)].at(40).theta);
+  }
+}
+
+TEST(SimulatorAgent, ASilentRobotIsCountedAtTheDeadlineAndStops) {
+  config::ScenarioConfig scenario = Scenario(2, config::TimeMode::kLockstep, 0.5);
+  scenario.run.lockstep_deadline = 0.25;  // long enough that the answering robot is never late
+  const RunResult run = RunScenario(scenario, {true, false});
+  EXPECT_EQ(10, run.stats.ticks);
+  EXPECT_EQ(0u, run.stats.missed_commands[0]);
+  EXPECT_EQ(10u, run.stats.missed_commands[1]);
+  EXPECT_EQ(0.0, run.truths[1].at(10).x);  // never commanded: never moved
+  EXPECT_GT(run.truths[0].at(10).x, 0.05);
+}
+
+TEST(SimulatorAgent, RestrainedTruckHoldsStillForItsInterval) {
+  config::ScenarioConfig scenario = Scenario(2, config::TimeMode::kLockstep, 3.0);
+  config::FaultConfig restrain;
+  restrain.type = config::FaultType::kRestrain;
+  restrain.robot = 2;
+  restrain.start = 1.0;
+  restrain.end = 2.0;
+  scenario.faults.push_back(restrain);
+  const RunResult run = RunScenario(scenario, {true, true});
+  const auto& truth = run.truths[1];
+  // Held from the step that starts at t = 1.0 s (tick 20) to the one that starts at 2.0 s.
+  EXPECT_EQ(truth.at(21).x, truth.at(40).x);
+  EXPECT_GT(truth.at(20).x, truth.at(10).x);
+  EXPECT_GT(truth.at(60).x, truth.at(41).x);
+  EXPECT_GT(run.truths[0].at(40).x, run.truths[0].at(21).x);  // the other one drove on
+}
+
+TEST(SimulatorAgent, KilledLinkIgnoresCommandsAndIsNotWaitedFor) {
+  config::ScenarioConfig scenario = Scenario(2, config::TimeMode::kLockstep, 1.0);
+  config::FaultConfig kill;
+  kill.type = config::FaultType::kKillLink;
+  kill.robot = 1;
+  kill.start = 0.0;
+  kill.end = 10.0;
+  scenario.faults.push_back(kill);
+  const RunResult run = RunScenario(scenario, {true, true});
+  EXPECT_EQ(20, run.stats.ticks);
+  EXPECT_EQ(21u, run.stats.dropped_commands[0]);  // ticks 0..20 answered, all ignored
+  EXPECT_EQ(0.0, run.truths[0].at(20).x);
+  EXPECT_EQ(0u, run.stats.missed_commands[0]);
+}
+
+TEST(SimulatorAgent, FastModeRunsWithoutWaiting) {
+  const config::ScenarioConfig scenario = Scenario(1, config::TimeMode::kFast, 5.0);
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  std::atomic<bool> done{false};
+  SimulatorAgent simulator(bus, clock, scenario, nullptr, [&] { done = true; });
+  bus.Start();
+  simulator.Start();
+  ASSERT_TRUE(WaitFor([&] { return done.load(); }, 30));
+  simulator.Stop();
+  EXPECT_EQ(100, simulator.stats().ticks);
+  EXPECT_TRUE(simulator.finished());
+}
+
+}  // namespace
+}  // namespace omniform::sim
