@@ -1,0 +1,105 @@
+#pragma once
+// FollowerControl: the pure core of a follower's HybridController agent
+// (DESIGN.md "Hybrid modes", paper Fig. 1, §III–IV). One Step per control
+// period (ΔT = 50 ms):
+//  1. the switching strategy (FollowerModeSelector, Figs. 6–7) proposes a
+//     controller from what the robot's estimators say of its leaders and
+//     its obstacle detector says of the nearest obstacle;
+//  2. a hybrid automaton (hybrid/hybrid_automaton.h) decides whether to
+//     take it: main modes "formation" (submodes SBC, SSC, DILATION, each with
+//     the dwell time switching.dwell_s), "SDoC", "AutonNavig" and
+//     "CollisionRecovery"; leaving formation keeping for a safety mode is
+//     declared on the composite mode, so no submode's dwell delays it; a
+//     collision recovery runs its whole manoeuvre; every transition is
+//     recorded with the guard that fired and the Lyapunov value;
+//  3. the active mode's law gives (v, ω) — SB_ijC (eqs. 2–3) with the
+//     leader's estimated velocity as feed-forward, S_ij S_kj C (eqs. 20–21,
+//     R_j's rows), the dilation bearings (eqs. 15–16, R_j's rows), SD_oC
+//     (eqs. 12–13), autonomous navigation (stop, avoiding), or collision
+//     recovery (back off and turn); a singular law (Remark 2) gives a stop
+//     and the status, and the selector's next decision leaves the mode;
+//  4. the command is saturated to the truck's limits (explicit, reported).
+// Desired values come from the active FormationShape: its edge targets, and
+// for a pair that is not an edge of H (a fallback such as SB13C when H asks
+// for S13S23C) the shape's own (l, ψ), which is eq. 24's choice of ψ13^d.
+// Units: metres, seconds, radians; leader views in the follower's body frame.
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "omniform/config/scenario_config.h"
+#include "omniform/controllers/collision_recovery.h"
+#include "omniform/controllers/controller_types.h"
+#include "omniform/controllers/truck_limits.h"
+#include "omniform/formation/follower_mode_selector.h"
+#include "omniform/formation/formation_shape.h"
+#include "omniform/hybrid/transition_log.h"
+
+namespace omniform::formation {
+
+/// What R_j's observer of leader i estimates (leader_estimate_t).
+struct LeaderView {
+  int leader = 0;
+  bool usable = false;        ///< tracking, or predicting for less than the stale age
+  double range = 0.0;         ///< ρ [m], leader's centre from R_j's centre
+  double bearing = 0.0;       ///< β [rad], in R_j's body frame
+  double relative_heading = 0.0;  ///< θ_i − θ_j [rad]
+  double v = 0.0;             ///< leader's v [m/s]
+  double omega = 0.0;         ///< leader's ω [rad/s]
+  bool velocity_valid = false;
+};
+
+struct FollowerInputs {
+  double time_s = 0.0;
+  std::vector<LeaderView> leaders;
+  ObstacleObservation obstacle;
+};
+
+struct FollowerStep {
+  controllers::VelocityCommand command;       ///< saturated
+  controllers::SaturationReport saturation;
+  controllers::ControlStatus status = controllers::ControlStatus::kOk;
+  ControllerChoice choice;                    ///< the active mode and its leaders
+  std::string mode;                           ///< ToString(choice)
+  std::vector<hybrid::TransitionRecord> transitions;  ///< fired this step
+  std::string reason;                         ///< the selector's guard of the proposal
+  double lyapunov = std::numeric_limits<double>::quiet_NaN();  ///< eq. 8 (SBC) / eq. 23 where it applies
+};
+
+class FollowerControl {
+ public:
+  /// Throws std::invalid_argument for a robot that is not a follower of
+  /// `scenario`, or bad gains/limits.
+  FollowerControl(int robot, const config::ScenarioConfig& scenario, const FormationShape& formation);
+  ~FollowerControl();
+  FollowerControl(FollowerControl&&) noexcept;
+
+  /// Switches to another formation (TEAM.FORMATION); the next Step re-selects.
+  void SetFormation(const FormationShape& formation);
+  const FormationShape& formation() const { return formation_; }
+
+  FollowerStep Step(const FollowerInputs& inputs);
+
+  int robot() const { return robot_; }
+
+ private:
+  struct Machine;
+  controllers::ControlOutput Law(const ControllerChoice& choice, const FollowerInputs& inputs, double* lyapunov);
+
+  int robot_;
+  FormationShape formation_;
+  controllers::ControllerGains gains_;
+  controllers::TruckLimits limits_;
+  controllers::CollisionRecoveryParams recovery_;
+  double delta_o_;
+  double control_period_;
+  FollowerModeSelector selector_;
+  std::unique_ptr<Machine> machine_;
+  double previous_v_ = 0.0;
+};
+
+}  // namespace omniform::formation

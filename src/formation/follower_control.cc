@@ -1,0 +1,235 @@
+#include "omniform/formation/follower_control.h"
+
+#include <stdexcept>
+
+#include "omniform/controllers/autonomous_navigation.h"
+#include "omniform/controllers/config_adapters.h"
+#include "omniform/controllers/dilation_controller.h"
+#include "omniform/controllers/lyapunov_functions.h"
+#include "omniform/controllers/relative_state.h"
+#include "omniform/controllers/separation_bearing_controller.h"
+#include "omniform/controllers/separation_obstacle_controller.h"
+#include "omniform/controllers/separation_separation_controller.h"
+#include "omniform/hybrid/hybrid_automaton.h"
+
+namespace omniform::formation {
+
+namespace {
+
+struct Context {
+  ControllerChoice proposed;
+  bool recovery_done = false;
+  double lyapunov = std::numeric_limits<double>::quiet_NaN();
+};
+
+const char* ModeName(FollowerMode mode) {
+  switch (mode) {
+    case FollowerMode::kSeparationBearing: return "SBC";
+    case FollowerMode::kSeparationSeparation: return "SSC";
+    case FollowerMode::kDilation: return "DILATION";
+    case FollowerMode::kSeparationObstacle: return "SDoC";
+    case FollowerMode::kAutonomousNavigation: return "AutonNavig";
+    case FollowerMode::kCollisionRecovery: return "CollisionRecovery";
+  }
+  return "AutonNavig";
+}
+
+constexpr FollowerMode kFormationModes[] = {FollowerMode::kSeparationBearing, FollowerMode::kSeparationSeparation,
+                                            FollowerMode::kDilation};
+constexpr FollowerMode kOtherModes[] = {FollowerMode::kSeparationObstacle, FollowerMode::kAutonomousNavigation,
+                                        FollowerMode::kCollisionRecovery};
+
+}  // namespace
+
+struct FollowerControl::Machine {
+  using Automaton = hybrid::HybridAutomaton<Context, ControllerChoice>;
+  ControllerChoice current;
+  double entered_at = 0.0;
+  std::optional<Automaton> automaton;
+};
+
+FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenario, const FormationShape& formation)
+    : robot_(robot),
+      formation_(formation),
+      gains_(controllers::GainsFromConfig(scenario.gains)),
+      delta_o_(scenario.switching.delta_o),
+      control_period_(scenario.run.control_period),
+      selector_(robot, scenario.switching),
+      machine_(std::make_unique<Machine>()) {
+  if (robot < 2 || robot > static_cast<int>(scenario.robots.size())) {
+    throw std::invalid_argument("follower control: robot " + std::to_string(robot) + " is not a follower of '" +
+                                scenario.name + "'");
+  }
+  limits_ = controllers::TruckLimitsFromConfig(scenario.Robot(robot).truck);
+  controllers::ValidateTruckLimits(limits_);
+  machine_->current.follower = robot;
+  Machine* machine = machine_.get();
+  using Automaton = Machine::Automaton;
+  Automaton::Builder builder;
+  const auto flow = [machine](const Context&) { return machine->current; };
+  const auto enter = [machine](double time_s, const Context& context) {
+    machine->current = context.proposed;
+    machine->entered_at = time_s;
+  };
+  const auto proposes = [](FollowerMode mode) {
+    return [mode](const Context& context) { return context.proposed.mode == mode; };
+  };
+  const auto other_leaders = [machine](const Context& context) {
+    return context.proposed.mode == machine->current.mode && context.proposed != machine->current;
+  };
+  builder.AddMode("formation").SetInitialSubmode("SBC");
+  for (FollowerMode mode : kFormationModes) {
+    builder.AddMode(ModeName(mode), "formation").SetFlow(flow).SetOnEntry(enter).SetDwellTime(scenario.switching.dwell);
+  }
+  // No dwell on SDoC: its collision transition must not wait (δ_safe has hysteresis).
+  builder.AddMode("SDoC").SetFlow(flow).SetOnEntry(enter);
+  builder.AddMode("AutonNavig").SetFlow(flow).SetOnEntry(enter);
+  builder.AddMode("CollisionRecovery").SetFlow(flow).SetOnEntry(enter);
+  // Between formation-keeping controllers: declared on each submode, so its dwell applies.
+  for (FollowerMode from : kFormationModes) {
+    for (FollowerMode to : kFormationModes) {
+      if (from != to) builder.AddTransition(std::string("to_") + ModeName(to), ModeName(from), ModeName(to), proposes(to));
+    }
+    builder.AddTransition("leader_change", ModeName(from), ModeName(from), other_leaders).AllowSelfTransition();
+  }
+  // Out of formation keeping for obstacle, lost leaders or collision: on the composite mode.
+  for (FollowerMode to : kOtherModes) {
+    builder.AddTransition(std::string("to_") + ModeName(to), "formation", ModeName(to), proposes(to))
+        .SetPriority(to == FollowerMode::kCollisionRecovery ? 10 : 1);
+  }
+  // From the other main modes to anything the selector proposes.
+  for (FollowerMode from : kOtherModes) {
+    for (FollowerMode to : {FollowerMode::kSeparationBearing, FollowerMode::kSeparationSeparation, FollowerMode::kDilation,
+                            FollowerMode::kSeparationObstacle, FollowerMode::kAutonomousNavigation,
+                            FollowerMode::kCollisionRecovery}) {
+      if (from == to) continue;
+      Machine::Automaton::Predicate guard = proposes(to);
+      if (from == FollowerMode::kCollisionRecovery) {
+        // The back-off-and-turn manoeuvre is finished before anything else.
+        guard = [to](const Context& context) { return context.recovery_done && context.proposed.mode == to; };
+      }
+      builder.AddTransition(std::string("to_") + ModeName(to), ModeName(from), ModeName(to), guard)
+          .SetPriority(to == FollowerMode::kCollisionRecovery ? 10 : 1);
+    }
+    if (from != FollowerMode::kCollisionRecovery) {
+      builder.AddTransition("leader_change", ModeName(from), ModeName(from), other_leaders).AllowSelfTransition();
+    }
+  }
+  builder.SetInitialMode("AutonNavig");
+  builder.SetTransitionValue([](const Context& context) { return context.lyapunov; });
+  machine_->automaton.emplace(builder.Build());
+}
+
+FollowerControl::~FollowerControl() = default;
+FollowerControl::FollowerControl(FollowerControl&&) noexcept = default;
+
+void FollowerControl::SetFormation(const FormationShape& formation) { formation_ = formation; }
+
+controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, const FollowerInputs& inputs,
+                                                double* lyapunov) {
+  const auto view_of = [&](int leader) -> const LeaderView* {
+    for (const LeaderView& view : inputs.leaders) {
+      if (view.leader == leader && view.usable) return &view;
+    }
+    return nullptr;
+  };
+  const auto state_of = [&](const LeaderView& view) {
+    return controllers::SeparationBearingFromFollowerView(view.range, view.bearing, view.relative_heading, gains_.d);
+  };
+  const auto velocity_of = [](const LeaderView& view) -> std::optional<controllers::VelocityCommand> {
+    if (!view.velocity_valid) return std::nullopt;
+    return controllers::VelocityCommand{view.v, view.omega};
+  };
+  const auto desired = [&](int leader) {
+    const std::optional<SeparationBearing> edge = formation_.Target(leader, robot_);
+    return edge ? *edge : formation_.Desired(leader, robot_);
+  };
+  controllers::ControlOutput stop;
+  switch (choice.mode) {
+    case FollowerMode::kSeparationBearing: {
+      const LeaderView* view = view_of(choice.leader);
+      if (view == nullptr) return stop;
+      const SeparationBearing target = desired(choice.leader);
+      const controllers::SeparationBearingTarget goal{target.separation, target.bearing};
+      const auto state = state_of(*view);
+      *lyapunov = controllers::LeaderFollowerLyapunov(state, goal);
+      return controllers::SeparationBearingControl(state, goal, velocity_of(*view), gains_);
+    }
+    case FollowerMode::kSeparationSeparation:
+    case FollowerMode::kDilation: {
+      const LeaderView* first = view_of(choice.leader);
+      const LeaderView* second = view_of(choice.second_leader);
+      if (first == nullptr || second == nullptr) return stop;
+      const SeparationBearing a = desired(choice.leader), b = desired(choice.second_leader);
+      const controllers::VelocityCommand middle{second->v, second->omega};
+      const auto sa = state_of(*first), sb = state_of(*second);
+      // V3 of eq. 23 without its orientation term: the separation errors.
+      *lyapunov = 0.5 * (std::pow(a.separation - sa.separation, 2) + std::pow(b.separation - sb.separation, 2));
+      if (choice.mode == FollowerMode::kSeparationSeparation) {
+        return controllers::SeparationSeparationFollowerControl(sa, sb, a.separation, b.separation, velocity_of(*first),
+                                                                middle, gains_);
+      }
+      return controllers::DilationFollowerControl(sa, sb, a.bearing, b.bearing, velocity_of(*first), middle, gains_);
+    }
+    case FollowerMode::kSeparationObstacle: {
+      const LeaderView* view = view_of(choice.leader);
+      if (view == nullptr || !inputs.obstacle.valid) return stop;
+      const double x = inputs.obstacle.distance * std::cos(inputs.obstacle.direction);
+      const double y = inputs.obstacle.distance * std::sin(inputs.obstacle.direction);
+      const SeparationBearing target = desired(choice.leader);
+      return controllers::SeparationObstacleControl(state_of(*view), controllers::ObstacleStateFromBodyPoint(x, y, gains_.d),
+                                                    {target.separation, delta_o_}, velocity_of(*view), gains_);
+    }
+    case FollowerMode::kAutonomousNavigation: {
+      controllers::ObstacleReading reading;
+      reading.valid = inputs.obstacle.valid;
+      reading.nearest = {inputs.obstacle.distance * std::cos(inputs.obstacle.direction),
+                         inputs.obstacle.distance * std::sin(inputs.obstacle.direction)};
+      controllers::ControlOutput out;
+      out.command = controllers::NavigateAutonomously(std::nullopt, reading, {});
+      return out;
+    }
+    case FollowerMode::kCollisionRecovery: {
+      controllers::ControlOutput out;
+      out.command = controllers::RecoverFromCollision(inputs.time_s - machine_->entered_at, inputs.obstacle.direction,
+                                                      recovery_)
+                        .command;
+      return out;
+    }
+  }
+  return stop;
+}
+
+FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
+  FollowerStep step;
+  // What H asks of this robot in the active formation.
+  const ControlGraph& graph = formation_.graph();
+  const ControllerChoice preferred = robot_ <= graph.robot_count() && !graph.Leaders(robot_).empty()
+                                         ? ChoiceFromEdges(robot_, graph.ControllerOf(robot_), graph.Leaders(robot_))
+                                         : ControllerChoice{FollowerMode::kAutonomousNavigation, 0, 0, robot_};
+  FollowerObservation observation;
+  for (const LeaderView& view : inputs.leaders) {
+    observation.leaders.push_back({view.leader, view.usable, view.range, view.bearing});
+  }
+  observation.obstacle = inputs.obstacle;
+  const ModeDecision decision = selector_.Decide(observation, preferred);
+  step.reason = decision.guard;
+
+  Context context;
+  context.proposed = decision.choice;
+  context.recovery_done = machine_->current.mode != FollowerMode::kCollisionRecovery ||
+                          controllers::RecoverFromCollision(inputs.time_s - machine_->entered_at, 0.0, recovery_).done;
+  machine_->automaton->Step(inputs.time_s, context);
+  step.transitions = machine_->automaton->DrainTransitions();
+  step.choice = machine_->current;
+  step.mode = ToString(step.choice);
+
+  const controllers::ControlOutput law = Law(step.choice, inputs, &step.lyapunov);
+  step.status = law.status;
+  step.saturation = controllers::SaturateCommand(law.command, limits_, previous_v_, control_period_);
+  step.command = step.saturation.command;
+  previous_v_ = step.command.v;
+  return step;
+}
+
+}  // namespace omniform::formation
