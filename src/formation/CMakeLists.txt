@@ -2,9 +2,10 @@
 omniform_library(formation
   SOURCES
     control_graph.cc
+    controller_agents.cc
     controller_choice.cc
     follower_control.cc
     follower_mode_selector.cc
     formation_coordinator.cc
     formation_shape.cc
-  DEPS omniform::config omniform::controllers omniform::hybrid Eigen3::Eigen)
+  DEPS omniform::agents omniform::config omniform::controllers omniform::hybrid Eigen3::Eigen)

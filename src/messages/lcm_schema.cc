@@ -293,8 +293,9 @@ class Walker {
       return field.dimensions.empty() ? DecodeStatus::kTruncated : DecodeStatus::kBadLength;
     }
     if (field.primitive == LcmPrimitive::kBoolean) {
-      // The decoder stores the byte in a bool: any value but 0 or 1 would be
-      // undefined behaviour the first time it is read.
+      // LCM's boolean is 0 or 1 on the wire. lcm-gen's C++ keeps it in an
+      // int8_t, so another byte is no undefined behaviour, but it is not an
+      // LCM boolean: a sender that writes 2 is not speaking this type.
       for (size_t i = 0; i < static_cast<size_t>(bytes); ++i) {
         if (data_[pos_ + i] > 1) return DecodeStatus::kBadValue;
       }

@@ -3,3 +3,5 @@ omniform_test(formation_test
           formation_coordinator_test.cc follower_control_test.cc
   DEPS omniform::formation)
 target_compile_definitions(formation_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+omniform_test(controller_agents_test SOURCES controller_agents_test.cc DEPS omniform::formation LABELS threaded)
+target_compile_definitions(controller_agents_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

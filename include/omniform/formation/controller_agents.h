@@ -1,0 +1,136 @@
+#pragma once
+// The control agents of a robot (DESIGN.md "Processes and data flow"): thin
+// live objects over FollowerControl, the leader's reference g(t) or reactive
+// explorer, and FormationCoordinator.
+//
+// @system FollowerController (robot j ≥ 2)
+// @input  R<j>.LEADER_ESTIMATE (leader_estimate_t) one per observed leader per frame
+// @input  R<j>.OBSTACLE        (obstacle_t)         when use_obstacles
+// @input  TEAM.FORMATION       (formation_t)        the active shape (by name, from the config)
+// @output R<j>.CMD             (command_t)          one per frame, stamped with its tick
+// @output R<j>.MODE            (mode_t)             on every transition
+// @endsystem
+//
+// @system LeaderController (robot 1)
+// @input  R1.DETECTIONS (detections_t) the frame clock of robot 1 (its tick and utime)
+// @input  R1.OBSTACLE   (obstacle_t)   when use_obstacles
+// @output R1.CMD, R1.MODE
+// @endsystem
+//
+// @system Coordinator (on robot 1)
+// @input  R1.OBSTACLE    (obstacle_t)
+// @output TEAM.FORMATION (formation_t) at start, on every change, and once a second
+// @endsystem
+//
+// Ticks: a controller answers frame k once every input of frame k is in
+// (all observed leaders' estimates, and the obstacle reading when used), so
+// that a lockstep run is deterministic whatever order the inputs arrive in.
+// If a later frame completes first, the older one is dropped (counted).
+// An estimate that is not TRACKING, or PREDICTING for longer than
+// stale_input_age, is not used: the mode logic sees that leader as lost.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+
+#include "omniform/agents/live_object.h"
+#include "omniform/config/scenario_config.h"
+#include "omniform/controllers/leader_reference.h"
+#include "omniform/controllers/truck_limits.h"
+#include "omniform/formation/follower_control.h"
+#include "omniform/formation/formation_coordinator.h"
+#include "omniform/messages/messages.h"
+
+namespace omniform::formation {
+
+struct ControllerAgentParams {
+  bool use_obstacles = false;      ///< wait for, and use, R<i>.OBSTACLE of each frame
+  double stale_input_age = 0.25;   ///< [s]
+};
+
+class FollowerController final : public agents::LiveObject {
+ public:
+  /// `leaders`: the robots this follower's LeaderObserver estimates.
+  FollowerController(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario, int robot,
+                     std::set<int> leaders, ControllerAgentParams params = {});
+  ~FollowerController() override;
+
+  uint64_t commands() const { return commands_.load(); }
+  uint64_t dropped_frames() const { return dropped_frames_.load(); }
+
+ private:
+  struct Frame {
+    int64_t utime = 0;
+    std::map<int, omniform_msgs::leader_estimate_t> estimates;
+    std::optional<omniform_msgs::obstacle_t> obstacle;
+  };
+  void OnEstimate(const omniform_msgs::leader_estimate_t& estimate);
+  void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
+  void OnFormation(const omniform_msgs::formation_t& formation);
+  void TryFrame(int64_t tick);
+
+  config::ScenarioConfig scenario_;
+  int robot_;
+  std::set<int> leaders_;
+  ControllerAgentParams params_;
+  FollowerControl control_;
+  std::string formation_name_;
+  std::map<int64_t, Frame> pending_;
+  int64_t last_tick_ = -1;
+  int64_t seq_ = 0;
+  std::atomic<uint64_t> commands_{0};
+  std::atomic<uint64_t> dropped_frames_{0};
+};
+
+class LeaderController final : public agents::LiveObject {
+ public:
+  LeaderController(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario,
+                   ControllerAgentParams params = {});
+  ~LeaderController() override;
+
+  uint64_t commands() const { return commands_.load(); }
+
+ private:
+  void OnDetections(const omniform_msgs::detections_t& detections);
+  void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
+  void TryFrame(int64_t tick);
+
+  config::ScenarioConfig scenario_;
+  ControllerAgentParams params_;
+  std::optional<controllers::LeaderReference> reference_;
+  controllers::TruckLimits limits_;
+  std::map<int64_t, int64_t> frame_utime_;  // tick -> utime, detections in
+  std::map<int64_t, omniform_msgs::obstacle_t> obstacles_;
+  int64_t last_tick_ = -1;
+  int64_t seq_ = 0;
+  double previous_v_ = 0.0;
+  std::string mode_;
+  std::atomic<uint64_t> commands_{0};
+};
+
+class Coordinator final : public agents::LiveObject {
+ public:
+  Coordinator(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario);
+  ~Coordinator() override;
+
+  int seq() const { return seq_.load(); }
+
+ private:
+  void OnStart() override;
+  void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
+  void PublishFormation(int64_t tick);
+
+  config::ScenarioConfig scenario_;
+  FormationCoordinator coordinator_;
+  std::atomic<int> seq_{0};
+  int64_t last_tick_ = 0;
+};
+
+/// The formation_t of a config's formation (shape vectors and edges with
+/// their desired values), as the Coordinator publishes it.
+omniform_msgs::formation_t FormationMessage(const config::ScenarioConfig& scenario, const std::string& name, int seq,
+                                            int64_t tick, int64_t utime);
+
+}  // namespace omniform::formation

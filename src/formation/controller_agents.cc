@@ -1,0 +1,263 @@
+#include "omniform/formation/controller_agents.h"
+
+#include <cmath>
+
+#include "omniform/controllers/config_adapters.h"
+#include "omniform/controllers/reactive_explorer.h"
+
+namespace omniform::formation {
+
+namespace {
+
+using messages::RobotChannel;
+
+omniform_msgs::mode_t ModeMessage(int robot, int64_t tick, int64_t utime, const std::string& mode,
+                                  const std::string& previous, const std::string& guard, double lyapunov) {
+  omniform_msgs::mode_t m{};
+  m.utime = utime;
+  m.robot = robot;
+  m.tick = tick;
+  m.mode = mode;
+  m.previous = previous;
+  m.guard = guard;
+  m.lyapunov_valid = std::isfinite(lyapunov);
+  m.lyapunov = std::isfinite(lyapunov) ? lyapunov : 0.0;
+  return m;
+}
+
+omniform_msgs::command_t CommandMessage(int robot, int64_t tick, int64_t utime, int64_t seq,
+                                        const controllers::SaturationReport& saturation) {
+  omniform_msgs::command_t c{};
+  c.utime = utime;
+  c.robot = robot;
+  c.tick = tick;
+  c.seq = seq;
+  c.v = saturation.command.v;
+  c.omega = saturation.command.omega;
+  c.saturated = saturation.Any();
+  return c;
+}
+
+ObstacleObservation ObservationOf(const omniform_msgs::obstacle_t& o) {
+  return {o.valid != 0, o.distance, o.direction, o.collision != 0};
+}
+
+const config::FormationConfig& FormationOrThrow(const config::ScenarioConfig& scenario, const std::string& name) {
+  const config::FormationConfig* formation = scenario.Formation(name);
+  if (formation == nullptr) throw std::invalid_argument("no formation '" + name + "' in " + scenario.source);
+  return *formation;
+}
+
+}  // namespace
+
+omniform_msgs::formation_t FormationMessage(const config::ScenarioConfig& scenario, const std::string& name, int seq,
+                                            int64_t tick, int64_t utime) {
+  const FormationShape shape = FormationShape::FromConfig(FormationOrThrow(scenario, name), scenario.gains.d);
+  omniform_msgs::formation_t f{};
+  f.utime = utime;
+  f.tick = tick;
+  f.seq = seq;
+  f.shape = name;
+  f.num_robots = static_cast<int16_t>(shape.robot_count());
+  for (int r = 1; r <= shape.robot_count(); ++r) {
+    f.shape_x.push_back(shape.ShapeVector(r).x());
+    f.shape_y.push_back(shape.ShapeVector(r).y());
+  }
+  for (const EdgeTarget& target : shape.targets()) {
+    omniform_msgs::formation_edge_t e{};
+    e.from_robot = target.from;
+    e.to_robot = target.to;
+    e.controller = static_cast<int8_t>(target.controller);  // the enum's order is the message's
+    e.desired_l = target.desired.separation;
+    e.desired_psi = target.desired.bearing;
+    f.edges.push_back(e);
+  }
+  f.num_edges = static_cast<int16_t>(f.edges.size());
+  f.scale = 1.0;
+  return f;
+}
+
+// ------------------------------------------------------------ follower
+
+FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario,
+                                       int robot, std::set<int> leaders, ControllerAgentParams params)
+    : LiveObject("follower_controller_" + std::to_string(robot), bus, clock),
+      scenario_(scenario),
+      robot_(robot),
+      leaders_(std::move(leaders)),
+      params_(params),
+      control_(robot, scenario,
+               FormationShape::FromConfig(FormationOrThrow(scenario, scenario.formations.initial), scenario.gains.d)),
+      formation_name_(scenario.formations.initial) {
+  Subscribe<omniform_msgs::leader_estimate_t>(RobotChannel(robot, messages::kLeaderEstimate),
+                                              [this](const omniform_msgs::leader_estimate_t& e) { OnEstimate(e); });
+  if (params_.use_obstacles) {
+    Subscribe<omniform_msgs::obstacle_t>(RobotChannel(robot, messages::kObstacle),
+                                         [this](const omniform_msgs::obstacle_t& o) { OnObstacle(o); });
+  }
+  Subscribe<omniform_msgs::formation_t>(messages::kTeamFormationChannel,
+                                        [this](const omniform_msgs::formation_t& f) { OnFormation(f); });
+}
+
+FollowerController::~FollowerController() { Stop(); }
+
+void FollowerController::OnEstimate(const omniform_msgs::leader_estimate_t& estimate) {
+  if (estimate.robot != robot_ || leaders_.count(estimate.leader) == 0 || estimate.tick <= last_tick_) return;
+  Frame& frame = pending_[estimate.tick];
+  frame.utime = estimate.utime;
+  frame.estimates[estimate.leader] = estimate;
+  TryFrame(estimate.tick);
+}
+
+void FollowerController::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
+  if (obstacle.robot != robot_ || obstacle.tick <= last_tick_) return;
+  pending_[obstacle.tick].obstacle = obstacle;
+  TryFrame(obstacle.tick);
+}
+
+void FollowerController::OnFormation(const omniform_msgs::formation_t& formation) {
+  if (formation.shape == formation_name_) return;
+  const config::FormationConfig* config = scenario_.Formation(formation.shape);
+  if (config == nullptr) return;  // not ours to follow: keep the current one
+  control_.SetFormation(FormationShape::FromConfig(*config, scenario_.gains.d));
+  formation_name_ = formation.shape;
+}
+
+void FollowerController::TryFrame(int64_t tick) {
+  auto it = pending_.find(tick);
+  if (it == pending_.end()) return;
+  const Frame& frame = it->second;
+  if (frame.estimates.size() < leaders_.size() || (params_.use_obstacles && !frame.obstacle)) return;
+  FollowerInputs inputs;
+  inputs.time_s = static_cast<double>(frame.utime) * 1e-6;
+  for (const auto& [leader, e] : frame.estimates) {
+    LeaderView view;
+    view.leader = leader;
+    const bool fresh = e.status == omniform_msgs::leader_estimate_t::STATUS_TRACKING ||
+                       (e.status == omniform_msgs::leader_estimate_t::STATUS_PREDICTING &&
+                        e.seconds_since_measurement < params_.stale_input_age);
+    view.usable = fresh && std::isfinite(e.rho) && std::isfinite(e.beta);
+    view.range = e.rho;
+    view.bearing = e.beta;
+    view.relative_heading = e.relative_heading;
+    view.v = e.leader_v;
+    view.omega = e.leader_omega;
+    view.velocity_valid = view.usable && std::isfinite(e.leader_v) && std::isfinite(e.leader_omega);
+    inputs.leaders.push_back(view);
+  }
+  if (frame.obstacle) inputs.obstacle = ObservationOf(*frame.obstacle);
+  const FollowerStep step = control_.Step(inputs);
+  Publish(RobotChannel(robot_, messages::kCommand), CommandMessage(robot_, tick, frame.utime, seq_++, step.saturation));
+  commands_.fetch_add(1);
+  for (const hybrid::TransitionRecord& t : step.transitions) {
+    Publish(RobotChannel(robot_, messages::kMode),
+            ModeMessage(robot_, tick, frame.utime, step.mode, t.from_leaf, t.guard + ": " + step.reason, t.value));
+  }
+  // Older incomplete frames will never be answered now.
+  for (auto older = pending_.begin(); older != pending_.end() && older->first < tick;) {
+    dropped_frames_.fetch_add(1);
+    older = pending_.erase(older);
+  }
+  pending_.erase(tick);
+  last_tick_ = tick;
+}
+
+// -------------------------------------------------------------- leader
+
+LeaderController::LeaderController(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario,
+                                   ControllerAgentParams params)
+    : LiveObject("leader_controller", bus, clock), scenario_(scenario), params_(params) {
+  limits_ = controllers::TruckLimitsFromConfig(scenario.Robot(1).truck);
+  if (scenario.leader.mode == config::LeaderMode::kPath) {
+    reference_.emplace(controllers::LeaderReferenceFromConfig(scenario.leader,
+                                                             controllers::PoseFromConfig(scenario.Robot(1).start)));
+  }
+  Subscribe<omniform_msgs::detections_t>(RobotChannel(1, messages::kDetections),
+                                         [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
+  if (params_.use_obstacles) {
+    Subscribe<omniform_msgs::obstacle_t>(RobotChannel(1, messages::kObstacle),
+                                         [this](const omniform_msgs::obstacle_t& o) { OnObstacle(o); });
+  }
+}
+
+LeaderController::~LeaderController() { Stop(); }
+
+void LeaderController::OnDetections(const omniform_msgs::detections_t& detections) {
+  if (detections.robot != 1 || detections.tick <= last_tick_) return;
+  frame_utime_[detections.tick] = detections.utime;
+  TryFrame(detections.tick);
+}
+
+void LeaderController::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
+  if (obstacle.robot != 1 || obstacle.tick <= last_tick_) return;
+  obstacles_[obstacle.tick] = obstacle;
+  TryFrame(obstacle.tick);
+}
+
+void LeaderController::TryFrame(int64_t tick) {
+  const auto frame = frame_utime_.find(tick);
+  if (frame == frame_utime_.end()) return;
+  const auto obstacle = obstacles_.find(tick);
+  if (params_.use_obstacles && obstacle == obstacles_.end()) return;
+  const int64_t utime = frame->second;
+  const double t = static_cast<double>(utime) * 1e-6;
+  controllers::VelocityCommand wanted;
+  std::string mode;
+  if (reference_) {
+    // g(t): the reference's own (v, ω), open loop: the leader has no
+    // position sensor (no GPS) to close a loop on.
+    wanted = reference_->At(t).velocity;
+    mode = t < reference_->Duration() ? "FollowReference" : "ReferenceDone";
+  } else {
+    controllers::ObstacleReading reading;
+    if (obstacle != obstacles_.end() && obstacle->second.valid) {
+      reading.valid = true;
+      reading.nearest = {obstacle->second.nearest_x, obstacle->second.nearest_y};
+    }
+    wanted = controllers::ExploreReactively(reading, controllers::ExplorerParamsFromConfig(scenario_.leader.explorer));
+    mode = "Explore";
+  }
+  const controllers::SaturationReport saturation =
+      controllers::SaturateCommand(wanted, limits_, previous_v_, scenario_.run.control_period);
+  previous_v_ = saturation.command.v;
+  Publish(RobotChannel(1, messages::kCommand), CommandMessage(1, tick, utime, seq_++, saturation));
+  commands_.fetch_add(1);
+  if (mode != mode_) {
+    Publish(RobotChannel(1, messages::kMode), ModeMessage(1, tick, utime, mode, mode_, mode_.empty() ? "initial" : "reference ended", NAN));
+    mode_ = mode;
+  }
+  frame_utime_.erase(frame_utime_.begin(), frame_utime_.upper_bound(tick));
+  obstacles_.erase(obstacles_.begin(), obstacles_.upper_bound(tick));
+  last_tick_ = tick;
+}
+
+// --------------------------------------------------------- coordinator
+
+Coordinator::Coordinator(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario)
+    : LiveObject("coordinator", bus, clock),
+      scenario_(scenario),
+      coordinator_(scenario.formations, scenario.switching.hysteresis) {
+  Subscribe<omniform_msgs::obstacle_t>(RobotChannel(1, messages::kObstacle),
+                                       [this](const omniform_msgs::obstacle_t& o) { OnObstacle(o); });
+  AddTimer(1000000, [this] { PublishFormation(last_tick_); });
+}
+
+Coordinator::~Coordinator() { Stop(); }
+
+void Coordinator::OnStart() { PublishFormation(0); }
+
+void Coordinator::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
+  last_tick_ = obstacle.tick;
+  const FormationCoordinator::Decision decision =
+      coordinator_.Update(static_cast<double>(obstacle.utime) * 1e-6, ObservationOf(obstacle));
+  if (decision.changed) PublishFormation(obstacle.tick);
+}
+
+void Coordinator::PublishFormation(int64_t tick) {
+  const FormationCoordinator::Decision& current = coordinator_.current();
+  seq_.store(current.seq);
+  Publish(messages::kTeamFormationChannel,
+          FormationMessage(scenario_, current.formation, current.seq, tick, NowMicros()));
+}
+
+}  // namespace omniform::formation

@@ -1,0 +1,135 @@
+// Wiring of the control agents over memq://: inputs of a frame in, one
+// command of that frame out, modes published, formations followed.
+#include "omniform/formation/controller_agents.h"
+
+#include <gtest/gtest.h>
+
+#include <mutex>
+#include <vector>
+
+#include "agents/test_util.h"
+
+namespace omniform::formation {
+namespace {
+
+using omniform::testing::WaitFor;
+constexpr double kPi = 3.14159265358979323846;
+
+config::ScenarioConfig Paper() {
+  return config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
+}
+
+template <typename Message>
+class Collector final : public agents::LiveObject {
+ public:
+  Collector(agents::Bus& bus, agents::Clock& clock, const std::string& channel) : LiveObject("collector", bus, clock) {
+    Subscribe<Message>(channel, [this](const Message& m) {
+      std::lock_guard lock(mutex_);
+      messages_.push_back(m);
+    });
+  }
+  ~Collector() override { Stop(); }
+  std::vector<Message> messages() {
+    std::lock_guard lock(mutex_);
+    return messages_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Message> messages_;
+};
+
+omniform_msgs::leader_estimate_t Estimate(int follower, int leader, int64_t tick, double rho, double beta) {
+  omniform_msgs::leader_estimate_t e{};
+  e.utime = tick * 50000;
+  e.robot = follower;
+  e.leader = leader;
+  e.tick = tick;
+  e.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
+  e.rho = rho;
+  e.beta = beta;
+  e.leader_v = 0.3;
+  return e;
+}
+
+TEST(ControllerAgents, FollowerAnswersEachCompleteFrameOnce) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  FollowerController three(bus, clock, scenario, 3, {1, 2});
+  Collector<omniform_msgs::command_t> commands(bus, clock, "R3.CMD");
+  Collector<omniform_msgs::mode_t> modes(bus, clock, "R3.MODE");
+  bus.Start();
+  three.Start();
+  commands.Start();
+  modes.Start();
+  // Frame 4 from R1's observer only: incomplete, no command yet.
+  bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 4, 1.0, 2.6));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(commands.messages().empty());
+  // Frame 5 complete: answered, and frame 4 is dropped for good.
+  bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, 5, 1.0, -2.6));
+  bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 5, 1.0, 2.6));
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 1; }));
+  EXPECT_EQ(5, commands.messages()[0].tick);
+  EXPECT_EQ(250000, commands.messages()[0].utime);
+  ASSERT_TRUE(WaitFor([&] { return !modes.messages().empty(); }));
+  EXPECT_EQ("S13S23C", modes.messages().back().mode);
+  EXPECT_EQ(1u, three.dropped_frames());
+  // A late estimate of frame 4 is ignored.
+  bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, 4, 1.0, -2.6));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(1u, commands.messages().size());
+}
+
+TEST(ControllerAgents, LeaderFollowsItsReferenceOnItsOwnFrames) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  LeaderController leader(bus, clock, scenario);
+  Collector<omniform_msgs::command_t> commands(bus, clock, "R1.CMD");
+  bus.Start();
+  leader.Start();
+  commands.Start();
+  for (int64_t tick = 1; tick <= 40; ++tick) {
+    omniform_msgs::detections_t d{};
+    d.robot = 1;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    bus.Publish("R1.DETECTIONS", d);
+  }
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 40; }));
+  // The config's first segment is a line at 0.3 m/s; the truck accelerates at most 1 m/s².
+  EXPECT_NEAR(0.3, commands.messages().back().v, 1e-9);
+  EXPECT_NEAR(0.0, commands.messages().back().omega, 1e-9);
+  EXPECT_LE(commands.messages()[0].v, scenario.Robot(1).truck.max_acceleration * 0.05 + 1e-12);
+  EXPECT_TRUE(commands.messages()[0].saturated);
+}
+
+TEST(ControllerAgents, CoordinatorPublishesTheFormationAndItsChanges) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  Coordinator coordinator(bus, clock, scenario);
+  Collector<omniform_msgs::formation_t> formations(bus, clock, "TEAM.FORMATION");
+  bus.Start();
+  formations.Start();
+  coordinator.Start();
+  ASSERT_TRUE(WaitFor([&] { return !formations.messages().empty(); }));
+  EXPECT_EQ("triangle", formations.messages()[0].shape);
+  EXPECT_EQ(3, formations.messages()[0].num_edges);
+  omniform_msgs::obstacle_t ahead{};
+  ahead.robot = 1;
+  ahead.tick = 10;
+  ahead.utime = 500000;
+  ahead.valid = true;
+  ahead.distance = 0.8;
+  ahead.direction = 0.1;
+  bus.Publish("R1.OBSTACLE", ahead);
+  ASSERT_TRUE(WaitFor([&] { return formations.messages().back().shape == "in_line"; }));
+  EXPECT_EQ(1, formations.messages().back().seq);
+  EXPECT_NEAR(kPi, formations.messages().back().edges[0].desired_psi, 1e-12);
+}
+
+}  // namespace
+}  // namespace omniform::formation
