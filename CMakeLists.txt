@@ -49,7 +49,7 @@ include(OmniformLcm)
 enable_testing()
 
 # Every folder by default; a developer may build a subset while others are mid-edit.
-set(OMNIFORM_AREAS "messages;agents;hybrid;config;controllers;formation;estimators;vision;sim" CACHE STRING "Library folders under src/ to build")
+set(OMNIFORM_AREAS "messages;agents;hybrid;config;controllers;formation;estimators;vision;sim;nodes;report" CACHE STRING "Library folders under src/ to build")
 foreach(area ${OMNIFORM_AREAS})
   add_subdirectory(src/${area})
 endforeach()

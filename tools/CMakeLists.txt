@@ -9,6 +9,10 @@ target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS})
 set(bench_sources formation_bench.cc bench/benchmark.cc bench/bus_bench.cc)
 set(bench_deps omniform::agents omniform_cli)
 foreach(area controllers formation estimators vision sim)
+  # The vision benchmark draws its frames with the simulator's renderer.
+  if(area STREQUAL "vision" AND NOT TARGET omniform_sim)
+    continue()
+  endif()
   if(TARGET omniform_${area} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/${area}_bench.cc)
     list(APPEND bench_sources bench/${area}_bench.cc)
     list(APPEND bench_deps omniform::${area})
@@ -17,7 +21,17 @@ endforeach()
 omniform_tool(formation_bench SOURCES ${bench_sources} DEPS ${bench_deps})
 target_include_directories(formation_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-if(TARGET omniform_config)
+if(TARGET omniform_nodes)
   omniform_tool(formation_node SOURCES formation_node.cc
-    DEPS omniform::agents omniform::config omniform_cli)
+    DEPS omniform::agents omniform::config omniform::nodes omniform_cli)
+endif()
+
+if(TARGET omniform_report)
+  omniform_tool(formation_report SOURCES formation_report.cc
+    DEPS omniform::report omniform_cli)
+endif()
+
+if(TARGET omniform_nodes AND TARGET omniform_sim)
+  omniform_tool(formation_sim SOURCES formation_sim.cc
+    DEPS omniform::nodes omniform::sim omniform::config omniform_cli ${OpenCV_LIBS})
 endif()

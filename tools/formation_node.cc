@@ -1,10 +1,11 @@
 // formation_node --robot I CONFIG: one robot's agents in one process
 // (DESIGN.md "Processes and data flow").
 //
-// Today it validates the whole config (exit 2 on any error, before a thread
-// starts), joins the bus at --lcm-url, announces the robot with a heartbeat
-// and, with --log, records every channel. The perception, estimation and
-// control agents join it as their issues land; nothing here pretends they run.
+// It validates the whole config (exit 2 on any error, before a thread
+// starts), joins the bus at --lcm-url and runs robot I's agents
+// (nodes/robot_node.h: perception, estimation, control, heartbeat) against
+// whatever publishes R<I>.IMAGE — formation_sim, or the bridge on a truck —
+// and, with --log, records every channel.
 //
 // Exit codes: 0 done (duration reached, SIGINT or SIGTERM), 1 an agent failed,
 // 2 bad arguments or config.
@@ -17,10 +18,10 @@
 #include "cli/command_line.h"
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
-#include "omniform/agents/heartbeat_agent.h"
 #include "omniform/agents/log_recorder.h"
 #include "omniform/agents/process.h"
 #include "omniform/config/scenario_config.h"
+#include "omniform/nodes/robot_node.h"
 
 namespace {
 
@@ -94,22 +95,28 @@ int main(int argc, char** argv) {
       return cli::kExitBadInput;
     }
   }
-  agents::HeartbeatAgent heartbeat(*bus, wall_clock, run_clock, robot, "formation_node");
+  std::unique_ptr<nodes::RobotNode> node;
+  try {
+    node = std::make_unique<nodes::RobotNode>(*bus, run_clock, wall_clock, scenario, robot);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "formation_node: %s: %s\n", config_path.c_str(), e.what());
+    return cli::kExitBadInput;
+  }
 
   bus->Start();
   if (recorder) recorder->Start();
-  heartbeat.Start();
+  node->Start();
   if (!quiet) {
-    std::fprintf(stderr,
-                 "formation_node: robot %d of '%s' (%zu robots) on %s, %s clock; running: heartbeat%s. "
-                 "Perception, estimation and control agents are not built yet.\n",
-                 robot, scenario.name.c_str(), scenario.robots.size(), bus->url().c_str(),
-                 clock_name.c_str(), recorder ? ", log recorder" : "");
+    std::string names;
+    for (const std::string& name : node->AgentNames()) names += (names.empty() ? "" : ", ") + name;
+    std::fprintf(stderr, "formation_node: robot %d of '%s' (%zu robots) on %s, %s clock; agents: %s%s\n", robot,
+                 scenario.name.c_str(), scenario.robots.size(), bus->url().c_str(), clock_name.c_str(), names.c_str(),
+                 recorder ? "; log recorder" : "");
   }
 
   const agents::ExitRequest request = agents::WaitForExit(duration);
   // Producers first, then the recorder, so that the log holds the last words.
-  heartbeat.Stop();
+  node->Stop();
   if (recorder) {
     // Let the dispatch thread hand over what is already published.
     const auto settle = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
@@ -118,8 +125,8 @@ int main(int argc, char** argv) {
   }
   bus->Stop();
   if (!quiet) {
-    std::fprintf(stderr, "formation_node: stopped (%s); %lld heartbeats", request.reason.c_str(),
-                 static_cast<long long>(heartbeat.sent()));
+    std::fprintf(stderr, "formation_node: stopped (%s); %llu handler errors", request.reason.c_str(),
+                 static_cast<unsigned long long>(node->HandlerErrors()));
     if (recorder) {
       std::fprintf(stderr, "; log %s: %llu messages written, %llu dropped, %llu write errors",
                    recorder->path().c_str(), static_cast<unsigned long long>(recorder->written()),

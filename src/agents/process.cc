@@ -8,6 +8,7 @@
 #include <chrono>
 #include <ctime>
 #include <mutex>
+#include <optional>
 
 namespace omniform::agents {
 
@@ -43,7 +44,7 @@ void RequestExit(int exit_code, const std::string& reason) {
 
 bool ExitRequested() { return g_requested_flag.load(); }
 
-ExitRequest WaitForExit(double timeout_s) {
+std::optional<ExitRequest> WaitForExitFor(double seconds) {
   const sigset_t set = TerminationSignals();
   const auto start = std::chrono::steady_clock::now();
   // Polls at 20 Hz: RequestExit() comes from agent threads, signals from
@@ -55,14 +56,22 @@ ExitRequest WaitForExit(double timeout_s) {
       RequestExit(0, signal_number == SIGINT ? "SIGINT" : "SIGTERM");
       break;
     }
-    if (timeout_s >= 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= timeout_s) {
-      RequestExit(0, "timeout");
-      break;
+    if (seconds >= 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= seconds) {
+      return std::nullopt;
     }
   }
   // A second Ctrl-C during shutdown now takes the default action: the user
   // can always kill a process that does not stop.
+  pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
+  std::lock_guard lock(g_mutex);
+  return g_request;
+}
+
+ExitRequest WaitForExit(double timeout_s) {
+  if (const std::optional<ExitRequest> request = WaitForExitFor(timeout_s)) return *request;
+  RequestExit(0, "timeout");
+  const sigset_t set = TerminationSignals();
   pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
   std::lock_guard lock(g_mutex);
   return g_request;

@@ -10,6 +10,7 @@ omniform_library(config
     formation_config.cc
     leader_config.cc
     world_config.cc
+    estimator_config.cc
     scenario_config.cc
     scenario_validation.cc
     control_graph_rules.cc

@@ -42,6 +42,7 @@ ScenarioConfig ReadScenario(const ConfigReader& reader) {
   for (const ConfigNode& o : root.Sequence("objects")) c.objects.push_back(ReadObjectConfig(o));
   c.sensing = ReadSensingParams(root.Map("sensing"));
   for (const ConfigNode& f : root.Sequence("faults")) c.faults.push_back(ReadFaultConfig(f));
+  c.estimators = ReadEstimatorConfig(root.Map("estimators"));
   c.report.settle = root.Map("report").Double("settle_s", c.report.settle, Range::NonNegative());
   return c;
 }

@@ -89,6 +89,8 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
       control_(robot, scenario,
                FormationShape::FromConfig(FormationOrThrow(scenario, scenario.formations.initial), scenario.gains.d)),
       formation_name_(scenario.formations.initial) {
+  Subscribe<omniform_msgs::detections_t>(RobotChannel(robot, messages::kDetections),
+                                         [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
   Subscribe<omniform_msgs::leader_estimate_t>(RobotChannel(robot, messages::kLeaderEstimate),
                                               [this](const omniform_msgs::leader_estimate_t& e) { OnEstimate(e); });
   if (params_.use_obstacles) {
@@ -100,6 +102,14 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
 }
 
 FollowerController::~FollowerController() { Stop(); }
+
+void FollowerController::OnDetections(const omniform_msgs::detections_t& detections) {
+  if (detections.robot != robot_ || detections.tick <= last_tick_) return;
+  Frame& frame = pending_[detections.tick];
+  frame.utime = detections.utime;
+  frame.rejected = detections.frame_rejected != 0;
+  TryFrame(detections.tick);
+}
 
 void FollowerController::OnEstimate(const omniform_msgs::leader_estimate_t& estimate) {
   if (estimate.robot != robot_ || leaders_.count(estimate.leader) == 0 || estimate.tick <= last_tick_) return;
@@ -127,7 +137,9 @@ void FollowerController::TryFrame(int64_t tick) {
   auto it = pending_.find(tick);
   if (it == pending_.end()) return;
   const Frame& frame = it->second;
-  if (frame.estimates.size() < leaders_.size() || (params_.use_obstacles && !frame.obstacle)) return;
+  if (!frame.rejected || frame.estimates.size() < leaders_.size()) return;
+  if (params_.use_obstacles && !*frame.rejected && !frame.obstacle) return;
+  if (frame.obstacle) last_obstacle_ = frame.obstacle;
   FollowerInputs inputs;
   inputs.time_s = static_cast<double>(frame.utime) * 1e-6;
   for (const auto& [leader, e] : frame.estimates) {
@@ -145,13 +157,20 @@ void FollowerController::TryFrame(int64_t tick) {
     view.velocity_valid = view.usable && std::isfinite(e.leader_v) && std::isfinite(e.leader_omega);
     inputs.leaders.push_back(view);
   }
-  if (frame.obstacle) inputs.obstacle = ObservationOf(*frame.obstacle);
+  if (last_obstacle_) inputs.obstacle = ObservationOf(*last_obstacle_);
   const FollowerStep step = control_.Step(inputs);
   Publish(RobotChannel(robot_, messages::kCommand), CommandMessage(robot_, tick, frame.utime, seq_++, step.saturation));
   commands_.fetch_add(1);
-  for (const hybrid::TransitionRecord& t : step.transitions) {
+  // One MODE per frame that changed the mode: the guards that fired (an
+  // initial entry and a switch may come in one step), the selector's reason,
+  // and V at the switch.
+  if (!step.transitions.empty() && step.mode != mode_) {
+    std::string guards;
+    for (const hybrid::TransitionRecord& t : step.transitions) guards += (guards.empty() ? "" : ", ") + t.guard;
     Publish(RobotChannel(robot_, messages::kMode),
-            ModeMessage(robot_, tick, frame.utime, step.mode, t.from_leaf, t.guard + ": " + step.reason, t.value));
+            ModeMessage(robot_, tick, frame.utime, step.mode, mode_, guards + ": " + step.reason,
+                        step.transitions.back().value));
+    mode_ = step.mode;
   }
   // Older incomplete frames will never be answered now.
   for (auto older = pending_.begin(); older != pending_.end() && older->first < tick;) {
@@ -184,7 +203,7 @@ LeaderController::~LeaderController() { Stop(); }
 
 void LeaderController::OnDetections(const omniform_msgs::detections_t& detections) {
   if (detections.robot != 1 || detections.tick <= last_tick_) return;
-  frame_utime_[detections.tick] = detections.utime;
+  frames_[detections.tick] = {detections.utime, detections.frame_rejected != 0};
   TryFrame(detections.tick);
 }
 
@@ -195,11 +214,12 @@ void LeaderController::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
 }
 
 void LeaderController::TryFrame(int64_t tick) {
-  const auto frame = frame_utime_.find(tick);
-  if (frame == frame_utime_.end()) return;
+  const auto frame = frames_.find(tick);
+  if (frame == frames_.end()) return;
   const auto obstacle = obstacles_.find(tick);
-  if (params_.use_obstacles && obstacle == obstacles_.end()) return;
-  const int64_t utime = frame->second;
+  if (params_.use_obstacles && !frame->second.rejected && obstacle == obstacles_.end()) return;
+  if (obstacle != obstacles_.end()) last_obstacle_ = obstacle->second;
+  const int64_t utime = frame->second.utime;
   const double t = static_cast<double>(utime) * 1e-6;
   controllers::VelocityCommand wanted;
   std::string mode;
@@ -210,9 +230,9 @@ void LeaderController::TryFrame(int64_t tick) {
     mode = t < reference_->Duration() ? "FollowReference" : "ReferenceDone";
   } else {
     controllers::ObstacleReading reading;
-    if (obstacle != obstacles_.end() && obstacle->second.valid) {
+    if (last_obstacle_ && last_obstacle_->valid) {
       reading.valid = true;
-      reading.nearest = {obstacle->second.nearest_x, obstacle->second.nearest_y};
+      reading.nearest = {last_obstacle_->nearest_x, last_obstacle_->nearest_y};
     }
     wanted = controllers::ExploreReactively(reading, controllers::ExplorerParamsFromConfig(scenario_.leader.explorer));
     mode = "Explore";
@@ -226,7 +246,7 @@ void LeaderController::TryFrame(int64_t tick) {
     Publish(RobotChannel(1, messages::kMode), ModeMessage(1, tick, utime, mode, mode_, mode_.empty() ? "initial" : "reference ended", NAN));
     mode_ = mode;
   }
-  frame_utime_.erase(frame_utime_.begin(), frame_utime_.upper_bound(tick));
+  frames_.erase(frames_.begin(), frames_.upper_bound(tick));
   obstacles_.erase(obstacles_.begin(), obstacles_.upper_bound(tick));
   last_tick_ = tick;
 }

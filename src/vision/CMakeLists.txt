@@ -1,4 +1,6 @@
-# Camera model, YUV look-up-table segmentation, blobs, collar geometry (DESIGN.md, "Vision").
+# Camera model, YUV look-up-table segmentation, blobs, collar geometry,
+# obstacle/collision and corrupt-frame detectors, and the perception agents
+# (DESIGN.md, "Vision").
 omniform_library(vision
   SOURCES
     image_view.cc
@@ -7,4 +9,9 @@ omniform_library(vision
     catadioptric_camera.cc
     collar_footprint_model.cc
     teammate_detector.cc
-  DEPS omniform::config Eigen3::Eigen ${OpenCV_LIBS})
+    frame_decoder.cc
+    corrupt_frame_detector.cc
+    obstacle_detector.cc
+    color_blob_extractor.cc
+    edge_obstacle_detector.cc
+  DEPS omniform::config omniform::agents omniform::messages Eigen3::Eigen ${OpenCV_LIBS})

@@ -63,13 +63,24 @@ TEST(ControllerAgents, FollowerAnswersEachCompleteFrameOnce) {
   three.Start();
   commands.Start();
   modes.Start();
-  // Frame 4 from R1's observer only: incomplete, no command yet.
+  const auto frame = [&](int64_t tick) {
+    omniform_msgs::detections_t d{};
+    d.robot = 3;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    bus.Publish("R3.DETECTIONS", d);
+  };
+  // Frame 4 with R1's estimate only: incomplete, no command yet.
+  frame(4);
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 4, 1.0, 2.6));
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_TRUE(commands.messages().empty());
   // Frame 5 complete: answered, and frame 4 is dropped for good.
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, 5, 1.0, -2.6));
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 5, 1.0, 2.6));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_TRUE(commands.messages().empty());  // nor without its own frame's detections
+  frame(5);
   ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 1; }));
   EXPECT_EQ(5, commands.messages()[0].tick);
   EXPECT_EQ(250000, commands.messages()[0].utime);

@@ -5,3 +5,10 @@ if(TARGET formation_node)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(formation_node_test formation_node)
 endif()
+if(TARGET formation_sim)
+  omniform_test(formation_sim_test SOURCES formation_sim_test.cc DEPS omniform::messages omniform::controllers
+                LABELS threaded TIMEOUT 900)
+  target_compile_definitions(formation_sim_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(formation_sim_test formation_sim)
+endif()

@@ -54,9 +54,11 @@ TEST_P(FormationNodeSignal, StopsWithinOneSecondFlushesTheLogAndExitsZero) {
   EXPECT_LT(result.seconds_after_signal, 1.0) << result.stderr_text;
   EXPECT_THAT(result.stderr_text, HasSubstr(GetParam() == SIGINT ? "SIGINT" : "SIGTERM"));
   const LogSummary summary = ReadLog(log);
-  // A heartbeat at start, two a second, and the last one, sent while stopping.
+  // A heartbeat at start, two a second, and the last one, sent while
+  // stopping. (With no simulator, nothing else has anything to say.)
   EXPECT_GE(summary.events, 3);
-  EXPECT_EQ(std::set<std::string>{"R2.HEARTBEAT"}, summary.channels);
+  EXPECT_EQ(1u, summary.channels.count("R2.HEARTBEAT"));
+  EXPECT_THAT(result.stderr_text, HasSubstr("follower_controller_2"));
   EXPECT_EQ(1, summary.stopping_heartbeats);
 }
 

@@ -8,6 +8,15 @@
 // Both run on one core (cv::setNumThreads(1)) on the same frames, and every
 // blob (area, box, centroid) of the peer must equal ours, or the benchmark
 // fails. Reading the frame once from memory is timed too, as the floor.
+//
+// And the whole per-frame perception on a frame the simulator renders (3
+// teammates, 2 obstacles, noise on): corrupt-frame check, segmentation,
+// blobs, rays (bearing, range, sigmas) and the obstacle detector, against
+// what a user would write with OpenCV for the same frame: the 8-colour
+// pipeline above plus a Canny edge image of Y for the obstacles. The
+// teammates' blobs must be the same; the obstacle answers are not compared
+// (the peer stops at the edge image, which is where our method differs).
+// This one links the simulator's renderer (the default build has it).
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -23,7 +32,13 @@
 #include <vector>
 
 #include "bench/benchmark.h"
+#include "omniform/sim/omni_renderer.h"
+#include "omniform/sim/sim_world.h"
 #include "omniform/vision/catadioptric_camera.h"
+#include "omniform/vision/color_blob_extractor.h"
+#include "omniform/vision/corrupt_frame_detector.h"
+#include "omniform/vision/obstacle_detector.h"
+#include "omniform/vision/teammate_detector.h"
 #include "omniform/vision/run_length_blob_extractor.h"
 #include "omniform/vision/yuv_lut_segmenter.h"
 
@@ -144,6 +159,91 @@ double MicrosPerFrame(Fn fn, int frames) {
   return std::chrono::duration<double, std::micro>(Steady::now() - start).count() / frames;
 }
 
+// The whole per-frame perception on a rendered frame (see the top).
+Result PerceptionBenchmark() {
+  config::ScenarioConfig scenario;
+  scenario.run.physics_step = 0.002;
+  scenario.colors = config::DefaultColors();
+  const config::Pose2 poses[] = {{0.0, 0.0, 0.2}, {1.3, 0.4, 0.5}, {-0.7, 1.2, -1.0}, {-0.9, -1.1, 2.0}};
+  for (int i = 0; i < 4; ++i) {
+    config::RobotConfig robot;
+    robot.id = i + 1;
+    robot.color = scenario.colors[static_cast<std::size_t>(i)].name;
+    robot.start = poses[i];
+    scenario.robots.push_back(robot);
+  }
+  config::ObstacleConfig box;
+  box.x = 0.9;
+  box.y = -0.8;
+  box.length = 0.4;
+  box.width = 0.6;
+  scenario.obstacles.push_back(box);
+  config::ObstacleConfig disc;
+  disc.type = config::ObstacleType::kDisc;
+  disc.x = -1.6;
+  disc.y = 0.1;
+  disc.radius = 0.3;
+  scenario.obstacles.push_back(disc);
+  scenario.sensing.corruption_fraction = 0.0;
+  sim::SimWorld world(scenario);
+  sim::OmniRenderer renderer(scenario);
+  std::vector<omniform_msgs::frame_t> frames(4);
+  for (int i = 0; i < 4; ++i) renderer.Render(1, world, i, &frames[static_cast<std::size_t>(i)]);
+
+  const vision::CorruptFrameDetector corrupt(scenario.robots[0].camera);
+  vision::TeammateDetector teammates(scenario.robots[0].camera, scenario.colors, vision::TeammatesOf(scenario, 1));
+  vision::ObstacleDetector obstacles(scenario.robots[0]);
+  std::vector<vision::Detection> detections;
+  std::vector<Eigen::Vector2d> axes;
+  vision::ObstacleReading reading;
+  const auto view = [&frames](int i) {
+    const auto& f = frames[static_cast<std::size_t>(i) % frames.size()];
+    return vision::ImageView{f.data.data(), f.data.size(), f.width, f.height, vision::PixelFormat::kYuyv};
+  };
+  const auto ours_once = [&](int i) {
+    const vision::ImageView v = view(i);
+    if (corrupt.Check(v).rejected()) throw std::runtime_error("vision bench: a clean rendered frame was rejected");
+    teammates.Detect(v, &detections);
+    axes.clear();
+    for (const auto& d : detections) axes.emplace_back(d.range * std::cos(d.bearing), d.range * std::sin(d.bearing));
+    obstacles.Detect(v, axes, &reading);
+  };
+  OpenCvPipeline peer(scenario.colors);
+  cv::Mat luma(kHeight, kWidth, CV_8UC1), edges;
+  const auto peer_once = [&](int i, std::vector<BlobKey>* keys) {
+    const auto& f = frames[static_cast<std::size_t>(i) % frames.size()];
+    peer.Run(f.data, keys);
+    const cv::Mat packed(kHeight, kWidth, CV_8UC2, const_cast<std::uint8_t*>(f.data.data()));
+    cv::extractChannel(packed, luma, 0);
+    cv::Canny(luma, edges, 40, 100);
+  };
+
+  // Same answer: every blob of the teammates' colours (min area as ours).
+  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
+    ours_once(i);
+    if (detections.size() != 3 || !reading.valid) throw std::runtime_error("vision bench: perception missed the scene");
+    std::vector<BlobKey> theirs;
+    peer_once(i, &theirs);
+    auto ours = Keys(teammates.LastBlobs());
+    const int min_area = vision::TeammateDetectorParams{}.min_area_px;
+    theirs.erase(std::remove_if(theirs.begin(), theirs.end(), [&](const BlobKey& k) { return std::get<1>(k) < min_area; }),
+                 theirs.end());
+    std::sort(ours.begin(), ours.end());
+    std::sort(theirs.begin(), theirs.end());
+    if (ours != theirs) throw std::runtime_error("vision bench: perception blobs differ from OpenCV's");
+  }
+  constexpr int kFrames = 200;
+  double ours = 1e30, theirs = 1e30;
+  for (int round = 0; round < 5; ++round) {
+    ours = std::min(ours, MicrosPerFrame(ours_once, kFrames));
+    theirs = std::min(theirs, MicrosPerFrame([&](int i) { peer_once(i, nullptr); }, kFrames / 4));
+  }
+  return {"vision_perception_rendered_640x480", ours, theirs,
+          "mixChannels + 8x inRange + 8x connectedComponentsWithStats + Canny(Y), 1 thread",
+          "us per frame: corrupt check + segment + blobs + rays + obstacle detector (nearest " +
+              std::to_string(reading.distance).substr(0, 5) + " m)"};
+}
+
 std::vector<Result> VisionBenchmarks() {
   const int threads = cv::getNumThreads();
   cv::setNumThreads(1);
@@ -204,6 +304,7 @@ std::vector<Result> VisionBenchmarks() {
                       sink += sum;
                     }, kFrames));
   }
+  const Result perception = PerceptionBenchmark();
   cv::setNumThreads(threads);
   if (sink == 42) std::printf(" ");  // keep the timed loops' results alive
   const std::string blobs_note = std::to_string(total_blobs / frames.size()) + " blobs/frame";
@@ -213,6 +314,7 @@ std::vector<Result> VisionBenchmarks() {
        "us per frame, same blobs (" + blobs_note + "); reading the frame alone: " + std::to_string(read) + " us"},
       {"vision_segment_only_640x480_8colors", ours_segment, theirs_segment, "mixChannels + 8x inRange, 1 thread",
        "us per frame, class masks only"},
+      perception,
   };
 }
 

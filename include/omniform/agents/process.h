@@ -3,6 +3,7 @@
 // logs and return the right exit code (DESIGN.md "Contract of the tools").
 #pragma once
 
+#include <optional>
 #include <string>
 
 namespace omniform::agents {
@@ -24,6 +25,10 @@ struct ExitRequest {
 /// Waits for SIGINT/SIGTERM (exit code 0), a RequestExit(), or, when
 /// `timeout_s` >= 0, that many seconds (reason "timeout", exit code 0).
 ExitRequest WaitForExit(double timeout_s = -1.0);
+
+/// As WaitForExit, but a timeout is not an exit: nothing after `seconds`
+/// (for a main that prints progress between waits).
+std::optional<ExitRequest> WaitForExitFor(double seconds);
 
 /// True once an exit was requested or a signal taken.
 bool ExitRequested();

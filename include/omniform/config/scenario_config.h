@@ -8,13 +8,14 @@
 // counter-clockwise from x; a formation frame is the lead robot's body frame.
 // Every key, its unit, default and range: configs/README.md.
 //
-// The parts live in robot_config.h, formation_config.h, leader_config.h and
-// world_config.h, each with the Read function of its YAML section.
+// The parts live in robot_config.h, formation_config.h, leader_config.h,
+// world_config.h and estimator_config.h, each with the Read function of its YAML section.
 
 #include <string>
 #include <vector>
 
 #include "omniform/config/config_error.h"
+#include "omniform/config/estimator_config.h"
 #include "omniform/config/formation_config.h"
 #include "omniform/config/leader_config.h"
 #include "omniform/config/robot_config.h"
@@ -59,6 +60,7 @@ struct ScenarioConfig {
   std::vector<ObjectConfig> objects;
   SensingParams sensing;
   std::vector<FaultConfig> faults;
+  EstimatorConfig estimators;
   ReportParams report;
 
   /// The robot with this id (1..n); precondition: it exists.

@@ -4,6 +4,7 @@
 // explorer, and FormationCoordinator.
 //
 // @system FollowerController (robot j ≥ 2)
+// @input  R<j>.DETECTIONS      (detections_t)      whether frame k was rejected
 // @input  R<j>.LEADER_ESTIMATE (leader_estimate_t) one per observed leader per frame
 // @input  R<j>.OBSTACLE        (obstacle_t)         when use_obstacles
 // @input  TEAM.FORMATION       (formation_t)        the active shape (by name, from the config)
@@ -23,8 +24,10 @@
 // @endsystem
 //
 // Ticks: a controller answers frame k once every input of frame k is in
-// (all observed leaders' estimates, and the obstacle reading when used), so
-// that a lockstep run is deterministic whatever order the inputs arrive in.
+// (its own detections of frame k, all observed leaders' estimates, and the
+// obstacle reading when used — unless the frame was rejected as corrupt, for
+// which the obstacle detector publishes nothing and the last reading holds),
+// so that a lockstep run is deterministic whatever order the inputs arrive in.
 // If a later frame completes first, the older one is dropped (counted).
 // An estimate that is not TRACKING, or PREDICTING for longer than
 // stale_input_age, is not used: the mode logic sees that leader as lost.
@@ -63,9 +66,11 @@ class FollowerController final : public agents::LiveObject {
  private:
   struct Frame {
     int64_t utime = 0;
+    std::optional<bool> rejected;  // from the frame's detections
     std::map<int, omniform_msgs::leader_estimate_t> estimates;
     std::optional<omniform_msgs::obstacle_t> obstacle;
   };
+  void OnDetections(const omniform_msgs::detections_t& detections);
   void OnEstimate(const omniform_msgs::leader_estimate_t& estimate);
   void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
   void OnFormation(const omniform_msgs::formation_t& formation);
@@ -77,7 +82,9 @@ class FollowerController final : public agents::LiveObject {
   ControllerAgentParams params_;
   FollowerControl control_;
   std::string formation_name_;
+  std::string mode_;  // the last one published
   std::map<int64_t, Frame> pending_;
+  std::optional<omniform_msgs::obstacle_t> last_obstacle_;
   int64_t last_tick_ = -1;
   int64_t seq_ = 0;
   std::atomic<uint64_t> commands_{0};
@@ -101,8 +108,13 @@ class LeaderController final : public agents::LiveObject {
   ControllerAgentParams params_;
   std::optional<controllers::LeaderReference> reference_;
   controllers::TruckLimits limits_;
-  std::map<int64_t, int64_t> frame_utime_;  // tick -> utime, detections in
+  struct Frame {
+    int64_t utime = 0;
+    bool rejected = false;
+  };
+  std::map<int64_t, Frame> frames_;  // detections in
   std::map<int64_t, omniform_msgs::obstacle_t> obstacles_;
+  std::optional<omniform_msgs::obstacle_t> last_obstacle_;
   int64_t last_tick_ = -1;
   int64_t seq_ = 0;
   double previous_v_ = 0.0;

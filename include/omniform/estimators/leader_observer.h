@@ -1,0 +1,125 @@
+#pragma once
+// LeaderObserver: the live object around follower R_j's EKF leader observers
+// (§V-A, Fig. 8; the core is LeaderEkf). One object serves one follower and
+// every leader it may keep a constraint with (two for SSC / dilation).
+//
+// @system LeaderObserver
+// @input  R<j>.DETECTIONS     (detections_t)       the follower's own detections, one message a frame
+// @input  R<j>.CMD            (command_t)          the follower's own commanded (v_j, ω_j)
+// @output R<j>.LEADER_ESTIMATE (leader_estimate_t) one message per leader per frame (field `leader`)
+// @endsystem
+//
+// Per frame (a detections_t with utime t_k): every leader's filter is
+// predicted from the previous frame's t_{k−1} to t_k and updated with the
+// detection whose teammate is that leader (the best `quality` if several);
+// a frame_rejected frame, or a leader absent from it, predicts only. The
+// estimate is published with the frame's tick and utime. dt comes from utime
+// differences; the first frame initializes (dt = 0); a huge dt is the core's
+// to handle (a loss: the next measurement re-initializes).
+//
+// Commands: a command_t is in force from its utime until the next one (the
+// controller answers frame k with a CMD for the interval [t_k, t_{k+1}]). The
+// prediction over [t_{k−1}, t_k] is split at every command that took effect
+// inside it, so it is exact whatever the order in which CMD and DETECTIONS of
+// one tick arrive. Before the first command, and from stale_input_age after
+// the last one, the follower is taken to stand still (the simulator stops a
+// truck whose commands stop, DESIGN.md "Time"). A command with a non-finite
+// v or ω is ignored.
+//
+// Stale input (all counted in stats()):
+//  - a detections_t not newer than the last one taken (a duplicate or a
+//    reordered frame), or older than the filters' time (overtaken by the
+//    stall timer), is dropped: fusing it would apply an old measurement to a
+//    state that has moved on (one at exactly the filters' time is taken);
+//  - a detections_t older than stale_input_age on arrival (run's clock) is
+//    dropped in the same way: the leader has moved since;
+//  - when no detections_t has been taken for stale_input_age (vision stalled,
+//    link lost), a timer of period stall_period predicts every filter to the
+//    run's clock and publishes, stamped now and with the last frame's tick:
+//    the status goes STATUS_PREDICTING, then STATUS_LOST after lost_after,
+//    so no controller acts on a frozen TRACKING estimate.
+//  - a message for another robot (its `robot` field) is ignored.
+// Malformed messages never reach the handlers: the Bus's guarded decode
+// drops them.
+//
+// Units: metres, seconds, radians; utime in microseconds of the run's clock.
+// The published state is LeaderEkf's [ρ, β, θ_i − θ_j, v_i, ω_i] with its
+// 5 × 5 covariance (row-major in covariance[r][c]).
+
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <vector>
+
+#include "omniform/agents/live_object.h"
+#include "omniform/estimators/leader_ekf.h"
+#include "omniform/messages/messages.h"
+
+namespace omniform::estimators {
+
+struct LeaderObserverParams {
+  int follower = 2;              ///< j, ≥ 1
+  std::vector<int> leaders{1};   ///< the i's, distinct, ≥ 1, ≠ follower, at least one
+  LeaderEkfParams ekf;
+  double stale_input_age = 0.25;  ///< s (config estimators.stale_input_age_s)
+  double stall_period = 0.05;     ///< s, period of the stall timer (the control period ΔT)
+
+  /// Throws std::invalid_argument naming the first field out of range
+  /// (including ekf's, through LeaderEkfParams::Validate).
+  void Validate() const;
+};
+
+class LeaderObserver final : public agents::LiveObject {
+ public:
+  /// What the agent did with its input; read with stats() from any thread.
+  struct Stats {
+    uint64_t frames = 0;              ///< detections_t taken
+    uint64_t frames_rejected = 0;     ///< of those, frame_rejected
+    uint64_t stale_frames = 0;        ///< dropped: not newer than the filters, or too old on arrival
+    uint64_t foreign_messages = 0;    ///< dropped: `robot` is not the follower
+    uint64_t invalid_commands = 0;    ///< dropped: non-finite v or ω
+    uint64_t stall_predictions = 0;   ///< published by the stall timer
+    uint64_t published = 0;           ///< leader_estimate_t sent
+  };
+
+  /// Subscribes and sets the stall timer; Start() begins. `clock` is the
+  /// run's clock (simulated or wall). Throws std::invalid_argument for bad params.
+  LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObserverParams params);
+  ~LeaderObserver() override;
+
+  const LeaderObserverParams& params() const { return params_; }
+  Stats stats() const;
+
+ private:
+  struct TimedCommand {
+    int64_t utime = 0;
+    FollowerCommand command;
+  };
+
+  void OnDetections(const omniform_msgs::detections_t& detections);
+  void OnCommand(const omniform_msgs::command_t& command);
+  void OnStallTimer();
+  /// Advances every filter from filter_utime_ to `utime`, the last piece with
+  /// each leader's measurement from `detections` (nullptr: predict only), and
+  /// publishes one message per leader.
+  void StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* detections);
+  /// The command pieces of [from, to]: (duration s, command) in order.
+  std::vector<std::pair<double, FollowerCommand>> CommandPieces(int64_t from, int64_t to);
+  FollowerCommand CommandAt(int64_t utime) const;
+  void PublishEstimate(int leader_index, int64_t utime, int64_t tick);
+
+  LeaderObserverParams params_;
+  std::string estimate_channel_;
+  std::vector<LeaderEkf> filters_;          // one per params_.leaders entry
+  std::deque<TimedCommand> commands_;       // by utime; the front is in force at filter_utime_
+  bool has_time_ = false;
+  int64_t filter_utime_ = 0;                // time the filters are at, µs
+  int64_t last_frame_utime_ = 0;            // utime of the last detections_t taken, µs
+  int64_t last_tick_ = 0;
+  int64_t stale_age_us_ = 0;
+
+  mutable std::mutex stats_mutex_;
+  Stats stats_;
+};
+
+}  // namespace omniform::estimators

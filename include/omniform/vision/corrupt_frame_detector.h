@@ -1,0 +1,89 @@
+#pragma once
+// Detects the analog-link corruption of a frame (issue 5 item 5; the paper's
+// §VI: 15–20 % of the frames of the real wireless video link are corrupt) so
+// that no detection is taken from it.
+//
+// The cue: outside the mirror's image circle a catadioptric frame is black
+// — in every clean frame, from any scene, on a real camera as in the
+// simulator (the mirror's rim and its mount mask it). Every corruption the
+// link makes puts picture or colour there:
+// - tearing (the lower rows shifted sideways): picture in the black columns
+//   beside the circle;
+// - lost sync (the picture rolled vertically): the circle's rows no longer
+//   line up with the black corners, so picture lands in them;
+// - snow: bright specks everywhere, the black band too;
+// - colour bleeding (chroma smeared sideways and amplified): the rim's
+//   colour in the black band to its right.
+// So the detector reads only the pixels at least rim_margin_px outside the
+// image circle (precomputed once from the camera: where cv::omnidir's model
+// gives no ray, or one above the mirror's max_elevation) and counts those
+// that are not black: Y above black_luma_max, or a pair's chroma further
+// than black_chroma_max (|U − 128| + |V − 128|) from grey. The frame is
+// corrupt when more than max_picture_fraction of them are. A dropped frame
+// never gets here (FrameDecoder gives kEmpty).
+//
+// Limitation: a calibration whose image circle covers the whole frame
+// leaves no black band to read: then every frame passes (HasReference()
+// says so).
+// Units: pixels [px], grey levels of 0..255.
+
+#include <cstdint>
+#include <vector>
+
+#include "omniform/config/robot_config.h"
+#include "omniform/vision/image_view.h"
+
+namespace omniform::vision {
+
+struct CorruptFrameParams {
+  int rim_margin_px = 4;               ///< [px] only pixels this far outside the circle are read (>= 0)
+  int black_luma_max = 48;             ///< Y above this is picture (video black is 16) (0..255)
+  int black_chroma_max = 12;           ///< |U−128| + |V−128| above this is colour (0..255)
+  double max_picture_fraction = 0.005; ///< of the band's pixels, in [0, 1)
+  int min_band_pixels = 1000;          ///< fewer band pixels than this: no reference (>= 1)
+};
+
+/// Why a frame was judged as it was.
+enum class FrameProblem {
+  kNone,                 ///< clean
+  kMalformed,            ///< not the camera's size or not well-formed YUYV
+  kPictureOutsideMirror, ///< the link corrupted it
+};
+
+struct FrameCheck {
+  FrameProblem problem = FrameProblem::kNone;
+  int picture_pixels = 0;  ///< band pixels that were not black
+  int band_pixels = 0;     ///< band pixels read
+  bool rejected() const { return problem != FrameProblem::kNone; }
+};
+
+class CorruptFrameDetector {
+ public:
+  /// Throws std::invalid_argument naming the parameter when one is out of
+  /// its range (and whatever CatadioptricCamera throws for `camera`).
+  explicit CorruptFrameDetector(const config::CameraParams& camera, const CorruptFrameParams& params = {});
+
+  /// Judges one frame. Pure: no state changes, so one detector may serve
+  /// several threads.
+  FrameCheck Check(const ImageView& image) const;
+
+  /// Whether the frame has a black band to read (see the limitation above).
+  bool HasReference() const { return has_reference_; }
+  /// Pixels of the band.
+  int BandPixels() const { return band_pixels_; }
+
+ private:
+  struct Span {
+    int row;
+    int pair_begin;  // first YUYV pair (pixel 2 * pair_begin)
+    int pair_end;    // one past the last
+  };
+
+  config::CameraParams camera_;
+  CorruptFrameParams params_;
+  std::vector<Span> spans_;
+  int band_pixels_ = 0;
+  bool has_reference_ = false;
+};
+
+}  // namespace omniform::vision

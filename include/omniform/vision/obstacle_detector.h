@@ -1,0 +1,127 @@
+#pragma once
+// The obstacle detector and the collision detector of §V (issue 5 item 4):
+// the nearest obstacle point on the floor, its distance δ and direction in
+// the robot's body frame (for SD_oC, eqs. 12–13), and a collision flag.
+//
+// Method. The floor is flat, so every pixel below the horizon is a ray that
+// meets the floor at a known point (CatadioptricCamera::Lift, then the
+// plane z = −mount_height). An obstacle standing on the floor hides the
+// floor behind its base, so along each image ray outward from the robot the
+// first pixel that is not floor is the obstacle's floor contact — the image
+// edge where the floor ends. Walking outward, num_rays rays (every 360° /
+// num_rays of azimuth) are sampled once per pixel from the robot's own body
+// out to max_range; each sample is classified floor / not floor with
+// look-up tables over the floor's YUV appearance (floor_colors, boxes as for
+// the collar colours; the default is the simulator's tiled floor — a real
+// floor's boxes are learned like a collar's). An obstacle starts at
+// min_obstacle_run consecutive non-floor samples and ends at
+// min_floor_run consecutive floor samples (hysteresis, so that pixel noise
+// neither makes nor breaks one); its contact point is midway between the
+// last floor sample and the first obstacle sample (±½ pixel along the ray:
+// ±1.2 cm at 1 m with the default camera).
+//   Why not a bare edge image: this floor has edges of its own (tile grout
+// and the tiles' light/dark steps are edges as strong as an obstacle's base,
+// and in one image a grout line looks exactly like the base of a face), so
+// the edge that counts is the one where the floor's appearance ends.
+//
+// Own body: the samples start where the floor is first seen past the
+// robot's own chassis (a box of the truck's footprint, body_height high)
+// and collar, plus body_margin_px. An obstacle already there hides its own
+// base: it is reported on the footprint's boundary along that ray.
+// Teammates: a run that starts within teammate_mask_radius of a teammate's
+// collar axis (the caller passes where its collar detector saw them) is the
+// teammate's chassis and collar, not an obstacle, and the search goes on
+// past it. A teammate whose collar is not seen is an obstacle.
+//
+// Collision detector (the rule): a collision is flagged when an obstacle
+// point lies within collision_margin of the truck's footprint rectangle, or
+// hides the floor right at the robot's body. (The other rule one could use,
+// the robot's expected image motion contradicted, needs the odometry that
+// a frame does not carry.)
+//
+// Frames: body frame of CatadioptricCamera (x forward, y left, origin on the
+// camera axis, which is the truck's centre). Units: metres, radians, pixels.
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "omniform/config/robot_config.h"
+#include "omniform/vision/frame_decoder.h"
+#include "omniform/vision/image_view.h"
+#include "omniform/vision/yuv_lut_segmenter.h"
+
+namespace omniform::vision {
+
+/// The simulator's floor (OmniRenderer: tiles Y 150 and 120, grout Y 70,
+/// chroma within 4 of grey) under its ±5 % brightness and σ = 2 noise.
+std::vector<config::ColorConfig> DefaultFloorColors();
+
+struct ObstacleDetectorParams {
+  std::vector<config::ColorConfig> floor_colors = DefaultFloorColors();  ///< 1..8 YUV boxes
+  double max_range = 2.5;             ///< [m] farthest floor point searched (> 0)
+  int num_rays = 720;                 ///< azimuths searched (>= 8)
+  int min_obstacle_run = 3;           ///< non-floor samples in a row that make an obstacle (>= 1)
+  int min_floor_run = 3;              ///< floor samples in a row that end it (>= 1)
+  double body_height = 0.15;          ///< [m] top of the robot's own chassis (< mount_height, >= 0)
+  double body_margin_px = 2.5;        ///< [px] samples skipped past the own body's image (>= 0)
+  double collision_margin = 0.05;     ///< [m] from the footprint (>= 0)
+  double teammate_mask_radius = 0.35; ///< [m] around a teammate's axis: a truck's half diagonal + margin (>= 0)
+};
+
+/// What one frame shows (fields as omniform_msgs::obstacle_t).
+struct ObstacleReading {
+  bool valid = false;              ///< an obstacle point within max_range was found
+  Eigen::Vector2d nearest{0, 0};   ///< [m] body frame; (0, 0) when not valid
+  double distance = 0.0;           ///< [m] δ = |nearest|; max_range when not valid
+  double direction = 0.0;          ///< [rad] atan2(y, x) of nearest, (−π, π]; 0 when not valid
+  bool collision = false;          ///< the collision rule fired
+  double footprint_clearance = 0.0;  ///< [m] least distance of an obstacle point to the footprint (max_range if none)
+};
+
+class ObstacleDetector {
+ public:
+  /// `self` gives the camera, the truck's footprint and the collar of the
+  /// robot whose frames these are. Throws std::invalid_argument naming the
+  /// parameter when one is out of its range (and whatever the segmenter or
+  /// the camera model throw).
+  explicit ObstacleDetector(const config::RobotConfig& self, const ObstacleDetectorParams& params = {});
+
+  /// The nearest obstacle in `image` (the camera's size, YUYV), ignoring
+  /// obstacles that start near one of `teammates` (collar axes, body frame
+  /// [m]). kWrongSize or kBadBuffer for a frame it cannot read (then
+  /// `*reading` is the not-valid reading).
+  FrameStatus Detect(const ImageView& image, const std::vector<Eigen::Vector2d>& teammates, ObstacleReading* reading);
+
+  /// Per azimuth of the last Detect (index k: azimuth 2πk / num_rays): the
+  /// distance [m] of that ray's obstacle contact, or nullopt (none within max_range).
+  const std::vector<std::optional<double>>& RayDistances() const { return ray_distances_; }
+  /// [m] where the floor is first seen along azimuth `ray` (the own body's edge).
+  double FirstVisibleRange(int ray) const { return rays_.at(static_cast<std::size_t>(ray)).first_visible_range; }
+  const ObstacleDetectorParams& Params() const { return params_; }
+
+ private:
+  struct Sample {
+    std::uint32_t luma_offset;    // byte of the pixel's Y in the YUYV frame
+    std::uint32_t chroma_offset;  // byte of its pair's U (V is 2 further)
+    float x, y;                   // [m] body-frame floor point of the pixel's centre ray
+  };
+  struct Ray {
+    double azimuth = 0.0;
+    double footprint_range = 0.0;      // [m] centre to the footprint's boundary
+    double first_visible_range = 0.0;  // [m] own body's edge on the floor
+    std::size_t begin = 0, end = 0;    // its samples in samples_
+  };
+
+  double FootprintClearance(const Eigen::Vector2d& point) const;
+
+  config::RobotConfig self_;
+  ObstacleDetectorParams params_;
+  YuvLutSegmenter floor_;
+  std::vector<Ray> rays_;
+  std::vector<Sample> samples_;
+  std::vector<std::optional<double>> ray_distances_;
+};
+
+}  // namespace omniform::vision

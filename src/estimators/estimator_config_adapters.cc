@@ -1,0 +1,74 @@
+#include "omniform/estimators/estimator_config_adapters.h"
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace omniform::estimators {
+
+LeaderEkfParams LeaderEkfParamsFromConfig(const config::LeaderObserverConfig& observer) {
+  LeaderEkfParams params;
+  params.leader_acceleration_sigma = observer.leader_acceleration_sigma;
+  params.leader_angular_acceleration_sigma = observer.leader_angular_acceleration_sigma;
+  params.follower_speed_sigma = observer.follower_speed_sigma;
+  params.follower_turn_rate_sigma = observer.follower_turn_rate_sigma;
+  params.gate_chi_square = observer.gate_chi_square;
+  params.max_consecutive_rejections = observer.max_consecutive_rejections;
+  params.lost_after = observer.lost_after;
+  return params;
+}
+
+TeamLocalizerParams TeamLocalizerParamsFromConfig(const config::TeamLocalizerConfig& localizer) {
+  TeamLocalizerParams params;
+  params.min_interior_angle = localizer.min_interior_angle;
+  params.angle_hysteresis = localizer.angle_hysteresis;
+  params.visibility_dwell = localizer.visibility_dwell;
+  return params;
+}
+
+std::vector<int> LeadersOf(const config::ScenarioConfig& scenario, int follower) {
+  std::set<int> leaders;
+  for (const config::FormationConfig& formation : scenario.formations.shapes) {
+    for (const config::EdgeConfig& edge : formation.edges) {
+      if (edge.to == follower) leaders.insert(edge.from);
+    }
+  }
+  return {leaders.begin(), leaders.end()};
+}
+
+LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig& scenario, int follower) {
+  const bool exists = std::any_of(scenario.robots.begin(), scenario.robots.end(),
+                                  [follower](const config::RobotConfig& robot) { return robot.id == follower; });
+  if (!exists) {
+    throw std::invalid_argument("leader observer: robot " + std::to_string(follower) + " is not in scenario '" +
+                                scenario.name + "'");
+  }
+  LeaderObserverParams params;
+  params.follower = follower;
+  params.leaders = LeadersOf(scenario, follower);
+  if (params.leaders.empty()) {
+    throw std::invalid_argument("leader observer: robot " + std::to_string(follower) +
+                                " has no leader in any formation of scenario '" + scenario.name + "'");
+  }
+  params.ekf = LeaderEkfParamsFromConfig(scenario.estimators.leader_observer);
+  params.stale_input_age = scenario.estimators.stale_input_age;
+  params.stall_period = scenario.run.control_period;
+  return params;
+}
+
+TeamLocalizerAgentParams TeamLocalizerAgentParamsFromConfig(const config::ScenarioConfig& scenario) {
+  const int n = static_cast<int>(scenario.robots.size());
+  if (n < 2 || n > kMaxTeamSize) {
+    throw std::invalid_argument("team localizer: scenario '" + scenario.name + "' has " + std::to_string(n) +
+                                " robots; expected 2 … " + std::to_string(kMaxTeamSize));
+  }
+  TeamLocalizerAgentParams params;
+  params.num_robots = n;
+  params.localizer = TeamLocalizerParamsFromConfig(scenario.estimators.team_localizer);
+  params.wait = scenario.estimators.team_localizer.wait;
+  params.stale_input_age = scenario.estimators.stale_input_age;
+  return params;
+}
+
+}  // namespace omniform::estimators

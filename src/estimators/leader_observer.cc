@@ -1,0 +1,214 @@
+#include "omniform/estimators/leader_observer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace omniform::estimators {
+namespace {
+
+// 3.2 s of commands at 20 Hz: far more than one frame interval needs.
+constexpr size_t kMaxCommands = 64;
+
+int64_t Micros(double seconds) { return static_cast<int64_t>(std::llround(seconds * 1e6)); }
+
+double Seconds(int64_t micros) { return static_cast<double>(micros) * 1e-6; }
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("LeaderObserverParams." + what);
+}
+
+// The detection of `leader` in the frame, the best quality if several; nullptr if none.
+const omniform_msgs::detection_t* DetectionOf(const omniform_msgs::detections_t& frame, int leader) {
+  const omniform_msgs::detection_t* best = nullptr;
+  for (const omniform_msgs::detection_t& d : frame.detections) {
+    if (d.teammate != leader) continue;
+    if (best == nullptr || d.quality > best->quality) best = &d;
+  }
+  return best;
+}
+
+}  // namespace
+
+void LeaderObserverParams::Validate() const {
+  Require(follower >= 1, "follower = " + std::to_string(follower) + ": expected a robot id >= 1");
+  Require(!leaders.empty(), "leaders: expected at least one leader");
+  std::set<int> seen;
+  for (int leader : leaders) {
+    Require(leader >= 1 && leader != follower,
+            "leaders: " + std::to_string(leader) + " is not a robot id >= 1 other than the follower " +
+                std::to_string(follower));
+    Require(seen.insert(leader).second, "leaders: " + std::to_string(leader) + " appears twice");
+  }
+  Require(std::isfinite(stale_input_age) && stale_input_age > 0,
+          "stale_input_age = " + std::to_string(stale_input_age) + ": expected a finite value > 0 [s]");
+  Require(std::isfinite(stall_period) && stall_period > 0,
+          "stall_period = " + std::to_string(stall_period) + ": expected a finite value > 0 [s]");
+  ekf.Validate();
+}
+
+LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObserverParams params)
+    : LiveObject("leader_observer", bus, clock), params_(std::move(params)) {
+  params_.Validate();
+  estimate_channel_ = messages::RobotChannel(params_.follower, messages::kLeaderEstimate);
+  stale_age_us_ = Micros(params_.stale_input_age);
+  filters_.assign(params_.leaders.size(), LeaderEkf(params_.ekf));
+  Subscribe<omniform_msgs::detections_t>(
+      messages::RobotChannel(params_.follower, messages::kDetections),
+      [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
+  Subscribe<omniform_msgs::command_t>(messages::RobotChannel(params_.follower, messages::kCommand),
+                                      [this](const omniform_msgs::command_t& c) { OnCommand(c); });
+  AddTimer(std::max<int64_t>(1, Micros(params_.stall_period)), [this] { OnStallTimer(); });
+}
+
+LeaderObserver::~LeaderObserver() { Stop(); }
+
+LeaderObserver::Stats LeaderObserver::stats() const {
+  std::lock_guard lock(stats_mutex_);
+  return stats_;
+}
+
+void LeaderObserver::OnCommand(const omniform_msgs::command_t& message) {
+  if (message.robot != params_.follower) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.foreign_messages;
+    return;
+  }
+  if (!std::isfinite(message.v) || !std::isfinite(message.omega)) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.invalid_commands;
+    return;
+  }
+  const TimedCommand timed{message.utime, {message.v, message.omega}};
+  // Usually the newest; a reordered one goes to its place.
+  const auto at = std::upper_bound(commands_.begin(), commands_.end(), timed.utime,
+                                   [](int64_t utime, const TimedCommand& c) { return utime < c.utime; });
+  commands_.insert(at, timed);
+  // Those before the one in force at the filters' time are no longer needed;
+  // the cap bounds the history while no frame comes (vision not started yet).
+  while (commands_.size() > 1 && has_time_ && commands_[1].utime <= filter_utime_) commands_.pop_front();
+  while (commands_.size() > kMaxCommands) commands_.pop_front();
+}
+
+void LeaderObserver::OnDetections(const omniform_msgs::detections_t& frame) {
+  {
+    std::lock_guard lock(stats_mutex_);
+    if (frame.robot != params_.follower) {
+      ++stats_.foreign_messages;
+      return;
+    }
+    const bool behind = has_time_ && (frame.utime <= last_frame_utime_ || frame.utime < filter_utime_);
+    const bool too_old = NowMicros() - frame.utime > stale_age_us_;
+    if (behind || too_old) {
+      ++stats_.stale_frames;
+      return;
+    }
+    ++stats_.frames;
+    if (frame.frame_rejected) ++stats_.frames_rejected;
+  }
+  last_frame_utime_ = frame.utime;
+  last_tick_ = frame.tick;
+  StepTo(frame.utime, frame.tick, frame.frame_rejected ? nullptr : &frame);
+}
+
+void LeaderObserver::OnStallTimer() {
+  const int64_t now = NowMicros();
+  if (!has_time_ || now - last_frame_utime_ < stale_age_us_ || now <= filter_utime_) return;
+  {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.stall_predictions;
+  }
+  StepTo(now, last_tick_, nullptr);
+}
+
+FollowerCommand LeaderObserver::CommandAt(int64_t utime) const {
+  const TimedCommand* in_force = nullptr;
+  for (const TimedCommand& c : commands_) {
+    if (c.utime > utime) break;
+    in_force = &c;
+  }
+  if (in_force == nullptr || utime - in_force->utime >= stale_age_us_) return {};
+  return in_force->command;
+}
+
+std::vector<std::pair<double, FollowerCommand>> LeaderObserver::CommandPieces(int64_t from, int64_t to) {
+  // Break points: every command taking effect inside (from, to), and every
+  // command running out (stale) inside it.
+  std::vector<int64_t> breaks{from};
+  for (size_t k = 0; k < commands_.size(); ++k) {
+    const int64_t start = commands_[k].utime;
+    if (start > from && start < to) breaks.push_back(start);
+    const int64_t expiry = start + stale_age_us_;
+    const bool superseded = k + 1 < commands_.size() && commands_[k + 1].utime <= expiry;
+    if (!superseded && expiry > from && expiry < to) breaks.push_back(expiry);
+  }
+  breaks.push_back(to);
+  std::sort(breaks.begin(), breaks.end());
+  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  std::vector<std::pair<double, FollowerCommand>> pieces;
+  for (size_t k = 0; k + 1 < breaks.size(); ++k) {
+    pieces.emplace_back(Seconds(breaks[k + 1] - breaks[k]), CommandAt(breaks[k]));
+  }
+  // Commands before the one in force at `to` are no longer needed.
+  while (commands_.size() > 1 && commands_[1].utime <= to) commands_.pop_front();
+  return pieces;
+}
+
+void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* frame) {
+  std::vector<std::pair<double, FollowerCommand>> pieces;
+  if (has_time_ && utime > filter_utime_) {
+    pieces = CommandPieces(filter_utime_, utime);
+  } else {
+    pieces.emplace_back(0.0, CommandAt(utime));  // first frame, or at the filters' time
+  }
+  has_time_ = true;
+  filter_utime_ = utime;
+  for (size_t i = 0; i < filters_.size(); ++i) {
+    LeaderEkf& filter = filters_[i];
+    RangeBearing measurement;
+    const omniform_msgs::detection_t* detection =
+        frame != nullptr ? DetectionOf(*frame, params_.leaders[i]) : nullptr;
+    if (detection != nullptr) {
+      measurement = {detection->range, detection->bearing, detection->range_sigma, detection->bearing_sigma};
+    }
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      const bool last = k + 1 == pieces.size();
+      filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr);
+    }
+    PublishEstimate(static_cast<int>(i), utime, tick);
+  }
+}
+
+void LeaderObserver::PublishEstimate(int leader_index, int64_t utime, int64_t tick) {
+  const LeaderEkf& filter = filters_[static_cast<size_t>(leader_index)];
+  omniform_msgs::leader_estimate_t estimate{};
+  estimate.utime = utime;
+  estimate.robot = params_.follower;
+  estimate.leader = params_.leaders[static_cast<size_t>(leader_index)];
+  estimate.tick = tick;
+  estimate.status = static_cast<int8_t>(filter.track());
+  const LeaderEkf::Vector& x = filter.mean();
+  estimate.rho = x(LeaderEkf::kRho);
+  estimate.beta = x(LeaderEkf::kBeta);
+  estimate.relative_heading = x(LeaderEkf::kRelativeHeading);
+  estimate.leader_v = x(LeaderEkf::kLeaderSpeed);
+  estimate.leader_omega = x(LeaderEkf::kLeaderTurnRate);
+  estimate.seconds_since_measurement = filter.seconds_since_measurement();
+  estimate.state_size = LeaderEkf::kStateSize;
+  estimate.state.assign(x.data(), x.data() + LeaderEkf::kStateSize);
+  estimate.covariance.assign(LeaderEkf::kStateSize, std::vector<double>(LeaderEkf::kStateSize));
+  for (int r = 0; r < LeaderEkf::kStateSize; ++r) {
+    for (int c = 0; c < LeaderEkf::kStateSize; ++c) {
+      estimate.covariance[static_cast<size_t>(r)][static_cast<size_t>(c)] = filter.covariance()(r, c);
+    }
+  }
+  if (Publish(estimate_channel_, estimate)) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.published;
+  }
+}
+
+}  // namespace omniform::estimators

@@ -1,0 +1,69 @@
+#include "omniform/nodes/robot_node.h"
+
+#include <set>
+#include <stdexcept>
+
+#include "omniform/agents/heartbeat_agent.h"
+#include "omniform/estimators/estimator_config_adapters.h"
+#include "omniform/estimators/leader_observer.h"
+#include "omniform/estimators/team_localizer_agent.h"
+#include "omniform/formation/controller_agents.h"
+#include "omniform/vision/color_blob_extractor.h"
+#include "omniform/vision/edge_obstacle_detector.h"
+
+namespace omniform::nodes {
+
+RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& wall_clock,
+                     const config::ScenarioConfig& scenario, int robot, RobotNodeOptions options)
+    : robot_(robot) {
+  if (robot < 1 || robot > static_cast<int>(scenario.robots.size())) {
+    throw std::invalid_argument("robot " + std::to_string(robot) + " is not in '" + scenario.name + "' (robots 1.." +
+                                std::to_string(scenario.robots.size()) + ")");
+  }
+  formation::ControllerAgentParams control;
+  control.use_obstacles = options.use_obstacles;
+  control.stale_input_age = scenario.estimators.stale_input_age;
+  if (robot == 1) {
+    agents_.push_back(std::make_unique<formation::LeaderController>(bus, run_clock, scenario, control));
+    agents_.push_back(std::make_unique<formation::Coordinator>(bus, run_clock, scenario));
+    if (options.team_localizer && scenario.robots.size() >= 2) {
+      agents_.push_back(std::make_unique<estimators::TeamLocalizerAgent>(
+          bus, run_clock, estimators::TeamLocalizerAgentParamsFromConfig(scenario)));
+    }
+  } else {
+    const std::vector<int> leaders = estimators::LeadersOf(scenario, robot);
+    agents_.push_back(std::make_unique<formation::FollowerController>(
+        bus, run_clock, scenario, robot, std::set<int>(leaders.begin(), leaders.end()), control));
+    agents_.push_back(std::make_unique<estimators::LeaderObserver>(
+        bus, run_clock, estimators::LeaderObserverParamsFromConfig(scenario, robot)));
+  }
+  if (options.use_obstacles) {
+    agents_.push_back(std::make_unique<vision::EdgeObstacleDetector>(bus, run_clock, scenario, robot));
+  }
+  agents_.push_back(std::make_unique<vision::ColorBlobExtractor>(bus, run_clock, scenario, robot));
+  agents_.push_back(std::make_unique<agents::HeartbeatAgent>(bus, wall_clock, run_clock, robot, "formation_node"));
+}
+
+RobotNode::~RobotNode() { Stop(); }
+
+void RobotNode::Start() {
+  for (auto& agent : agents_) agent->Start();
+}
+
+void RobotNode::Stop() {
+  for (auto it = agents_.rbegin(); it != agents_.rend(); ++it) (*it)->Stop();
+}
+
+std::vector<std::string> RobotNode::AgentNames() const {
+  std::vector<std::string> names;
+  for (const auto& agent : agents_) names.push_back(agent->name());
+  return names;
+}
+
+uint64_t RobotNode::HandlerErrors() const {
+  uint64_t errors = 0;
+  for (const auto& agent : agents_) errors += agent->handler_errors();
+  return errors;
+}
+
+}  // namespace omniform::nodes

@@ -1,0 +1,167 @@
+#include "omniform/report/run_metrics.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "omniform/controllers/controller_types.h"
+
+namespace omniform::report {
+
+namespace {
+
+constexpr double kRadiansToDegrees = 57.29577951308232;
+constexpr double kMinMeanMagnitude = 1e-3;  // m/s or rad/s: below it a relative error is meaningless
+
+/// A running mean that stays empty until it has a sample.
+class Mean {
+ public:
+  void Add(double value) {
+    sum_ += value;
+    ++count_;
+  }
+  std::optional<double> Get(double scale = 1.0) const {
+    if (count_ == 0) return std::nullopt;
+    return scale * sum_ / static_cast<double>(count_);
+  }
+  double Sum() const { return sum_; }
+  int Count() const { return count_; }
+
+ private:
+  double sum_ = 0.0;
+  int count_ = 0;
+};
+
+RobotMetrics RobotMetricsOf(const RobotSeries& robot, double settle, double duration) {
+  RobotMetrics metrics;
+  metrics.id = robot.id;
+  Mean tracking, estimate, bearing;
+  for (const RobotRow& row : robot.rows) {
+    if (row.t < settle) continue;
+    for (const LeaderSample& leader : row.leaders) {
+      if (leader.separation && leader.separation_desired && *leader.separation_desired > 0) {
+        tracking.Add(std::abs(*leader.separation - *leader.separation_desired) / *leader.separation_desired);
+      }
+      if (leader.bearing && leader.bearing_desired) {
+        bearing.Add(std::abs(controllers::WrapAngle(*leader.bearing - *leader.bearing_desired)));
+      }
+      if (leader.separation && leader.separation_estimate && *leader.separation > 0) {
+        estimate.Add(std::abs(*leader.separation_estimate - *leader.separation) / *leader.separation);
+      }
+    }
+  }
+  metrics.separation_tracking_error_mean_pct = tracking.Get(100.0);
+  metrics.separation_estimate_error_mean_pct = estimate.Get(100.0);
+  metrics.bearing_tracking_error_mean_deg = bearing.Get(kRadiansToDegrees);
+  if (robot.has_modes) {
+    metrics.mode_switches = robot.mode_switches;
+    for (const ModeInterval& interval : robot.modes) {
+      const double start = std::max(interval.start, settle);
+      const double end = std::min(interval.end, duration);
+      if (end > start) metrics.time_in_mode_s[interval.mode] += end - start;
+    }
+  }
+  return metrics;
+}
+
+LeaderVelocityMetrics LeaderVelocityMetricsOf(int follower, const std::vector<LeaderVelocitySeries>& all,
+                                              double settle) {
+  Mean v_error, v_true, omega_error, omega_true;
+  for (const LeaderVelocitySeries& series : all) {
+    if (series.follower != follower) continue;
+    for (const LeaderVelocitySample& s : series.samples) {
+      if (s.t < settle) continue;
+      v_error.Add(std::abs(s.v_estimate - s.v_true));
+      v_true.Add(std::abs(s.v_true));
+      omega_error.Add(std::abs(s.omega_estimate - s.omega_true));
+      omega_true.Add(std::abs(s.omega_true));
+    }
+  }
+  LeaderVelocityMetrics metrics;
+  metrics.follower = follower;
+  if (v_true.Count() > 0 && *v_true.Get() >= kMinMeanMagnitude) metrics.v_error_mean_pct = 100.0 * v_error.Sum() / v_true.Sum();
+  if (omega_true.Count() > 0 && *omega_true.Get() >= kMinMeanMagnitude) {
+    metrics.omega_error_mean_pct = 100.0 * omega_error.Sum() / omega_true.Sum();
+  }
+  return metrics;
+}
+
+std::optional<LocalizerModeMetrics> LocalizerMetricsOf(const std::vector<LocalizerSample>& samples, int mode,
+                                                       double settle) {
+  bool seen = false;
+  LocalizerModeMetrics metrics;
+  Mean error;
+  for (const LocalizerSample& s : samples) {
+    if (s.mode != mode) continue;
+    seen = true;
+    const double end = s.t + s.duration;
+    if (end > settle) metrics.time_s += end - std::max(s.t, settle);
+    if (s.t >= settle && s.range_error_fraction) error.Add(*s.range_error_fraction);
+  }
+  if (!seen) return std::nullopt;
+  metrics.range_error_mean_pct = error.Get(100.0);
+  return metrics;
+}
+
+void CountCollisions(const RunLog& log, const ReportOptions& options, RunMetrics* metrics) {
+  std::map<int64_t, std::map<int, controllers::Pose>> by_time;
+  for (const auto& truth : log.truths) by_time[truth.utime][truth.robot] = {truth.x, truth.y, truth.theta};
+  if (by_time.empty()) return;
+  CollisionCounter counter(options.footprints, options.obstacles_known ? options.obstacles
+                                                                       : std::vector<config::ObstacleConfig>{});
+  size_t robots = 0;
+  for (const auto& [utime, poses] : by_time) {
+    counter.Observe(poses);
+    robots = std::max(robots, poses.size());
+  }
+  if (robots >= 2) metrics->collisions_robot_robot = counter.counts().robot_robot;
+  if (options.obstacles_known) metrics->collisions_robot_obstacle = counter.counts().robot_obstacle;
+}
+
+}  // namespace
+
+ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario) {
+  ReportOptions options;
+  options.scenario = scenario.name;
+  options.settle = scenario.report.settle;
+  options.d = scenario.gains.d;
+  for (const auto& robot : scenario.robots) options.footprints[robot.id] = {robot.truck.length, robot.truck.width};
+  options.obstacles = scenario.obstacles;
+  options.obstacles_known = true;
+  return options;
+}
+
+RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const ReportOptions& options) {
+  if (!(options.settle >= 0.0) || !std::isfinite(options.settle)) {
+    throw std::invalid_argument("report settle must be >= 0 s, got " + std::to_string(options.settle));
+  }
+  if (!(options.d > 0.0) || !std::isfinite(options.d)) {
+    throw std::invalid_argument("report d must be > 0 m, got " + std::to_string(options.d));
+  }
+  RunMetrics metrics;
+  metrics.scenario = options.scenario;
+  metrics.duration_s = series.duration;
+  metrics.real_time_factor = series.real_time_factor;
+  CountCollisions(log, options, &metrics);
+  if (!log.frames.empty()) metrics.frames_rendered = static_cast<int>(log.frames.size());
+  if (!log.detections.empty()) {
+    int rejected = 0;
+    for (const auto& d : log.detections) rejected += d.frame_rejected ? 1 : 0;
+    metrics.frames_rejected = rejected;
+  }
+  for (const RobotSeries& robot : series.robots) {
+    metrics.robots.push_back(RobotMetricsOf(robot, options.settle, series.duration));
+  }
+  metrics.triangulation =
+      LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_TRIANGULATION, options.settle);
+  metrics.pairwise = LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_PAIRWISE, options.settle);
+  std::vector<int> followers;
+  for (const LeaderVelocitySeries& s : series.leader_velocity) {
+    if (followers.empty() || followers.back() != s.follower) followers.push_back(s.follower);
+  }
+  for (const int follower : followers) {
+    metrics.leader_velocity.push_back(LeaderVelocityMetricsOf(follower, series.leader_velocity, options.settle));
+  }
+  return metrics;
+}
+
+}  // namespace omniform::report

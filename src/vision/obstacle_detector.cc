@@ -1,0 +1,193 @@
+#include "omniform/vision/obstacle_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "omniform/vision/catadioptric_camera.h"
+
+namespace omniform::vision {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Relative step of the floor range while tracing a ray's pixels: 0.3 % of
+// the range is at most 0.4 px in the image with the default camera, so no
+// pixel along the ray is skipped.
+constexpr double kTraceStep = 0.003;
+
+}  // namespace
+
+std::vector<config::ColorConfig> DefaultFloorColors() {
+  // Tiles Y 150 and 120, grout Y 70, at gains 0.95..1.05 and ±4σ of noise:
+  // Y 58..166 (the top bound leaves room for JPEG overshoot); chroma 124..132
+  // (the tiles' and the 4:2:2 means at their borders), ±2.
+  config::ColorConfig floor;
+  floor.name = "floor";
+  floor.y = {58, 172};
+  floor.u = {122, 134};
+  floor.v = {122, 134};
+  floor.yuv = {120, 128, 128};
+  return {floor};
+}
+
+ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const ObstacleDetectorParams& params)
+    : self_(self), params_(params), floor_(params.floor_colors) {
+  const auto fail = [](const std::string& what) { throw std::invalid_argument("ObstacleDetector: " + what); };
+  const config::CameraParams& camera = self.camera;
+  const double eye = camera.mount_height;
+  if (params.floor_colors.empty()) fail("floor_colors must name at least one colour");
+  if (!(params.max_range > 0.0)) fail("max_range must be > 0");
+  if (params.num_rays < 8) fail("num_rays must be >= 8");
+  if (params.min_obstacle_run < 1) fail("min_obstacle_run must be >= 1");
+  if (params.min_floor_run < 1) fail("min_floor_run must be >= 1");
+  if (!(eye > 0.0)) fail("camera mount_height must be > 0");
+  if (!(params.body_height >= 0.0 && params.body_height < eye)) fail("body_height must be in [0, mount_height)");
+  if (!(params.body_margin_px >= 0.0)) fail("body_margin_px must be >= 0");
+  if (!(params.collision_margin >= 0.0)) fail("collision_margin must be >= 0");
+  if (!(params.teammate_mask_radius >= 0.0)) fail("teammate_mask_radius must be >= 0");
+  if (!(self.truck.length > 0.0 && self.truck.width > 0.0)) fail("truck length and width must be > 0");
+  if (camera.width <= 0 || camera.height <= 0 || camera.width % 2 != 0 || camera.width > kMaxImageSide ||
+      camera.height > kMaxImageSide) {
+    fail("camera width must be even and positive and height positive");
+  }
+  const CatadioptricCamera model(camera);
+
+  // Where the floor is first seen past the own collar: a ray to the floor at
+  // range ρ crosses the collar's radius r at height eye (1 − r / ρ), so it
+  // clears a band whose top is below the eye from ρ = r eye / (eye − top).
+  const double band_top = self.collar.height + self.collar.band_height / 2;
+  const double band_bottom = self.collar.height - self.collar.band_height / 2;
+  double collar_clear = 0.0;
+  if (band_top < eye) {
+    collar_clear = self.collar.radius * eye / (eye - band_top);
+  } else if (band_bottom < eye) {
+    fail("the robot's own collar spans the viewpoint's height: it hides the whole floor");
+  }
+
+  const double half_length = self.truck.length / 2, half_width = self.truck.width / 2;
+  rays_.resize(static_cast<std::size_t>(params.num_rays));
+  for (int k = 0; k < params.num_rays; ++k) {
+    Ray& ray = rays_[static_cast<std::size_t>(k)];
+    ray.azimuth = 2.0 * kPi * k / params.num_rays;
+    const double c = std::cos(ray.azimuth), s = std::sin(ray.azimuth);
+    ray.footprint_range = std::min(std::abs(c) > 1e-12 ? half_length / std::abs(c) : 1e30,
+                                   std::abs(s) > 1e-12 ? half_width / std::abs(s) : 1e30);
+    // Past the chassis' top edge: ρ = ρ_footprint eye / (eye − body_height).
+    ray.first_visible_range = std::max(ray.footprint_range * eye / (eye - params.body_height), collar_clear);
+    ray.begin = samples_.size();
+    const auto edge_pixel = model.Project({ray.first_visible_range * c, ray.first_visible_range * s, -eye});
+    long last_u = -1, last_v = -1;
+    for (double range = ray.first_visible_range; range <= params.max_range; range *= 1.0 + kTraceStep) {
+      const auto pixel = model.Project({range * c, range * s, -eye});
+      if (!pixel || !edge_pixel) break;
+      if ((*pixel - *edge_pixel).norm() < params.body_margin_px) continue;
+      const long u = std::lround(pixel->x()), v = std::lround(pixel->y());
+      if (u < 0 || v < 0 || u >= camera.width || v >= camera.height) break;
+      if (u == last_u && v == last_v) continue;
+      last_u = u;
+      last_v = v;
+      // The floor point of the pixel's own centre, which is what it shows.
+      const auto centre_ray = model.Lift(Eigen::Vector2d(static_cast<double>(u), static_cast<double>(v)));
+      if (!centre_ray || !(centre_ray->z() < 0.0)) continue;
+      const double t = eye / -centre_ray->z();
+      Sample sample;
+      const auto pixel_index = static_cast<std::uint32_t>(v * camera.width + u);
+      sample.luma_offset = 2 * pixel_index;
+      sample.chroma_offset = 2 * (pixel_index & ~1u) + 1;
+      sample.x = static_cast<float>(t * centre_ray->x());
+      sample.y = static_cast<float>(t * centre_ray->y());
+      samples_.push_back(sample);
+    }
+    ray.end = samples_.size();
+  }
+  ray_distances_.assign(rays_.size(), std::nullopt);
+}
+
+double ObstacleDetector::FootprintClearance(const Eigen::Vector2d& point) const {
+  const double dx = std::max(0.0, std::abs(point.x()) - self_.truck.length / 2);
+  const double dy = std::max(0.0, std::abs(point.y()) - self_.truck.width / 2);
+  return std::hypot(dx, dy);
+}
+
+FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<Eigen::Vector2d>& teammates,
+                                     ObstacleReading* reading) {
+  *reading = ObstacleReading{};
+  reading->distance = params_.max_range;
+  reading->footprint_clearance = params_.max_range;
+  std::fill(ray_distances_.begin(), ray_distances_.end(), std::nullopt);
+  if (image.width != self_.camera.width || image.height != self_.camera.height) return FrameStatus::kWrongSize;
+  if (CheckYuyv(image) != ImageStatus::kOk) return FrameStatus::kBadBuffer;
+
+  const double mask_squared = params_.teammate_mask_radius * params_.teammate_mask_radius;
+  const auto near_teammate = [&](const Eigen::Vector2d& point) {
+    for (const Eigen::Vector2d& teammate : teammates) {
+      if ((point - teammate).squaredNorm() <= mask_squared) return true;
+    }
+    return false;
+  };
+  const std::uint8_t* data = image.data;
+  double nearest = std::numeric_limits<double>::infinity();
+  double least_clearance = std::numeric_limits<double>::infinity();
+  bool hidden_base = false;
+  for (std::size_t r = 0; r < rays_.size(); ++r) {
+    const Ray& ray = rays_[r];
+    bool in_teammate = false;  // inside a run that is a teammate's truck
+    int run = 0;               // non-floor samples in a row (outside a teammate), or floor ones (inside)
+    std::size_t run_start = ray.begin;
+    for (std::size_t i = ray.begin; i < ray.end; ++i) {
+      const Sample& s = samples_[i];
+      const bool floor = floor_.ClassOf(data[s.luma_offset], data[s.chroma_offset], data[s.chroma_offset + 2]) != 0;
+      if (in_teammate) {
+        run = floor ? run + 1 : 0;
+        if (run >= params_.min_floor_run) {
+          in_teammate = false;
+          run = 0;
+        }
+        continue;
+      }
+      if (floor) {
+        run = 0;
+        continue;
+      }
+      if (run++ == 0) run_start = i;
+      if (run < params_.min_obstacle_run) continue;
+      // An obstacle run: its contact is where the floor ended.
+      Eigen::Vector2d contact;
+      const bool hidden = run_start == ray.begin;
+      if (hidden) {
+        contact = ray.footprint_range * Eigen::Vector2d(std::cos(ray.azimuth), std::sin(ray.azimuth));
+      } else {
+        const Sample& before = samples_[run_start - 1];
+        const Sample& after = samples_[run_start];
+        contact = 0.5 * Eigen::Vector2d(static_cast<double>(before.x) + static_cast<double>(after.x),
+                                        static_cast<double>(before.y) + static_cast<double>(after.y));
+        if (near_teammate(contact)) {
+          in_teammate = true;
+          run = 0;
+          continue;
+        }
+      }
+      const double distance = contact.norm();
+      ray_distances_[r] = distance;
+      hidden_base = hidden_base || hidden;
+      least_clearance = std::min(least_clearance, FootprintClearance(contact));
+      if (distance < nearest) {
+        nearest = distance;
+        reading->nearest = contact;
+      }
+      break;
+    }
+  }
+  if (std::isfinite(nearest)) {
+    reading->valid = true;
+    reading->distance = nearest;
+    reading->direction = std::atan2(reading->nearest.y(), reading->nearest.x());
+    reading->footprint_clearance = least_clearance;
+    reading->collision = hidden_base || least_clearance <= params_.collision_margin;
+  }
+  return FrameStatus::kOk;
+}
+
+}  // namespace omniform::vision

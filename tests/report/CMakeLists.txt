@@ -1,0 +1,10 @@
+omniform_test(report_test
+  SOURCES run_log_test.cc run_series_test.cc run_metrics_test.cc collision_counter_test.cc
+          csv_export_test.cc report_figures_test.cc
+  DEPS omniform::report)
+target_compile_definitions(report_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET formation_report)
+  omniform_test(formation_report_test SOURCES formation_report_test.cc DEPS omniform::report)
+  target_compile_definitions(formation_report_test PRIVATE OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_dependencies(formation_report_test formation_report)
+endif()

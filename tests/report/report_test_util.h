@@ -1,0 +1,214 @@
+// Small LCM logs with known truth for the report's tests, written with
+// lcm::LogFile from hand-made messages.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "omniform/controllers/relative_state.h"
+#include "omniform/messages/messages.h"
+
+namespace omniform::testing {
+
+inline constexpr double kPi = 3.14159265358979323846;
+
+/// Writes events to an LCM log; closed (flushed) by Close() or the destructor.
+class TestLogWriter {
+ public:
+  explicit TestLogWriter(const std::string& path) : file_(std::make_unique<lcm::LogFile>(path, "w")) {}
+
+  template <typename Message>
+  void Add(const std::string& channel, const Message& message) {
+    std::vector<uint8_t> bytes(static_cast<size_t>(message.getEncodedSize()));
+    message.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    AddRaw(channel, bytes);
+  }
+
+  void AddRaw(const std::string& channel, std::vector<uint8_t> bytes) {
+    lcm::LogEvent event;
+    event.eventnum = eventnum_++;
+    event.timestamp = 1'700'000'000'000'000 + eventnum_;
+    event.channel = channel;
+    event.datalen = static_cast<int32_t>(bytes.size());
+    event.data = bytes.data();
+    file_->writeEvent(&event);
+  }
+
+  void Close() { file_.reset(); }
+
+ private:
+  std::unique_ptr<lcm::LogFile> file_;
+  int64_t eventnum_ = 0;
+};
+
+/// The paper's leader-following experiment (§VI-B.2, Figs. 16–17), made by
+/// hand: R1 on a circle (0.4 m/s, radius 1.05 m), R2 placed by
+/// FollowerPoseFromSeparationBearing at exactly (follower_l, follower_psi)
+/// with R1's heading, ticks of 50 ms from t = 0.
+struct CircleRunSpec {
+  double duration = 20.0;          ///< [s] last tick at duration - 0.05
+  double follower_l = 0.6;         ///< [m] truth
+  double early_follower_l = 0.6;   ///< [m] truth before t = 5 s (a start-up transient)
+  double follower_psi = kPi;       ///< [rad] truth
+  double desired_l = 0.6;          ///< [m] TEAM.FORMATION
+  double desired_psi = kPi;        ///< [rad]
+  double estimate_scale = 1.05;    ///< l_est = scale · l (the estimate is 5 % long)
+  double v_estimate_scale = 1.10;  ///< leader_v estimate = scale · truth
+  double omega_estimate_scale = 0.90;
+  double d = 0.1;
+  int rejected_every = 5;          ///< every n-th R2.DETECTIONS has frame_rejected
+  bool modes = true;               ///< R2: SB12C, CollisionRecovery in [8, 10) s, SB12C
+  bool team_pose = true;           ///< triangulation (2 % long) before 10 s, pair-wise (4 %) after
+};
+
+inline constexpr double kLeaderSpeed = 0.4, kLeaderRadius = 1.05, kTick = 0.05;
+
+inline controllers::Pose LeaderPoseAt(double t) {
+  const double omega = kLeaderSpeed / kLeaderRadius;
+  const double phi = omega * t;
+  return {kLeaderRadius * std::sin(phi), kLeaderRadius * (1 - std::cos(phi)), phi};
+}
+
+inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = {}) {
+  TestLogWriter log(path);
+  const double omega = kLeaderSpeed / kLeaderRadius;
+  {
+    omniform_msgs::formation_t formation{};
+    formation.shape = "column";
+    formation.num_robots = 2;
+    formation.shape_x = {0.0, -0.7};
+    formation.shape_y = {0.0, 0.0};
+    formation.num_edges = 1;
+    formation.edges.resize(1);
+    formation.edges[0].from_robot = 1;
+    formation.edges[0].to_robot = 2;
+    formation.edges[0].desired_l = spec.desired_l;
+    formation.edges[0].desired_psi = spec.desired_psi;
+    formation.scale = 1.0;
+    log.Add(messages::kTeamFormationChannel, formation);
+  }
+  const int ticks = static_cast<int>(std::lround(spec.duration / kTick));
+  std::string r2_mode;
+  for (int k = 0; k < ticks; ++k) {
+    const double t = k * kTick;
+    const int64_t utime = static_cast<int64_t>(std::llround(t * 1e6));
+    omniform_msgs::sim_clock_t clock{};
+    clock.utime = utime;
+    clock.tick = k;
+    clock.real_time_factor = 3.0;
+    clock.running = true;
+    log.Add(messages::kSimClockChannel, clock);
+    const controllers::Pose leader = LeaderPoseAt(t);
+    const controllers::Pose follower =
+        controllers::FollowerPoseFromSeparationBearing(
+            leader, {t < 5.0 ? spec.early_follower_l : spec.follower_l, spec.follower_psi, 0.0}, spec.d);
+    for (int robot = 1; robot <= 2; ++robot) {
+      const controllers::Pose& pose = robot == 1 ? leader : follower;
+      omniform_msgs::pose_truth_t truth{};
+      truth.utime = utime;
+      truth.robot = robot;
+      truth.tick = k;
+      truth.x = pose.x;
+      truth.y = pose.y;
+      truth.theta = pose.theta;
+      truth.v = kLeaderSpeed;
+      truth.omega = omega;
+      log.Add(messages::RobotChannel(robot, messages::kPoseTruth), truth);
+      omniform_msgs::frame_t frame{};
+      frame.utime = utime;
+      frame.robot = robot;
+      frame.tick = k;
+      frame.width = 2;
+      frame.height = 2;
+      frame.format = omniform_msgs::frame_t::FORMAT_BGR;
+      frame.size = 12;
+      frame.data.assign(12, static_cast<uint8_t>(k));
+      log.Add(messages::RobotChannel(robot, messages::kImage), frame);
+      omniform_msgs::command_t command{};
+      command.utime = utime;
+      command.robot = robot;
+      command.tick = k;
+      command.seq = k;
+      command.v = kLeaderSpeed;
+      command.omega = omega;
+      log.Add(messages::RobotChannel(robot, messages::kCommand), command);
+    }
+    omniform_msgs::detections_t detections{};
+    detections.utime = utime;
+    detections.robot = 2;
+    detections.tick = k;
+    detections.frame_rejected = spec.rejected_every > 0 && k % spec.rejected_every == 0;
+    log.Add(messages::RobotChannel(2, messages::kDetections), detections);
+    // The follower sees the leader from its centre; l_est = scale · l exactly
+    // when the leader is straight ahead with the same heading (ψ = π, γ = 0).
+    const controllers::SeparationBearingState truth_state =
+        controllers::SeparationBearingFromPoses(leader, follower, spec.d);
+    const double dx = leader.x - follower.x, dy = leader.y - follower.y;
+    omniform_msgs::leader_estimate_t estimate{};
+    estimate.utime = utime;
+    estimate.robot = 2;
+    estimate.leader = 1;
+    estimate.tick = k;
+    estimate.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
+    estimate.rho = std::hypot(dx, dy) + (spec.estimate_scale - 1.0) * truth_state.separation;
+    estimate.beta = controllers::WrapAngle(std::atan2(dy, dx) - follower.theta);
+    estimate.relative_heading = controllers::WrapAngle(leader.theta - follower.theta);
+    estimate.leader_v = spec.v_estimate_scale * kLeaderSpeed;
+    estimate.leader_omega = spec.omega_estimate_scale * omega;
+    estimate.state_size = 0;
+    log.Add(messages::RobotChannel(2, messages::kLeaderEstimate), estimate);
+    if (spec.modes) {
+      const std::string mode = (t >= 8.0 && t < 10.0) ? "CollisionRecovery" : "SB12C";
+      if (mode != r2_mode || k % 40 == 0) {  // repeats of the same mode are no switch
+        omniform_msgs::mode_t m{};
+        m.utime = utime;
+        m.robot = 2;
+        m.tick = k;
+        m.mode = mode;
+        m.previous = r2_mode.empty() ? "none" : r2_mode;
+        m.guard = "test";
+        log.Add(messages::RobotChannel(2, messages::kMode), m);
+        r2_mode = mode;
+      }
+      if (k == 0) {
+        omniform_msgs::mode_t m{};
+        m.utime = utime;
+        m.robot = 1;
+        m.mode = "AutonNavig";
+        m.previous = "none";
+        m.guard = "start";
+        log.Add(messages::RobotChannel(1, messages::kMode), m);
+      }
+    }
+    if (spec.team_pose) {
+      const bool triangulating = t < 10.0;
+      const double range = std::hypot(dx, dy) * (triangulating ? 1.02 : 1.04);
+      omniform_msgs::team_pose_t pose{};
+      pose.utime = utime;
+      pose.tick = k;
+      pose.mode = triangulating ? omniform_msgs::team_pose_t::MODE_TRIANGULATION
+                                : omniform_msgs::team_pose_t::MODE_PAIRWISE;
+      pose.scale = 1.0;
+      pose.num_robots = 2;
+      pose.poses.resize(2);
+      pose.poses[0] = {1, true, 0.0, 0.0, 0.0, 0.01};
+      pose.poses[1] = {2, true, -range, 0.0, 0.0, 0.01};
+      pose.visible = {{false, true}, {true, false}};
+      log.Add(messages::kTeamPoseChannel, pose);
+    }
+  }
+  log.Close();
+}
+
+/// A fresh path under /tmp for one test's files.
+inline std::string TempPath(const std::string& name) {
+  return "/tmp/omniform_report_" + std::to_string(::getpid()) + "_" + name;
+}
+
+}  // namespace omniform::testing

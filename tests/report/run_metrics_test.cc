@@ -1,0 +1,169 @@
+// ComputeRunMetrics and WriteMetricsJson on hand-made runs with known truth.
+#include "omniform/report/run_metrics.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/core/persistence.hpp>
+
+#include <filesystem>
+
+#include "report_test_util.h"
+
+namespace omniform::report {
+namespace {
+
+using testing::kPi;
+using testing::TempPath;
+
+RunMetrics MetricsOf(const testing::CircleRunSpec& spec, const std::string& name, ReportOptions options = {}) {
+  const std::string path = TempPath(name);
+  testing::WriteCircleRun(path, spec);
+  const RunLog log = ReadRunLog(path);
+  std::filesystem::remove(path);
+  return ComputeRunMetrics(log, BuildRunSeries(log, options.d), options);
+}
+
+// Each figure below is made exact by construction; 1e-9 covers round-off
+// in the sin/cos of the hand-made poses.
+constexpr double kExact = 1e-9;
+
+TEST(RunMetrics, FollowerAtExactlyTheDesiredShapeHasZeroTrackingError) {
+  const RunMetrics m = MetricsOf({}, "exact.lcm");
+  ASSERT_EQ(m.robots.size(), 2u);
+  const RobotMetrics& r2 = m.robots[1];
+  ASSERT_TRUE(r2.separation_tracking_error_mean_pct && r2.bearing_tracking_error_mean_deg);
+  EXPECT_NEAR(*r2.separation_tracking_error_mean_pct, 0.0, kExact);
+  EXPECT_NEAR(*r2.bearing_tracking_error_mean_deg, 0.0, kExact);
+  ASSERT_TRUE(r2.separation_estimate_error_mean_pct);
+  EXPECT_NEAR(*r2.separation_estimate_error_mean_pct, 5.0, kExact);
+  // The lead robot has no leader: its separation keys do not apply.
+  EXPECT_FALSE(m.robots[0].separation_tracking_error_mean_pct);
+  EXPECT_FALSE(m.robots[0].separation_estimate_error_mean_pct);
+  EXPECT_FALSE(m.robots[0].bearing_tracking_error_mean_deg);
+}
+
+TEST(RunMetrics, SeparationAndBearingOffsetsAreMeasuredInTheirUnits) {
+  testing::CircleRunSpec spec;
+  spec.follower_l = 0.66;                      // 10 % long
+  spec.follower_psi = kPi - 10.0 * kPi / 180;  // 10° off
+  const RunMetrics m = MetricsOf(spec, "offset.lcm");
+  EXPECT_NEAR(*m.robots[1].separation_tracking_error_mean_pct, 10.0, kExact);
+  EXPECT_NEAR(*m.robots[1].bearing_tracking_error_mean_deg, 10.0, kExact);
+}
+
+TEST(RunMetrics, MeansExcludeTheSettlingTime) {
+  testing::CircleRunSpec spec;
+  spec.early_follower_l = 1.2;  // 100 % long for t < 5 s
+  EXPECT_NEAR(*MetricsOf(spec, "settle.lcm").robots[1].separation_tracking_error_mean_pct, 0.0, kExact);
+  ReportOptions no_settle;
+  no_settle.settle = 0.0;
+  // 100 of the 400 rows are 100 % off.
+  EXPECT_NEAR(*MetricsOf(spec, "nosettle.lcm", no_settle).robots[1].separation_tracking_error_mean_pct, 25.0, 1e-6);
+}
+
+TEST(RunMetrics, ModesCountSwitchesAndTimeInModeSumsToTheRunAfterSettle) {
+  const RunMetrics m = MetricsOf({}, "modes.lcm");
+  const RobotMetrics& r2 = m.robots[1];
+  ASSERT_TRUE(r2.mode_switches);
+  EXPECT_EQ(*r2.mode_switches, 2);
+  ASSERT_EQ(r2.time_in_mode_s.size(), 2u);
+  EXPECT_NEAR(r2.time_in_mode_s.at("CollisionRecovery"), 2.0, kExact);
+  EXPECT_NEAR(r2.time_in_mode_s.at("SB12C"), 3.0 + 9.95, kExact);
+  EXPECT_NEAR(r2.time_in_mode_s.at("SB12C") + r2.time_in_mode_s.at("CollisionRecovery"), m.duration_s - 5.0, kExact);
+  EXPECT_NEAR(m.robots[0].time_in_mode_s.at("AutonNavig"), m.duration_s - 5.0, kExact);
+
+  testing::CircleRunSpec no_modes;
+  no_modes.modes = false;
+  const RunMetrics without = MetricsOf(no_modes, "nomodes.lcm");
+  EXPECT_FALSE(without.robots[1].mode_switches);
+  EXPECT_TRUE(without.robots[1].time_in_mode_s.empty());
+}
+
+TEST(RunMetrics, LeaderVelocityLocalizerFramesAndCollisions) {
+  const RunMetrics m = MetricsOf({}, "all.lcm");
+  ASSERT_EQ(m.leader_velocity.size(), 1u);
+  EXPECT_EQ(m.leader_velocity[0].follower, 2);
+  EXPECT_NEAR(*m.leader_velocity[0].v_error_mean_pct, 10.0, kExact);
+  EXPECT_NEAR(*m.leader_velocity[0].omega_error_mean_pct, 10.0, kExact);
+  ASSERT_TRUE(m.triangulation && m.pairwise);
+  EXPECT_NEAR(m.triangulation->time_s, 5.0, kExact);  // [5, 10) s
+  EXPECT_NEAR(m.pairwise->time_s, 9.95, kExact);      // [10, 19.95] s
+  EXPECT_NEAR(*m.triangulation->range_error_mean_pct, 2.0, kExact);
+  EXPECT_NEAR(*m.pairwise->range_error_mean_pct, 4.0, kExact);
+  EXPECT_EQ(m.frames_rendered, 800);
+  EXPECT_EQ(m.frames_rejected, 80);  // every 5th of 400
+  EXPECT_FALSE(m.frames_corrupted);
+  EXPECT_EQ(m.collisions_robot_robot, 0);
+  EXPECT_FALSE(m.collisions_robot_obstacle);  // no config: obstacles unknown
+  EXPECT_DOUBLE_EQ(*m.real_time_factor, 3.0);
+  EXPECT_NEAR(m.duration_s, 19.95, kExact);
+}
+
+TEST(RunMetrics, StraightLeaderHasNoAngularVelocityErrorToReport) {
+  // A leader with ω = 0 makes a relative ω error meaningless: omitted.
+  const std::string path = TempPath("straight.lcm");
+  testing::WriteCircleRun(path);
+  RunLog log = ReadRunLog(path);
+  std::filesystem::remove(path);
+  for (auto& truth : log.truths) truth.omega = 0.0;
+  const RunMetrics m = ComputeRunMetrics(log, BuildRunSeries(log, 0.1), {});
+  ASSERT_EQ(m.leader_velocity.size(), 1u);
+  EXPECT_TRUE(m.leader_velocity[0].v_error_mean_pct);
+  EXPECT_FALSE(m.leader_velocity[0].omega_error_mean_pct);
+}
+
+TEST(RunMetrics, JsonHasTheContractKeysAndOmitsWhatDoesNotApply) {
+  RunMetrics m = MetricsOf({}, "json.lcm");
+  m.scenario = "circle";
+  m.robots[1].time_in_mode_s["formation/SBC"] = 1.5;  // written as formation_SBC: cv::FileStorage's keys allow no '/'
+  const std::string json = TempPath("metrics.json");
+  ASSERT_TRUE(WriteMetricsJson(m, json));
+  cv::FileStorage fs(json, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+  ASSERT_TRUE(fs.isOpened());
+  EXPECT_EQ(static_cast<std::string>(fs["scenario"]), "circle");
+  EXPECT_NEAR(static_cast<double>(fs["duration_s"]), 19.95, 1e-12);
+  EXPECT_DOUBLE_EQ(static_cast<double>(fs["real_time_factor"]), 3.0);
+  EXPECT_EQ(static_cast<int>(fs["collisions"]["robot_robot"]), 0);
+  EXPECT_TRUE(fs["collisions"]["robot_obstacle"].empty());
+  EXPECT_EQ(static_cast<int>(fs["frames"]["rendered"]), 800);
+  EXPECT_EQ(static_cast<int>(fs["frames"]["rejected"]), 80);
+  EXPECT_TRUE(fs["frames"]["corrupted"].empty());
+  const cv::FileNode robots = fs["robots"];
+  ASSERT_EQ(robots.size(), 2u);
+  EXPECT_EQ(static_cast<int>(robots[0]["id"]), 1);
+  EXPECT_TRUE(robots[0]["separation_tracking_error_mean_pct"].empty());
+  EXPECT_EQ(static_cast<int>(robots[1]["id"]), 2);
+  EXPECT_NEAR(static_cast<double>(robots[1]["separation_tracking_error_mean_pct"]), 0.0, kExact);
+  EXPECT_NEAR(static_cast<double>(robots[1]["separation_estimate_error_mean_pct"]), 5.0, kExact);
+  EXPECT_NEAR(static_cast<double>(robots[1]["bearing_tracking_error_mean_deg"]), 0.0, kExact);
+  EXPECT_EQ(static_cast<int>(robots[1]["mode_switches"]), 2);
+  EXPECT_NEAR(static_cast<double>(robots[1]["time_in_mode_s"]["CollisionRecovery"]), 2.0, kExact);
+  EXPECT_DOUBLE_EQ(static_cast<double>(robots[1]["time_in_mode_s"]["formation_SBC"]), 1.5);
+  EXPECT_NEAR(static_cast<double>(fs["localizer"]["triangulation"]["time_s"]), 5.0, kExact);
+  EXPECT_NEAR(static_cast<double>(fs["localizer"]["pairwise"]["range_error_mean_pct"]), 4.0, kExact);
+  EXPECT_EQ(static_cast<int>(fs["leader_velocity"][0]["follower"]), 2);
+  EXPECT_NEAR(static_cast<double>(fs["leader_velocity"][0]["v_error_mean_pct"]), 10.0, kExact);
+  EXPECT_TRUE(fs["object"].empty());  // no object message exists
+  fs.release();
+  std::filesystem::remove(json);
+}
+
+TEST(RunMetrics, OptionsComeFromTheScenarioConfig) {
+  const ReportOptions options =
+      ReportOptionsFromConfig(config::LoadScenarioConfig(OMNIFORM_SOURCE_DIR "/configs/paper_switching.yaml"));
+  EXPECT_EQ(options.scenario, "paper_switching");
+  EXPECT_TRUE(options.obstacles_known);
+  EXPECT_FALSE(options.obstacles.empty());
+  EXPECT_EQ(options.footprints.size(), 3u);
+  EXPECT_GT(options.d, 0.0);
+}
+
+TEST(RunMetrics, RejectsANegativeSettle) {
+  ReportOptions options;
+  options.settle = -1;
+  EXPECT_THAT([&] { ComputeRunMetrics(RunLog{}, RunSeries{}, options); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("settle must be >= 0")));
+}
+
+}  // namespace
+}  // namespace omniform::report

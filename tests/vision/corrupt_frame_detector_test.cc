@@ -1,0 +1,114 @@
+// Corrupt-frame rejection on frames the simulator's renderer draws with its
+// noise and its analog-link corruptions, robots driving between frames.
+#include "omniform/vision/corrupt_frame_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <map>
+
+#include "omniform/vision/frame_decoder.h"
+#include "vision/rendered_scene_util.h"
+
+namespace omniform::vision {
+namespace {
+
+using testing::Scenario;
+
+struct Tally {
+  int frames = 0, rejected = 0;
+  double rate() const { return frames > 0 ? static_cast<double>(rejected) / frames : 0.0; }
+};
+
+// The bounds: >= 95 % of corrupted frames rejected, <= 2 % of clean
+// ones, each measured on >= 200 frames. The renderer's default options
+// (noise, ±5 % brightness); corruption_fraction raised from 0.175 to 0.5 so
+// that both kinds reach 200 in fewer frames (the kinds and their severity
+// do not depend on it). Three robots drive circles, an obstacle and the
+// teammates in view; every robot's frame of every tick is judged.
+TEST(CorruptFrameDetector, RejectsCorruptedFramesAndKeepsCleanOnes) {
+  config::ScenarioConfig scenario = Scenario({{0.0, 0.0, 0.0}, {1.2, 0.4, 1.0}, {-0.8, 1.1, -0.5}}, 11);
+  scenario.sensing.corruption_fraction = 0.5;
+  scenario.obstacles.push_back(testing::Box(0.6, -1.4, 0.3, 0.5, 0.5));
+  sim::SimWorld world(scenario);
+  sim::OmniRenderer renderer(scenario);
+  world.SetCommand(1, {0.5, 0.4});
+  world.SetCommand(2, {0.4, -0.5});
+  world.SetCommand(3, {0.6, 0.3});
+  const CorruptFrameDetector detector(scenario.robots[0].camera);
+  ASSERT_TRUE(detector.HasReference());
+  FrameDecoder decoder(640, 480);
+  Tally clean, corrupted, dropped;
+  std::map<sim::Corruption, Tally> by_kind;
+  for (int64_t tick = 0; clean.frames < 200 || corrupted.frames < 200; ++tick) {
+    ASSERT_LT(tick, 400) << "not enough frames of each kind";
+    world.Step(0.05);
+    for (int robot = 1; robot <= 3; ++robot) {
+      omniform_msgs::frame_t frame;
+      const sim::Corruption kind = renderer.Render(robot, world, tick, &frame).corruption;
+      ImageView view;
+      const FrameStatus status = decoder.Decode(frame, &view);
+      if (kind == sim::Corruption::kDropped) {
+        ++dropped.frames;
+        dropped.rejected += status != FrameStatus::kOk;
+        continue;
+      }
+      ASSERT_EQ(status, FrameStatus::kOk);
+      const bool rejected = detector.Check(view).rejected();
+      Tally& tally = kind == sim::Corruption::kNone ? clean : corrupted;
+      ++tally.frames;
+      tally.rejected += rejected;
+      ++by_kind[kind].frames;
+      by_kind[kind].rejected += rejected;
+    }
+  }
+  EXPECT_GE(corrupted.rate(), 0.95);
+  EXPECT_LE(clean.rate(), 0.02);
+  EXPECT_EQ(dropped.rejected, dropped.frames) << "a dropped frame has no bytes";
+  std::printf("[ figures  ] corrupted rejected %d/%d (%.1f %%), clean rejected %d/%d (%.1f %%), dropped %d/%d\n",
+              corrupted.rejected, corrupted.frames, 100 * corrupted.rate(), clean.rejected, clean.frames,
+              100 * clean.rate(), dropped.rejected, dropped.frames);
+  for (const auto& [kind, tally] : by_kind) {
+    std::printf("[ figures  ]   %-15s %d/%d rejected\n", sim::ToString(kind).c_str(), tally.rejected, tally.frames);
+    if (kind != sim::Corruption::kNone) {
+      EXPECT_GE(tally.rate(), 0.95) << sim::ToString(kind);
+    }
+  }
+}
+
+TEST(CorruptFrameDetector, MalformedFramesAreRejectedAsSuch) {
+  const CorruptFrameDetector detector(config::CameraParams{});
+  std::vector<std::uint8_t> small(320 * 240 * 2, 16);
+  EXPECT_EQ(detector.Check({small.data(), small.size(), 320, 240, PixelFormat::kYuyv}).problem, FrameProblem::kMalformed);
+  EXPECT_EQ(detector.Check({small.data(), small.size(), 640, 480, PixelFormat::kYuyv}).problem, FrameProblem::kMalformed);
+  EXPECT_EQ(detector.Check({nullptr, 0, 640, 480, PixelFormat::kYuyv}).problem, FrameProblem::kMalformed);
+  // All black passes (nothing outside the mirror), all white does not.
+  std::vector<std::uint8_t> frame(640 * 480 * 2);
+  for (std::size_t i = 0; i < frame.size(); i += 2) {
+    frame[i] = 16;
+    frame[i + 1] = 128;
+  }
+  EXPECT_FALSE(detector.Check({frame.data(), frame.size(), 640, 480, PixelFormat::kYuyv}).rejected());
+  for (std::size_t i = 0; i < frame.size(); i += 2) frame[i] = 235;
+  const FrameCheck white = detector.Check({frame.data(), frame.size(), 640, 480, PixelFormat::kYuyv});
+  EXPECT_EQ(white.problem, FrameProblem::kPictureOutsideMirror);
+  EXPECT_EQ(white.picture_pixels, white.band_pixels);
+}
+
+TEST(CorruptFrameDetector, ACircleThatFillsTheFrameLeavesNoReference) {
+  config::CameraParams camera;
+  camera.fx = camera.fy = 600.0;  // the image circle far larger than the frame
+  const CorruptFrameDetector detector(camera);
+  EXPECT_FALSE(detector.HasReference());
+  std::vector<std::uint8_t> frame(640 * 480 * 2, 200);
+  EXPECT_FALSE(detector.Check({frame.data(), frame.size(), 640, 480, PixelFormat::kYuyv}).rejected());
+}
+
+TEST(CorruptFrameDetector, RefusesBadParameters) {
+  CorruptFrameParams params;
+  params.max_picture_fraction = 1.0;
+  EXPECT_THROW({ CorruptFrameDetector d(config::CameraParams{}, params); }, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace omniform::vision

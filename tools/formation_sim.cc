@@ -1,0 +1,189 @@
+// formation_sim CONFIG: the simulator process (DESIGN.md "Contract of the
+// tools"). With --inproc it also runs every robot's node in this process
+// over memq:// — the embedded default of tools/demo and most tests.
+//
+//   formation_sim CONFIG [--inproc] [--log FILE] [--duration S] [--seed N]
+//                 [--realtime] [--lcm-url URL] [--quiet]
+//
+// Exit codes: 0 the run reached its duration (or SIGINT/SIGTERM), 1 an agent
+// failed, 2 bad arguments or config.
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli/command_line.h"
+#include "omniform/agents/bus.h"
+#include "omniform/agents/clock.h"
+#include "omniform/agents/log_recorder.h"
+#include "omniform/agents/process.h"
+#include "omniform/config/scenario_config.h"
+#include "omniform/nodes/robot_node.h"
+#include "omniform/sim/omni_renderer.h"
+#include "omniform/sim/simulator_agent.h"
+
+namespace {
+
+const char* kKeys =
+    "{@config   |        | scenario YAML (see configs/README.md)}"
+    "{inproc    | false  | also run every robot's node in this process over memq://}"
+    "{log       |        | record every channel to this LCM log file}"
+    "{duration  | -1     | simulated seconds (default: the config's run.duration_s)}"
+    "{seed      | -1     | seed of every random source (default: the config's run.seed)}"
+    "{realtime  | false  | step on the wall clock (default: lockstep)}"
+    "{lcm-url   |        | LCM URL (default memq:// with --inproc, else udpm://239.255.76.67:7667?ttl=0)}"
+    "{quiet     | false  | no progress line}";
+
+// Frames over udpm:// travel JPEG-encoded so that one frame fits one datagram (DESIGN.md).
+void EncodeJpeg(omniform_msgs::frame_t* frame) {
+  if (frame->size == 0 || frame->format != omniform_msgs::frame_t::FORMAT_YUYV) return;
+  const cv::Mat yuyv(frame->height, frame->width, CV_8UC2, frame->data.data());
+  cv::Mat bgr;
+  cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+  std::vector<uint8_t> jpeg;
+  cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90});
+  frame->data = std::move(jpeg);
+  frame->size = static_cast<int32_t>(frame->data.size());
+  frame->format = omniform_msgs::frame_t::FORMAT_JPEG;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace omniform;
+  agents::BlockTerminationSignals();
+  cli::CommandLine command_line(argc, argv, kKeys,
+                                "formation_sim: the Box2D simulator and catadioptric renderer of omniform. Usage: "
+                                "formation_sim CONFIG [options]");
+  if (!command_line.Ok()) return command_line.ExitCode();
+  const std::string config_path = command_line.Positional(0);
+  if (config_path.empty()) {
+    std::fprintf(stderr, "formation_sim: a CONFIG file is required (see --help)\n");
+    return cli::kExitBadInput;
+  }
+  const bool inproc = command_line.Get<bool>("inproc");
+  const bool quiet = command_line.Get<bool>("quiet");
+  config::ScenarioConfig scenario;
+  try {
+    scenario = config::LoadScenarioConfig(config_path);
+    const double duration = command_line.Get<double>("duration");
+    if (duration > 0) scenario.run.duration = duration;
+    if (command_line.Has("duration") && !(duration > 0)) {
+      std::fprintf(stderr, "formation_sim: --duration %g: expected seconds > 0\n", duration);
+      return cli::kExitBadInput;
+    }
+    const int seed = command_line.Get<int>("seed");
+    if (seed >= 0) scenario.run.seed = seed;
+    if (command_line.Get<bool>("realtime")) scenario.run.time_mode = config::TimeMode::kRealtime;
+    config::ValidateScenarioConfig(scenario);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return cli::kExitBadInput;
+  }
+  std::string url = command_line.Get<std::string>("lcm-url");
+  if (url.empty()) url = inproc ? "memq://" : "udpm://239.255.76.67:7667?ttl=0";
+  const bool jpeg = url.rfind("udpm://", 0) == 0;
+
+  std::unique_ptr<agents::Bus> bus;
+  try {
+    bus = std::make_unique<agents::Bus>(url);
+  } catch (const agents::BusError& e) {
+    std::fprintf(stderr, "formation_sim: --lcm-url: %s\n", e.what());
+    return cli::kExitBadInput;
+  }
+  agents::WallClock wall_clock;
+  agents::SimulatedClock sim_clock;
+  bus->DriveClock(&sim_clock);
+
+  std::unique_ptr<agents::LogRecorder> recorder;
+  if (command_line.Has("log")) {
+    try {
+      recorder = std::make_unique<agents::LogRecorder>(*bus, wall_clock, command_line.Get<std::string>("log"));
+    } catch (const agents::BusError& e) {
+      std::fprintf(stderr, "formation_sim: --log: %s\n", e.what());
+      return cli::kExitBadInput;
+    }
+  }
+  std::vector<std::unique_ptr<nodes::RobotNode>> robot_nodes;
+  std::unique_ptr<sim::OmniRenderer> renderer;
+  std::unique_ptr<sim::SimulatorAgent> simulator;
+  try {
+    renderer = std::make_unique<sim::OmniRenderer>(scenario);
+    if (inproc) {
+      for (int r = 1; r <= static_cast<int>(scenario.robots.size()); ++r) {
+        robot_nodes.push_back(std::make_unique<nodes::RobotNode>(*bus, sim_clock, wall_clock, scenario, r));
+      }
+    }
+    sim::OmniRenderer* render = renderer.get();
+    simulator = std::make_unique<sim::SimulatorAgent>(
+        *bus, wall_clock, scenario,
+        [render, jpeg](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) {
+          render->Render(robot, world, world.steps(), frame);
+          if (jpeg) EncodeJpeg(frame);
+        },
+        [] { agents::RequestExit(0, "finished"); });
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "formation_sim: %s: %s\n", config_path.c_str(), e.what());
+    return cli::kExitBadInput;
+  }
+
+  bus->Start();
+  if (recorder) recorder->Start();
+  for (auto& node : robot_nodes) node->Start();
+  simulator->Start();
+  if (!quiet) {
+    std::fprintf(stderr, "formation_sim: '%s', %zu robots, %.1f s simulated, %s, %s%s\n", scenario.name.c_str(),
+                 scenario.robots.size(), scenario.run.duration, config::ToString(scenario.run.time_mode).c_str(),
+                 url.c_str(), inproc ? ", every node in this process" : "");
+  }
+  // Progress every 2 s of wall time until the run ends or a signal comes.
+  agents::ExitRequest request;
+  for (;;) {
+    if (const auto done = agents::WaitForExitFor(2.0)) {
+      request = *done;
+      break;
+    }
+    if (!quiet) {
+      const sim::SimulatorStats stats = simulator->stats();
+      std::fprintf(stderr, "formation_sim: t = %6.1f s of %.1f  real-time factor %5.1f  frames %lld\n",
+                   static_cast<double>(stats.ticks) * scenario.run.control_period, scenario.run.duration,
+                   stats.real_time_factor,
+                   static_cast<long long>(stats.ticks) * static_cast<long long>(scenario.robots.size()));
+    }
+  }
+  // Producers first: the simulator, then the robots, then the recorder.
+  simulator->Stop();
+  for (auto& node : robot_nodes) node->Stop();
+  uint64_t handler_errors = simulator->handler_errors();
+  for (const auto& node : robot_nodes) handler_errors += node->HandlerErrors();
+  if (recorder) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // what is published is handed over
+    recorder->Stop();
+  }
+  bus->Stop();
+  const sim::SimulatorStats stats = simulator->stats();
+  uint64_t missed = 0;
+  for (uint64_t m : stats.missed_commands) missed += m;
+  if (!quiet) {
+    std::fprintf(stderr,
+                 "formation_sim: stopped (%s) at t = %.2f s: %lld ticks, real-time factor %.1f, %llu missed commands, "
+                 "%llu stale commands, %llu handler errors, %llu malformed messages rejected",
+                 request.reason.c_str(), static_cast<double>(stats.ticks) * scenario.run.control_period,
+                 static_cast<long long>(stats.ticks), stats.real_time_factor, static_cast<unsigned long long>(missed),
+                 static_cast<unsigned long long>(stats.stale_commands), static_cast<unsigned long long>(handler_errors),
+                 static_cast<unsigned long long>(bus->decode_counters().TotalRejected()));
+    if (recorder) {
+      std::fprintf(stderr, "; log %s: %llu messages, %llu dropped", recorder->path().c_str(),
+                   static_cast<unsigned long long>(recorder->written()),
+                   static_cast<unsigned long long>(recorder->dropped()));
+    }
+    std::fprintf(stderr, "\n");
+  }
+  return request.exit_code;
+}
