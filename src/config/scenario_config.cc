@@ -5,6 +5,8 @@
 
 #include "omniform/config/scenario_config.h"
 
+#include <stdexcept>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +14,14 @@
 #include "omniform/config/config_reader.h"
 
 namespace omniform::config {
+
+const RobotConfig& ScenarioConfig::RobotOrThrow(int id) const {
+  if (id < 1 || id > static_cast<int>(robots.size())) {
+    throw std::invalid_argument("robot " + std::to_string(id) + " is not in '" + name + "' (robots 1.." +
+                                std::to_string(robots.size()) + ")");
+  }
+  return Robot(id);
+}
 namespace {
 
 ScenarioConfig ReadScenario(const ConfigReader& reader) {

@@ -16,10 +16,7 @@ namespace omniform::nodes {
 RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& wall_clock,
                      const config::ScenarioConfig& scenario, int robot, RobotNodeOptions options)
     : robot_(robot) {
-  if (robot < 1 || robot > static_cast<int>(scenario.robots.size())) {
-    throw std::invalid_argument("robot " + std::to_string(robot) + " is not in '" + scenario.name + "' (robots 1.." +
-                                std::to_string(scenario.robots.size()) + ")");
-  }
+  scenario.RobotOrThrow(robot);
   formation::ControllerAgentParams control;
   control.use_obstacles = options.use_obstacles;
   control.stale_input_age = scenario.estimators.stale_input_age;

@@ -3,17 +3,6 @@
 #include <stdexcept>
 
 namespace omniform::vision {
-namespace {
-
-const config::RobotConfig& RobotOf(const config::ScenarioConfig& scenario, int robot) {
-  if (robot < 1 || robot > static_cast<int>(scenario.robots.size())) {
-    throw std::invalid_argument("perception agent: robot " + std::to_string(robot) + " is not in the scenario (1.." +
-                                std::to_string(scenario.robots.size()) + ")");
-  }
-  return scenario.Robot(robot);
-}
-
-}  // namespace
 
 std::vector<Teammate> TeammatesOf(const config::ScenarioConfig& scenario, int robot) {
   std::vector<Teammate> teammates;
@@ -29,9 +18,9 @@ ColorBlobExtractor::ColorBlobExtractor(agents::Bus& bus, agents::Clock& clock, c
     : LiveObject("color_blob_extractor_R" + std::to_string(robot), bus, clock),
 
       output_channel_(messages::RobotChannel(robot, messages::kDetections)),
-      decoder_(RobotOf(scenario, robot).camera.width, RobotOf(scenario, robot).camera.height),
-      corrupt_(RobotOf(scenario, robot).camera, corrupt_params),
-      detector_(RobotOf(scenario, robot).camera, scenario.colors, TeammatesOf(scenario, robot), detector_params) {
+      decoder_(scenario.RobotOrThrow(robot).camera.width, scenario.RobotOrThrow(robot).camera.height),
+      corrupt_(scenario.RobotOrThrow(robot).camera, corrupt_params),
+      detector_(scenario.RobotOrThrow(robot).camera, scenario.colors, TeammatesOf(scenario, robot), detector_params) {
   Subscribe<omniform_msgs::frame_t>(
       messages::RobotChannel(robot, messages::kImage), [this](const omniform_msgs::frame_t& frame) { OnFrame(frame); },
       agents::SubscribeOptions{1});

@@ -65,6 +65,9 @@ struct ScenarioConfig {
 
   /// The robot with this id (1..n); precondition: it exists.
   const RobotConfig& Robot(int id) const { return robots.at(static_cast<std::size_t>(id - 1)); }
+  /// The same, or std::invalid_argument naming the scenario and its ids
+  /// (for a robot number that comes from a command line or a caller).
+  const RobotConfig& RobotOrThrow(int id) const;
   /// The formation of this name, or nullptr.
   const FormationConfig* Formation(const std::string& formation_name) const;
 };
