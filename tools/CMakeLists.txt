@@ -35,3 +35,6 @@ if(TARGET omniform_nodes AND TARGET omniform_sim)
   omniform_tool(formation_sim SOURCES formation_sim.cc
     DEPS omniform::nodes omniform::sim omniform::config omniform_cli ${OpenCV_LIBS})
 endif()
+if(TARGET omniform_sim)
+  omniform_tool(formation_render SOURCES formation_render.cc DEPS omniform::sim omniform_cli ${OpenCV_LIBS})
+endif()

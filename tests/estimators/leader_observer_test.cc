@@ -145,12 +145,14 @@ TEST(LeaderObserver, EqualsTheCoreAndConvergesOnThePapersCircle) {
   for (int k = 0; k <= 600; ++k) {  // 30 s
     PublishClock(run.bus, drive.utime(), drive.tick);
     detections_t frame = drive.NextFrame(true);
-    // A second teammate in view must not be taken for the leader.
-    frame.detections.push_back(Detection(3, 0.3, 1.0, 0.01, 0.01));
-    frame.num_detections = 2;
+    // A second teammate in view must not be taken for the leader, nor a
+    // poorer second blob of the leader's colour (a reflection, say).
+    const detection_t leader_seen = frame.detections[0];
+    frame.detections = {Detection(1, 2.0, -1.0, 0.05, 0.02, 0.2f), Detection(3, 0.3, 1.0, 0.01, 0.01), leader_seen};
+    frame.num_detections = 3;
     ASSERT_TRUE(run.FrameAndWait(frame, static_cast<size_t>(k + 1))) << "no estimate for frame " << k;
-    const RangeBearing measured{frame.detections[0].range, frame.detections[0].bearing,
-                                frame.detections[0].range_sigma, frame.detections[0].bearing_sigma};
+    const RangeBearing measured{leader_seen.range, leader_seen.bearing, leader_seen.range_sigma,
+                                leader_seen.bearing_sigma};
     reference.Step(k == 0 ? 0.0 : static_cast<double>(kPeriodUs) * 1e-6, previous, &measured);
     const leader_estimate_t e = run.estimates->Messages().back();
     ExpectWellFormed(e);
@@ -321,7 +323,9 @@ TEST(LeaderObserver, StalledDetectionsArePredictedOnTheTimerThenLost) {
 }
 
 TEST(LeaderObserver, DropsStaleReorderedAndForeignInput) {
-  ObserverRun run(LeaderObserverParams{});
+  LeaderObserverParams params;
+  params.stall_period = 100.0;  // keep the stall timer out of this test: only the arrival checks act
+  ObserverRun run(params);
   CircleDrive drive;
   Converge(run, drive, 40);
   const size_t published = run.estimates->Count();
@@ -435,6 +439,27 @@ TEST(LeaderObserver, SplitsThePredictionAtACommandThatArrivesMidInterval) {
   unsplit.Step(0.05, {0.5, -0.4}, nullptr);
   EXPECT_GT(std::abs(unsplit.mean()(LeaderEkf::kRho) - e.rho) + std::abs(unsplit.mean()(LeaderEkf::kBeta) - e.beta),
             1e-3);
+}
+
+TEST(LeaderObserver, ACommandRunsOutAfterTheStaleInputAge) {
+  // The controller stops answering: its last command is in force for
+  // stale_input_age, then the follower is taken to stand still.
+  LeaderObserverParams params;
+  params.stall_period = 100.0;  // no stall predictions: one interval, two pieces
+  ObserverRun run(params);
+  const RangeBearing m{0.6, kPi, 0.024, kBearingSigma};
+  PublishClock(run.bus, 0, 0);
+  ASSERT_TRUE(run.FrameAndWait(Frame(2, 0, 0, {Detection(1, m.range, m.bearing, m.range_sigma, m.bearing_sigma)}), 1));
+  run.Command(2, 0, 0, 0.5, 0.3);
+  PublishClock(run.bus, 500000, 10);
+  ASSERT_TRUE(run.FrameAndWait(Frame(2, 10, 500000, {}), 2));
+  LeaderEkf reference;
+  reference.Step(0.0, {}, &m);
+  reference.Step(params.stale_input_age, {0.5, 0.3}, nullptr);
+  reference.Step(0.5 - params.stale_input_age, {}, nullptr);
+  const leader_estimate_t e = run.estimates->Messages().back();
+  for (int c = 0; c < 5; ++c) EXPECT_NEAR(e.state[static_cast<size_t>(c)], reference.mean()(c), 1e-12) << c;
+  EXPECT_EQ(e.status, kPredicting);
 }
 
 TEST(LeaderObserverParams, BadParametersThrowNamingTheField) {

@@ -85,6 +85,7 @@ detections_t See(const Team& team, int observer, int64_t tick, int64_t utime, co
 
 // Largest deviation of the published poses from the truth in R1's frame.
 double PoseError(const team_pose_t& pose, const Team& team) {
+  if (pose.poses.size() != team.size()) return std::numeric_limits<double>::infinity();
   double worst = 0;
   const Pose& one = team[0];
   const double c = std::cos(one.theta), s = std::sin(one.theta);
@@ -318,6 +319,14 @@ TEST(TeamLocalizerAgent, SurvivesMalformedForeignAndDegenerateInput) {
   for (int robot = 1; robot <= 3; ++robot) run.Publish(See(team, robot, 3, 3 * kPeriodUs));
   const team_pose_t clean = run.PoseOf(3);
   EXPECT_LT(PoseError(clean, team), 1e-9);
+  // A frame vision judged corrupt: nothing is taken from it, though it lists detections.
+  PublishClock(run.bus, 4 * kPeriodUs, 4);
+  detections_t rejected = See(team, 2, 4, 4 * kPeriodUs);
+  rejected.frame_rejected = true;
+  run.Publish(See(team, 1, 4, 4 * kPeriodUs));
+  run.Publish(rejected);
+  run.Publish(See(team, 3, 4, 4 * kPeriodUs));
+  ExpectAllVisibleBut(run.PoseOf(4), {{1, 0}, {1, 2}});
   EXPECT_EQ(run.agent->handler_errors(), 0u);
 }
 
