@@ -72,9 +72,10 @@ int main(int argc, char** argv) {
   config::ScenarioConfig scenario;
   try {
     scenario = config::LoadScenarioConfig(config_path);
+    // -1 (the default) keeps the config's duration; anything else must be > 0.
     const double duration = command_line.Get<double>("duration");
     if (duration > 0) scenario.run.duration = duration;
-    if (command_line.Has("duration") && !(duration > 0)) {
+    if (duration != -1.0 && !(duration > 0)) {
       std::fprintf(stderr, "formation_sim: --duration %g: expected seconds > 0\n", duration);
       return cli::kExitBadInput;
     }

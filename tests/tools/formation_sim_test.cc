@@ -83,10 +83,20 @@ TEST(FormationSim, PaperScenarioHoldsTheTriangleFromVisionAlone) {
   EXPECT_LT(worst, 0.10);
 }
 
+TEST(FormationSim, WithoutDurationRunsTheConfigsDuration) {
+  // paper_leader_following.yaml lasts 90 s; stop it early with SIGINT: the
+  // run must have started (no argument error) and stop cleanly.
+  const std::string config = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_leader_following.yaml";
+  const ToolResult result = RunTool({kSim, "--inproc", config, "--quiet"}, 1.5, SIGINT, 60);
+  EXPECT_EQ(0, result.exit_code) << result.stderr_text;
+  EXPECT_LT(result.seconds_after_signal, 2.0);
+}
+
 TEST(FormationSim, BadArgumentsExitTwo) {
   EXPECT_EQ(2, RunTool({kSim}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, "/nonexistent.yaml", "--inproc"}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--duration", "-3"}).exit_code);
+  EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--duration", "0"}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--warp-speed"}).exit_code);
   EXPECT_EQ(0, RunTool({kSim, "--help"}).exit_code);
 }
