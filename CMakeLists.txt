@@ -23,6 +23,12 @@ set(OMNIFORM_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold
 if(OMNIFORM_WERROR)
   list(APPEND OMNIFORM_WARNINGS -Werror)
 endif()
+if(OMNIFORM_ASAN OR OMNIFORM_TSAN)
+  # GCC 12 reports maybe-uninitialized inside libstdc++'s <regex> and
+  # <functional> when sanitizers instrument optimized code: false positives
+  # in headers that are not ours.
+  list(APPEND OMNIFORM_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 if(OMNIFORM_ASAN)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
