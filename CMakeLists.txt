@@ -54,9 +54,17 @@ include(OmniformLcm)
 
 enable_testing()
 
-# Every folder by default; a developer may build a subset while others are mid-edit.
-set(OMNIFORM_AREAS "messages;agents;hybrid;config;controllers;formation;estimators;vision;sim;nodes;report" CACHE STRING "Library folders under src/ to build")
-foreach(area ${OMNIFORM_AREAS})
+# Every folder; a developer may build a subset while others are mid-edit
+# (-DOMNIFORM_AREAS="messages;agents"). Empty — the default — means all, so
+# that a build directory picks up folders added later.
+set(OMNIFORM_ALL_AREAS messages agents hybrid config controllers formation estimators vision sim nodes report)
+set(OMNIFORM_AREAS "" CACHE STRING "Library folders under src/ to build (empty: all)")
+if(OMNIFORM_AREAS)
+  set(OMNIFORM_BUILD_AREAS ${OMNIFORM_AREAS})
+else()
+  set(OMNIFORM_BUILD_AREAS ${OMNIFORM_ALL_AREAS})
+endif()
+foreach(area ${OMNIFORM_BUILD_AREAS})
   add_subdirectory(src/${area})
 endforeach()
 add_subdirectory(tools)

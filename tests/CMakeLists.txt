@@ -1,5 +1,5 @@
 # One folder per area; each adds its GoogleTest executables with omniform_test().
-foreach(area ${OMNIFORM_AREAS})
+foreach(area ${OMNIFORM_BUILD_AREAS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
