@@ -28,8 +28,21 @@ ColorBlobExtractor::ColorBlobExtractor(agents::Bus& bus, agents::Clock& clock, c
 
 ColorBlobExtractor::~ColorBlobExtractor() { Stop(); }
 
+bool AcceptFrame(FrameDecoder& decoder, const CorruptFrameDetector& corrupt, const omniform_msgs::frame_t& frame,
+                 FrameCounters& counters, ImageView* view) {
+  counters.frames.fetch_add(1);
+  if (decoder.Decode(frame, view) != FrameStatus::kOk) {
+    counters.malformed.fetch_add(1);
+    return false;
+  }
+  if (corrupt.Check(*view).rejected()) {
+    counters.corrupt.fetch_add(1);
+    return false;
+  }
+  return true;
+}
+
 void ColorBlobExtractor::OnFrame(const omniform_msgs::frame_t& frame) {
-  counters_.frames.fetch_add(1);
   omniform_msgs::detections_t out{};
   out.utime = frame.utime;
   out.robot = frame.robot;
@@ -37,11 +50,7 @@ void ColorBlobExtractor::OnFrame(const omniform_msgs::frame_t& frame) {
   out.frame_rejected = false;
   out.num_detections = 0;
   ImageView view;
-  if (decoder_.Decode(frame, &view) != FrameStatus::kOk) {
-    counters_.malformed.fetch_add(1);
-    out.frame_rejected = true;
-  } else if (corrupt_.Check(view).rejected()) {
-    counters_.corrupt.fetch_add(1);
+  if (!AcceptFrame(decoder_, corrupt_, frame, counters_, &view)) {
     out.frame_rejected = true;
   } else if (detector_.Detect(view, &detections_) != ImageStatus::kOk) {
     counters_.malformed.fetch_add(1);  // cannot happen after Decode; counted, not trusted

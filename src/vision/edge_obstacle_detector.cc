@@ -24,16 +24,8 @@ EdgeObstacleDetector::EdgeObstacleDetector(agents::Bus& bus, agents::Clock& cloc
 EdgeObstacleDetector::~EdgeObstacleDetector() { Stop(); }
 
 void EdgeObstacleDetector::OnFrame(const omniform_msgs::frame_t& frame) {
-  counters_.frames.fetch_add(1);
   ImageView view;
-  if (decoder_.Decode(frame, &view) != FrameStatus::kOk) {
-    counters_.malformed.fetch_add(1);
-    return;
-  }
-  if (corrupt_.Check(view).rejected()) {
-    counters_.corrupt.fetch_add(1);
-    return;
-  }
+  if (!AcceptFrame(decoder_, corrupt_, frame, counters_, &view)) return;
   teammate_points_.clear();
   if (teammates_.Detect(view, &detections_) == ImageStatus::kOk) {
     for (const Detection& d : detections_) {

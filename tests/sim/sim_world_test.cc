@@ -12,8 +12,6 @@
 namespace omniform::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 config::RobotConfig Robot(int id, double x, double y, double theta = 0.0) {
   config::RobotConfig robot;
   robot.id = id;
@@ -176,7 +174,6 @@ TEST(SimWorld, BadInputIsAnErrorNotAnAbort) {
   EXPECT_EQ(0.0, world.Truck(1).pose.x);
   EXPECT_THROW(world.Step(-1.0), std::invalid_argument);
   EXPECT_THROW(world.SetCommand(2, {}), std::out_of_range);
-  (void)kPi;
 }
 
 }  // namespace

@@ -43,6 +43,12 @@ struct FrameCounters {
   std::uint64_t rejected() const { return corrupt.load() + malformed.load(); }
 };
 
+/// What both perception agents do first with a frame: decode it and check it
+/// for link corruption, counting it and what is rejected. True when `view`
+/// holds a usable image.
+bool AcceptFrame(FrameDecoder& decoder, const CorruptFrameDetector& corrupt, const omniform_msgs::frame_t& frame,
+                 FrameCounters& counters, ImageView* view);
+
 class ColorBlobExtractor final : public agents::LiveObject {
  public:
   /// Throws std::invalid_argument when `robot` is not in `scenario` (and
