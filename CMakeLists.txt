@@ -57,7 +57,8 @@ enable_testing()
 # Every folder; a developer may build a subset while others are mid-edit
 # (-DOMNIFORM_AREAS="messages;agents"). Empty — the default — means all, so
 # that a build directory picks up folders added later.
-set(OMNIFORM_ALL_AREAS messages agents hybrid config controllers formation estimators vision sim nodes report)
+set(OMNIFORM_ALL_AREAS messages agents hybrid config controllers formation estimators vision sim nodes report
+  bridge replay)
 set(OMNIFORM_AREAS "" CACHE STRING "Library folders under src/ to build (empty: all)")
 if(OMNIFORM_AREAS)
   set(OMNIFORM_BUILD_AREAS ${OMNIFORM_AREAS})
@@ -65,7 +66,9 @@ else()
   set(OMNIFORM_BUILD_AREAS ${OMNIFORM_ALL_AREAS})
 endif()
 foreach(area ${OMNIFORM_BUILD_AREAS})
-  add_subdirectory(src/${area})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${area}/CMakeLists.txt)
+    add_subdirectory(src/${area})
+  endif()
 endforeach()
 add_subdirectory(tools)
 add_subdirectory(tests)

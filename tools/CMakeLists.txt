@@ -38,3 +38,21 @@ endif()
 if(TARGET omniform_sim)
   omniform_tool(formation_render SOURCES formation_render.cc DEPS omniform::sim omniform_cli ${OpenCV_LIBS})
 endif()
+
+# The radio bridge to a real truck (src/bridge).
+if(TARGET omniform_bridge AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_bridge.cc)
+  omniform_tool(formation_bridge SOURCES formation_bridge.cc
+    DEPS omniform::bridge omniform::config omniform_cli ${OpenCV_LIBS})
+endif()
+
+# Re-runs perception, estimation and control on a log (src/replay).
+if(TARGET omniform_replay AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_replay.cc)
+  omniform_tool(formation_replay SOURCES formation_replay.cc
+    DEPS omniform::replay omniform::config omniform_cli)
+endif()
+
+# Learns a collar colour's YUV thresholds from sample frames (src/vision).
+if(TARGET omniform_vision AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/formation_calibrate_colors.cc)
+  omniform_tool(formation_calibrate_colors SOURCES formation_calibrate_colors.cc
+    DEPS omniform::vision omniform::config omniform_cli ${OpenCV_LIBS})
+endif()

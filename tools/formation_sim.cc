@@ -13,6 +13,8 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <memory>
 #include <string>
 #include <thread>
@@ -51,6 +53,26 @@ void EncodeJpeg(omniform_msgs::frame_t* frame) {
   frame->data = std::move(jpeg);
   frame->size = static_cast<int32_t>(frame->data.size());
   frame->format = omniform_msgs::frame_t::FORMAT_JPEG;
+}
+
+// SIM.RUN_INFO, once before the first tick: makes a log self-contained.
+void PublishRunInfo(omniform::agents::Bus& bus, const omniform::config::ScenarioConfig& scenario,
+                    const std::string& config_path, const std::string& url, bool inproc, int8_t frame_format) {
+  omniform_msgs::run_info_t info{};
+  info.utime = 0;
+  info.scenario = scenario.name;
+  info.config_path = config_path;
+  std::ifstream file(config_path, std::ios::binary);
+  std::ostringstream text;
+  text << file.rdbuf();
+  info.config_text = text.str();
+  info.seed = scenario.run.seed;
+  info.duration_s = scenario.run.duration;
+  info.time_mode = omniform::config::ToString(scenario.run.time_mode);
+  info.lcm_url = url;
+  info.inproc = inproc;
+  info.frame_format = frame_format;
+  bus.Publish(omniform::messages::kSimRunInfoChannel, info);
 }
 
 }  // namespace
@@ -124,9 +146,10 @@ int main(int argc, char** argv) {
     sim::OmniRenderer* render = renderer.get();
     simulator = std::make_unique<sim::SimulatorAgent>(
         *bus, wall_clock, scenario,
-        [render, jpeg](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) {
-          render->Render(robot, world, world.steps(), frame);
+        [render, jpeg](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
+          const sim::RenderResult result = render->Render(robot, world, world.steps(), frame);
           if (jpeg) EncodeJpeg(frame);
+          return sim::FrameCorruptionCode(result.corruption);
         },
         [] { agents::RequestExit(0, "finished"); });
   } catch (const std::invalid_argument& e) {
@@ -136,6 +159,8 @@ int main(int argc, char** argv) {
 
   bus->Start();
   if (recorder) recorder->Start();
+  PublishRunInfo(*bus, scenario, config_path, url, inproc,
+                 jpeg ? omniform_msgs::frame_t::FORMAT_JPEG : omniform_msgs::frame_t::FORMAT_YUYV);
   for (auto& node : robot_nodes) node->Start();
   simulator->Start();
   if (!quiet) {

@@ -48,6 +48,19 @@ std::string ToString(Corruption corruption) {
   return "invalid";
 }
 
+int8_t FrameCorruptionCode(Corruption corruption) {
+  using Truth = omniform_msgs::pose_truth_t;
+  switch (corruption) {
+    case Corruption::kNone: return Truth::FRAME_CLEAN;
+    case Corruption::kTearing: return Truth::FRAME_TEARING;
+    case Corruption::kSnow: return Truth::FRAME_SNOW;
+    case Corruption::kColorBleeding: return Truth::FRAME_COLOR_BLEEDING;
+    case Corruption::kLostSync: return Truth::FRAME_LOST_SYNC;
+    case Corruption::kDropped: return Truth::FRAME_DROPPED;
+  }
+  return Truth::FRAME_CLEAN;
+}
+
 // One vertical surface of the scene: a convex prism or a cylinder, z in [z0, z1].
 struct Surface {
   bool cylinder = false;

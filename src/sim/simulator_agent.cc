@@ -159,6 +159,40 @@ void SimulatorAgent::PublishTick() {
   clock.real_time_factor = stats().real_time_factor;
   clock.running = running;
   Publish(messages::kSimClockChannel, clock);
+  // Frames are rendered first so that each robot's POSE_TRUTH of the tick can
+  // say what was done to its frame; they are published after it.
+  const size_t n = static_cast<size_t>(world_.robot_count());
+  std::vector<int8_t> frame_corruption(n, omniform_msgs::pose_truth_t::FRAME_NONE);
+  std::vector<omniform_msgs::frame_t> frames(renderer_ && running ? n : 0);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const int r = static_cast<int>(i + 1);
+    const double t = world_.time();
+    const config::FaultConfig* fault = nullptr;
+    if (FaultActive(config::FaultType::kKillLink, r, t) ||
+        (FaultActive(config::FaultType::kDrop, r, t, &fault) &&
+         std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < fault->probability)) {
+      std::lock_guard lock(stats_mutex_);
+      ++stats_.withheld_frames[i];
+      continue;
+    }
+    frame_corruption[i] = renderer_(r, world_, &frames[i]);
+    frames[i].utime = utime;
+    frames[i].robot = r;
+    frames[i].tick = tick_;
+  }
+  PublishTruth(utime, frame_corruption);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (frame_corruption[i] == omniform_msgs::pose_truth_t::FRAME_NONE) continue;
+    Publish(messages::RobotChannel(static_cast<int>(i + 1), messages::kImage), frames[i]);
+  }
+  published_at_wall_us_ = NowMicros();
+  if (!running) {
+    finished_.store(true);
+    if (on_finished_) on_finished_();
+  }
+}
+
+void SimulatorAgent::PublishTruth(int64_t utime, const std::vector<int8_t>& frame_corruption) {
   for (int r = 1; r <= world_.robot_count(); ++r) {
     const TruckState truck = world_.Truck(r);
     omniform_msgs::pose_truth_t truth{};
@@ -170,31 +204,22 @@ void SimulatorAgent::PublishTick() {
     truth.theta = truck.pose.theta;
     truth.v = truck.speed;
     truth.omega = truck.angular_velocity;
+    truth.in_contact = truck.in_contact;
+    truth.frame_corruption = frame_corruption[static_cast<size_t>(r - 1)];
     Publish(messages::RobotChannel(r, messages::kPoseTruth), truth);
   }
-  if (running && renderer_) {
-    for (int r = 1; r <= world_.robot_count(); ++r) {
-      const double t = world_.time();
-      const config::FaultConfig* fault = nullptr;
-      if (FaultActive(config::FaultType::kKillLink, r, t) ||
-          (FaultActive(config::FaultType::kDrop, r, t, &fault) &&
-           std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < fault->probability)) {
-        std::lock_guard lock(stats_mutex_);
-        ++stats_.withheld_frames[static_cast<size_t>(r - 1)];
-        continue;
-      }
-      omniform_msgs::frame_t frame{};
-      renderer_(r, world_, &frame);
-      frame.utime = utime;
-      frame.robot = r;
-      frame.tick = tick_;
-      Publish(messages::RobotChannel(r, messages::kImage), frame);
-    }
-  }
-  published_at_wall_us_ = NowMicros();
-  if (!running) {
-    finished_.store(true);
-    if (on_finished_) on_finished_();
+  for (int k = 0; k < world_.object_count(); ++k) {
+    const ObjectState object = world_.Object(k);
+    omniform_msgs::object_truth_t truth{};
+    truth.utime = utime;
+    truth.tick = tick_;
+    truth.object = k;
+    truth.x = object.pose.x;
+    truth.y = object.pose.y;
+    truth.theta = object.pose.theta;
+    truth.speed = object.speed;
+    truth.in_contact = object.in_contact;
+    Publish(messages::kSimObjectTruthChannel, truth);
   }
 }
 

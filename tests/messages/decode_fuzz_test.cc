@@ -83,6 +83,7 @@ using MessageTypes =
                      omniform_msgs::formation_edge_t, omniform_msgs::formation_t,
                      omniform_msgs::command_t, omniform_msgs::mode_t, omniform_msgs::pose_truth_t,
                      omniform_msgs::sim_clock_t, omniform_msgs::heartbeat_t,
+                     omniform_msgs::object_truth_t, omniform_msgs::run_info_t,
                      omniform_test::probe_outer_t>;
 TYPED_TEST_SUITE(DecodeFuzz, MessageTypes);
 

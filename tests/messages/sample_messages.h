@@ -95,6 +95,19 @@ template <> inline omniform_msgs::mode_t Sample() {
 template <> inline omniform_msgs::pose_truth_t Sample() {
   omniform_msgs::pose_truth_t m{};
   m.utime = 1; m.robot = 1; m.x = 1; m.y = 2; m.theta = 0.5; m.v = 0.4;
+  m.in_contact = true; m.frame_corruption = omniform_msgs::pose_truth_t::FRAME_SNOW;
+  return m;
+}
+template <> inline omniform_msgs::object_truth_t Sample() {
+  omniform_msgs::object_truth_t m{};
+  m.utime = 5; m.tick = 1; m.object = 0; m.x = 2.5; m.y = -1; m.theta = 0.2; m.speed = 0.1; m.in_contact = true;
+  return m;
+}
+template <> inline omniform_msgs::run_info_t Sample() {
+  omniform_msgs::run_info_t m{};
+  m.utime = 0; m.scenario = "paper_switching"; m.config_path = "configs/paper_switching.yaml";
+  m.config_text = "%YAML:1.0\nname: x\n"; m.seed = 3; m.duration_s = 12; m.time_mode = "lockstep";
+  m.lcm_url = "memq://"; m.inproc = true; m.frame_format = omniform_msgs::frame_t::FORMAT_YUYV;
   return m;
 }
 template <> inline omniform_msgs::sim_clock_t Sample() {

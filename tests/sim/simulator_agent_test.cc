@@ -71,7 +71,8 @@ struct RunResult {
   std::vector<std::map<int64_t, omniform_msgs::pose_truth_t>> truths;
 };
 
-RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> answers, double timeout_s = 60) {
+RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> answers, double timeout_s = 60,
+                      FrameRenderer renderer = nullptr) {
   agents::Bus bus("memq://");
   agents::WallClock clock;
   std::vector<std::unique_ptr<FakeNode>> nodes;
@@ -79,7 +80,7 @@ RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> 
     nodes.push_back(std::make_unique<FakeNode>(bus, clock, static_cast<int>(i + 1), 0.4, answers[i]));
   }
   std::atomic<bool> done{false};
-  SimulatorAgent simulator(bus, clock, scenario, nullptr, [&] { done = true; });
+  SimulatorAgent simulator(bus, clock, scenario, std::move(renderer), [&] { done = true; });
   bus.Start();
   for (auto& node : nodes) node->Start();
   simulator.Start();
@@ -161,6 +162,37 @@ TEST(SimulatorAgent, KilledLinkIgnoresCommandsAndIsNotWaitedFor) {
   EXPECT_EQ(21u, run.stats.dropped_commands[0]);  // ticks 0..20 answered, all ignored
   EXPECT_EQ(0.0, run.truths[0].at(20).x);
   EXPECT_EQ(0u, run.stats.missed_commands[0]);
+}
+
+TEST(SimulatorAgent, PoseTruthSaysWhatWasDoneToEachFrame) {
+  // Robot 2's link is killed for t in [0.5, 1): no frame, FRAME_NONE; robot
+  // 1's frames are whatever the renderer says (snow on odd ticks here).
+  config::ScenarioConfig scenario = Scenario(2, config::TimeMode::kLockstep, 1.5);
+  config::FaultConfig kill;
+  kill.type = config::FaultType::kKillLink;
+  kill.robot = 2;
+  kill.start = 0.5;
+  kill.end = 1.0;
+  scenario.faults.push_back(kill);
+  const FrameRenderer renderer = [](int, const SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
+    frame->width = 2;
+    frame->height = 1;
+    frame->size = 4;
+    frame->data.assign(4, 128);
+    const int64_t tick = world.steps() / 25;  // 25 physics steps per control period
+    return tick % 2 == 1 ? omniform_msgs::pose_truth_t::FRAME_SNOW : omniform_msgs::pose_truth_t::FRAME_CLEAN;
+  };
+  const RunResult run = RunScenario(scenario, {true, true}, 60, renderer);
+  ASSERT_EQ(30, run.stats.ticks);
+  for (int64_t tick = 0; tick < 30; ++tick) {  // the last tick (30) ends the run: no frame
+    SCOPED_TRACE(tick);
+    const int expected = tick % 2 == 1 ? omniform_msgs::pose_truth_t::FRAME_SNOW : omniform_msgs::pose_truth_t::FRAME_CLEAN;
+    const bool killed = tick >= 10 && tick < 20;
+    EXPECT_EQ(expected, run.truths[0].at(tick).frame_corruption);
+    EXPECT_EQ(killed ? omniform_msgs::pose_truth_t::FRAME_NONE : expected, run.truths[1].at(tick).frame_corruption);
+  }
+  EXPECT_EQ(+omniform_msgs::pose_truth_t::FRAME_NONE, run.truths[0].at(30).frame_corruption);
+  EXPECT_EQ(10u, run.stats.withheld_frames[1]);
 }
 
 TEST(SimulatorAgent, FastModeRunsWithoutWaiting) {

@@ -16,9 +16,11 @@
 #include "omniform_msgs/heartbeat_t.hpp"
 #include "omniform_msgs/leader_estimate_t.hpp"
 #include "omniform_msgs/mode_t.hpp"
+#include "omniform_msgs/object_truth_t.hpp"
 #include "omniform_msgs/obstacle_t.hpp"
 #include "omniform_msgs/pose_truth_t.hpp"
 #include "omniform_msgs/robot_pose_t.hpp"
+#include "omniform_msgs/run_info_t.hpp"
 #include "omniform_msgs/sim_clock_t.hpp"
 #include "omniform_msgs/team_pose_t.hpp"
 
@@ -44,5 +46,7 @@ inline constexpr const char* kTeamPoseChannel = "TEAM.POSE";            // team_
 inline constexpr const char* kTeamFormationChannel = "TEAM.FORMATION";  // formation_t
 inline constexpr const char* kSimClockChannel = "SIM.CLOCK";            // sim_clock_t
 inline constexpr const char* kSimHeartbeatChannel = "SIM.HEARTBEAT";    // heartbeat_t
+inline constexpr const char* kSimObjectTruthChannel = "SIM.OBJECT_TRUTH";  // object_truth_t
+inline constexpr const char* kSimRunInfoChannel = "SIM.RUN_INFO";      // run_info_t
 
 }  // namespace omniform::messages

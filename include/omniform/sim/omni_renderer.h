@@ -44,6 +44,8 @@ namespace omniform::sim {
 
 enum class Corruption { kNone, kTearing, kSnow, kColorBleeding, kLostSync, kDropped };
 std::string ToString(Corruption corruption);
+/// The pose_truth_t FRAME_* value of `corruption` (FRAME_CLEAN for kNone).
+int8_t FrameCorruptionCode(Corruption corruption);
 
 struct RendererOptions {
   bool bgr = false;       ///< output BGR instead of YUYV

@@ -40,8 +40,10 @@
 namespace omniform::sim {
 
 /// Fills the frame robot `robot` sees at the world's current state (issue 4
-/// item 3); frame.utime/robot/tick are set by the agent.
-using FrameRenderer = std::function<void(int robot, const SimWorld& world, omniform_msgs::frame_t* frame)>;
+/// item 3) and returns what was done to it, a pose_truth_t FRAME_* value
+/// (FRAME_CLEAN, FRAME_TEARING, ...), published in that robot's POSE_TRUTH of
+/// the tick; frame.utime/robot/tick are set by the agent.
+using FrameRenderer = std::function<int8_t(int robot, const SimWorld& world, omniform_msgs::frame_t* frame)>;
 
 struct SimulatorStats {
   int64_t ticks = 0;
@@ -76,6 +78,7 @@ class SimulatorAgent final : public agents::LiveObject {
   void CheckDeadline();
   void Advance();
   void PublishTick();
+  void PublishTruth(int64_t utime, const std::vector<int8_t>& frame_corruption);
   bool Awaited(int robot) const;
   bool FaultActive(config::FaultType type, int robot, double time_s, const config::FaultConfig** fault = nullptr) const;
   int64_t SimMicros() const { return tick_ * period_us_; }
