@@ -93,6 +93,56 @@ TEST(ControllerAgents, FollowerAnswersEachCompleteFrameOnce) {
   EXPECT_EQ(1u, commands.messages().size());
 }
 
+// Item 7 of issue 3: an estimate that is only a prediction older than
+// stale_input_age is not used as if it were fresh: the leader counts as lost,
+// the follower goes to the defined mode (autonomous navigation: stop), and
+// comes back when fresh estimates return.
+TEST(ControllerAgents, StaleEstimatesAreNotUsed) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  ControllerAgentParams params;
+  params.stale_input_age = 0.25;
+  FollowerController two(bus, clock, scenario, 2, {1}, params);
+  Collector<omniform_msgs::command_t> commands(bus, clock, "R2.CMD");
+  Collector<omniform_msgs::mode_t> modes(bus, clock, "R2.MODE");
+  bus.Start();
+  two.Start();
+  commands.Start();
+  modes.Start();
+  const auto frame = [&](int64_t tick, int8_t status, double since_measurement) {
+    omniform_msgs::detections_t d{};
+    d.robot = 2;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    omniform_msgs::leader_estimate_t e = Estimate(2, 1, tick, 1.0, kPi - 0.5);
+    e.status = status;
+    e.seconds_since_measurement = since_measurement;
+    bus.Publish("R2.LEADER_ESTIMATE", e);
+    bus.Publish("R2.DETECTIONS", d);
+  };
+  using E = omniform_msgs::leader_estimate_t;
+  frame(1, E::STATUS_TRACKING, 0.0);
+  frame(2, E::STATUS_PREDICTING, 0.20);  // younger than the stale age: still used
+  frame(3, E::STATUS_PREDICTING, 0.30);  // stale
+  frame(4, E::STATUS_TRACKING, 0.0);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 4; }));
+  const auto sent = commands.messages();
+  EXPECT_GT(sent[1].v, 0.0);
+  // AutonNavig with nothing in the way: stop, braking at the truck's limit.
+  const double max_decrease = scenario.Robot(2).truck.max_acceleration * scenario.run.control_period;
+  EXPECT_NEAR(std::max(0.0, sent[1].v - max_decrease), sent[2].v, 1e-12);
+  EXPECT_EQ(0.0, sent[2].omega);
+  ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 3; }));
+  const auto changes = modes.messages();
+  EXPECT_EQ("SB12C", changes[0].mode);
+  EXPECT_EQ(1, changes[0].tick);
+  EXPECT_EQ("AutonNavig", changes[1].mode);
+  EXPECT_EQ(3, changes[1].tick);
+  EXPECT_EQ("SB12C", changes[2].mode);
+  EXPECT_EQ(4, changes[2].tick);
+}
+
 TEST(ControllerAgents, LeaderFollowsItsReferenceOnItsOwnFrames) {
   const config::ScenarioConfig scenario = Paper();
   agents::Bus bus("memq://");

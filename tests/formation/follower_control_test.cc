@@ -10,6 +10,7 @@
 #include "omniform/config/scenario_config.h"
 #include "omniform/controllers/car_like_model.h"
 #include "omniform/controllers/config_adapters.h"
+#include "omniform/controllers/lyapunov_functions.h"
 #include "omniform/controllers/relative_state.h"
 
 namespace omniform::formation {
@@ -94,6 +95,128 @@ TEST(FollowerControl, Remark6RandomInitialPosesReachTheTriangle) {
   }
   EXPECT_GE(reached, 95) << "of 100 seeds";
   EXPECT_GE(in_ssc, 95);
+}
+
+// Eq. 23 and Theorem 3 across switches (§IV-A): R_1 on a line at
+// v ≥ V_min, R_2 in its slot (SB12C, common to every mode: V12 = 0), R_3
+// displaced and made to switch q3 → q1 → q2 → q3 → q1 by hiding one leader
+// at a time from it (what an occlusion does). V3 = ½(e1² + e4² + e3²) is
+// one function of the state for all three modes; the paper's claim that it
+// is a Lyapunov function of q1 and q2 too (eq. 24's ψ13^d makes e4 → 0 under
+// SB13C) means it must not grow from one switch to the next.
+TEST(FollowerControl, V3DoesNotIncreaseAcrossSwitches) {
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  const double d = scenario.gains.d, dt = scenario.run.control_period;
+  const SeparationBearing l12 = triangle.Desired(1, 2), l13 = triangle.Desired(1, 3), l23 = triangle.Desired(2, 3);
+  const controllers::SeparationSeparationTarget shape{l12.separation, l12.bearing, l13.separation, l23.separation};
+  std::vector<controllers::CarLikeTruck> trucks;
+  for (int r = 1; r <= 3; ++r) {
+    const Eigen::Vector2d slot = triangle.ShapeVector(r);
+    trucks.emplace_back(controllers::TruckLimitsFromConfig(scenario.Robot(r).truck), controllers::Pose{slot.x(), slot.y(), 0.0});
+  }
+  FollowerControl two(2, scenario, triangle), three(3, scenario, triangle);
+  const auto step_team = [&](double t, bool see1, bool see2) {
+    LeaderView view1 = ExactView(1, trucks[0], trucks[2]), view2 = ExactView(2, trucks[1], trucks[2]);
+    view1.usable = see1;
+    view2.usable = see2;
+    const FollowerStep s2 = two.Step({t, {ExactView(1, trucks[0], trucks[1])}, {}});
+    const FollowerStep s3 = three.Step({t, {view1, view2}, {}});
+    trucks[0].Step({0.3, 0.0}, dt);  // R_1 on a line, v_1 = 0.3 m/s ≥ V_min
+    trucks[1].Step(s2.command, dt);
+    trucks[2].Step(s3.command, dt);
+    return s3;
+  };
+  // 3 s in formation to reach speed (the acceleration limit saturates any
+  // start from rest, outside Theorem 3), then R_3 is displaced.
+  double t = 0;
+  for (; t < 3.0 - 1e-9; t += dt) step_team(t, true, true);
+  const controllers::Pose p3 = trucks[2].pose();
+  trucks[2] = controllers::CarLikeTruck(controllers::TruckLimitsFromConfig(scenario.Robot(3).truck),
+                                        {p3.x - 0.08, p3.y + 0.06, p3.theta + 0.1}, trucks[2].speed());
+  // Which leaders R_3 sees, by time since the displacement: both (q3), R_1
+  // only (q1), R_2 only (q2).
+  const auto sees = [](double since) -> std::pair<bool, bool> {
+    if (since < 3) return {true, true};
+    if (since < 7) return {true, false};
+    if (since < 11) return {false, true};
+    if (since < 15) return {true, true};
+    return {true, false};
+  };
+  std::vector<std::string> modes;
+  std::vector<double> v3_at_switch;
+  double v3 = 0, v3_start = 0, worst_step_increase = 0;
+  int saturated = 0;
+  for (int k = 0; k * dt < 20.0; ++k, t += dt) {
+    const auto tri = controllers::TriangleStateFromPoses(trucks[0].pose(), trucks[1].pose(), trucks[2].pose(), d);
+    const double v3_now = controllers::FormationLyapunov(tri, shape).v3;
+    if (k == 0) v3_start = v3_now;
+    if (k > 0) worst_step_increase = std::max(worst_step_increase, v3_now - v3);
+    v3 = v3_now;
+    const auto [see1, see2] = sees(k * dt);
+    const FollowerStep s3 = step_team(t, see1, see2);
+    ASSERT_EQ(controllers::ControlStatus::kOk, s3.status) << "t = " << t;
+    saturated += s3.saturation.Any();
+    if (modes.empty() || s3.mode != modes.back()) {
+      modes.push_back(s3.mode);
+      v3_at_switch.push_back(v3_now);
+    }
+  }
+  EXPECT_EQ((std::vector<std::string>{"S13S23C", "SB13C", "SB23C", "S13S23C", "SB13C"}), modes);
+  // At the switching instants (the multiple-Lyapunov condition) V3 falls,
+  // and by more than a factor 10 over each mode's 4 s: under SB13C (q1) and
+  // SB23C (q2) the separation the mode does not control converges too, which
+  // is eq. 24's claim (a wrong ψ13^d would leave e4 and V3 on a plateau).
+  for (size_t i = 1; i < v3_at_switch.size(); ++i) {
+    EXPECT_LT(v3_at_switch[i], 0.1 * v3_at_switch[i - 1]) << "switch " << i << " to " << modes[i];
+  }
+  EXPECT_LT(v3, 1e-9 * v3_start);
+  // Between samples V3 is not monotone: right after the displacement the
+  // heading error e3 — internal dynamics that SSC's outputs do not include,
+  // bounded in Theorem 3 by assumption (δθ < ε2) — grows while the
+  // separations converge. Printed, not asserted.
+  std::printf("V3: start %.3g, at switches", v3_start);
+  for (double v : v3_at_switch) std::printf(" %.3g", v);
+  std::printf(", end %.3g; largest rise between two samples %.3g (heading transient); R3 saturated on %d steps\n", v3,
+              worst_step_increase, saturated);
+}
+
+// Remark 2 / §IV-A: SSC is singular when the three robots are collinear. The
+// law returns the status (never an inverse), the truck is stopped, and the
+// switching logic leaves S13S23C for a leader-following mode that is defined.
+TEST(FollowerControl, SingularSscIsReportedAndLeft) {
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  FollowerControl three(3, scenario, triangle);
+  const auto view = [](int leader, double range, double bearing) {
+    return LeaderView{leader, true, range, bearing, 0.0, 0.3, 0.0, true};
+  };
+  // The triangle: R1 and R2 ahead on either side.
+  FollowerStep step = three.Step({0.0, {view(1, 1.2, 2.6), view(2, 1.2, -2.6)}, {}});
+  ASSERT_EQ("S13S23C", step.mode);
+  // Collinear: R2 straight behind R3 and R1 straight ahead — P_3, R_1 and R_2
+  // on one line, so eq. 21's matrix is singular.
+  bool reported = false, left = false;
+  std::string left_for;
+  for (int k = 1; k <= 40 && !left; ++k) {
+    step = three.Step({0.05 * k, {view(1, 1.0, 0.0), view(2, 1.0, kPi)}, {}});
+    if (step.mode == "S13S23C") {
+      if (step.status == controllers::ControlStatus::kSingular) {
+        reported = true;
+        EXPECT_EQ(0.0, step.command.v);
+        EXPECT_EQ(0.0, step.command.omega);
+      }
+      EXPECT_TRUE(std::isfinite(step.command.v) && std::isfinite(step.command.omega));
+    } else {
+      left = true;
+      left_for = step.mode;
+      EXPECT_EQ(controllers::ControlStatus::kOk, step.status);
+    }
+  }
+  EXPECT_TRUE(left) << "still in S13S23C after 2 s of collinear leaders";
+  EXPECT_TRUE(left_for == "SB13C" || left_for == "SB23C") << left_for;
+  std::printf("collinear: singular status reported in SSC: %s, left for %s\n", reported ? "yes" : "no (left at once)",
+              left_for.c_str());
 }
 
 TEST(FollowerControl, SwitchesToAutonNavigAndBackAndRecordsTheGuard) {
