@@ -82,6 +82,8 @@ RunParams ReadRunParams(const ConfigNode& n) {
   p.physics_step = n.Double("physics_step_s", p.physics_step, Range::OpenClosed(0, 0.05));
   p.time_mode = n.Enum("time_mode", p.time_mode, TimeModeNames());
   p.lockstep_deadline = n.Double("lockstep_deadline_s", p.lockstep_deadline, Range::Positive());
+  p.heartbeat_period = n.Double("heartbeat_period_s", p.heartbeat_period, Range::OpenClosed(0, 10));
+  p.teammate_lost_after = n.Double("teammate_lost_after_s", p.teammate_lost_after, Range::Positive());
   return p;
 }
 

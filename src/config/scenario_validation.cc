@@ -61,6 +61,12 @@ class Validator {
                                        Number(c_.run.physics_step) + "), got " +
                                        Number(c_.run.control_period));
     }
+    // One late heartbeat must not make a live robot lost.
+    if (!(c_.run.teammate_lost_after > 2 * c_.run.heartbeat_period)) {
+      Fail("run.teammate_lost_after_s", "expected more than 2 x run.heartbeat_period_s (" +
+                                            Number(2 * c_.run.heartbeat_period) + "), got " +
+                                            Number(c_.run.teammate_lost_after));
+    }
   }
 
   void CheckSwitching() const {

@@ -1,6 +1,7 @@
 #include "omniform/formation/controller_agents.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "omniform/controllers/config_adapters.h"
 #include "omniform/controllers/reactive_explorer.h"
@@ -85,6 +86,7 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
       scenario_(scenario),
       robot_(robot),
       leaders_(std::move(leaders)),
+      liveness_({std::llround(params.teammate_lost_after * 1e6), /*lost_if_never_heard=*/true}),
       params_(params),
       control_(robot, scenario,
                FormationShape::FromConfig(FormationOrThrow(scenario, scenario.formations.initial), scenario.gains.d)),
@@ -99,9 +101,41 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
   }
   Subscribe<omniform_msgs::formation_t>(messages::kTeamFormationChannel,
                                         [this](const omniform_msgs::formation_t& f) { OnFormation(f); });
+  if (Watching()) {
+    for (int leader : leaders_) {
+      Subscribe<omniform_msgs::heartbeat_t>(
+          RobotChannel(leader, messages::kHeartbeat), [this, leader](const omniform_msgs::heartbeat_t& h) {
+            liveness_.Heard(leader, params_.wall_clock->NowMicros(),
+                            h.state == omniform_msgs::heartbeat_t::STATE_STOPPING);
+          });
+    }
+  }
 }
 
 FollowerController::~FollowerController() { Stop(); }
+
+void FollowerController::OnStart() {
+  if (Watching()) liveness_.Start(params_.wall_clock->NowMicros());
+}
+
+std::set<int> FollowerController::LostLeaders() {
+  if (!Watching()) return {};
+  const int64_t now = params_.wall_clock->NowMicros();
+  std::set<int> lost;
+  for (int leader : leaders_) {
+    if (liveness_.Lost(leader, now)) lost.insert(leader);
+  }
+  for (int leader : lost) {
+    if (lost_.count(leader) != 0) continue;
+    leaders_lost_.fetch_add(1);
+    std::fprintf(stderr, "%s: %s; dropped as a leader\n", name().c_str(), liveness_.Describe(leader, now).c_str());
+  }
+  for (int leader : lost_) {
+    if (lost.count(leader) == 0) std::fprintf(stderr, "%s: R%d heard again\n", name().c_str(), leader);
+  }
+  lost_ = lost;
+  return lost;
+}
 
 void FollowerController::OnDetections(const omniform_msgs::detections_t& detections) {
   if (detections.robot != robot_ || detections.tick <= last_tick_) return;
@@ -142,13 +176,14 @@ void FollowerController::TryFrame(int64_t tick) {
   if (frame.obstacle) last_obstacle_ = frame.obstacle;
   FollowerInputs inputs;
   inputs.time_s = static_cast<double>(frame.utime) * 1e-6;
+  const std::set<int> lost = LostLeaders();
   for (const auto& [leader, e] : frame.estimates) {
     LeaderView view;
     view.leader = leader;
     const bool fresh = e.status == omniform_msgs::leader_estimate_t::STATUS_TRACKING ||
                        (e.status == omniform_msgs::leader_estimate_t::STATUS_PREDICTING &&
                         e.seconds_since_measurement < params_.stale_input_age);
-    view.usable = fresh && std::isfinite(e.rho) && std::isfinite(e.beta);
+    view.usable = fresh && lost.count(leader) == 0 && std::isfinite(e.rho) && std::isfinite(e.beta);
     view.range = e.rho;
     view.bearing = e.beta;
     view.relative_heading = e.relative_heading;
@@ -167,9 +202,10 @@ void FollowerController::TryFrame(int64_t tick) {
   if (!step.transitions.empty() && step.mode != mode_) {
     std::string guards;
     for (const hybrid::TransitionRecord& t : step.transitions) guards += (guards.empty() ? "" : ", ") + t.guard;
+    std::string why = guards + ": " + step.reason;
+    for (int leader : lost) why += "; R" + std::to_string(leader) + " lost (no heartbeat)";
     Publish(RobotChannel(robot_, messages::kMode),
-            ModeMessage(robot_, tick, frame.utime, step.mode, mode_, guards + ": " + step.reason,
-                        step.transitions.back().value));
+            ModeMessage(robot_, tick, frame.utime, step.mode, mode_, why, step.transitions.back().value));
     mode_ = step.mode;
   }
   // Older incomplete frames will never be answered now.

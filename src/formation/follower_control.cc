@@ -18,6 +18,7 @@ namespace {
 
 struct Context {
   ControllerChoice proposed;
+  bool current_leader_lost = false;  ///< a leader the active formation mode uses is not usable
   bool recovery_done = false;
   double lyapunov = std::numeric_limits<double>::quiet_NaN();
 };
@@ -91,6 +92,14 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
       if (from != to) builder.AddTransition(std::string("to_") + ModeName(to), ModeName(from), ModeName(to), proposes(to));
     }
     builder.AddTransition("leader_change", ModeName(from), ModeName(from), other_leaders).AllowSelfTransition();
+  }
+  // A leader the active formation mode uses is gone (not in view, stale, its
+  // process lost): the mode cannot run, so the dwell that guards against
+  // chatter between working modes does not apply. Declared on the composite,
+  // to the proposed formation mode (re-entering it for another leader).
+  for (FollowerMode to : kFormationModes) {
+    builder.AddTransition(std::string("leader_lost_to_") + ModeName(to), "formation", ModeName(to),
+                          [to](const Context& context) { return context.current_leader_lost && context.proposed.mode == to; });
   }
   // Out of formation keeping for obstacle, lost leaders or collision: on the composite mode.
   for (FollowerMode to : kOtherModes) {
@@ -217,6 +226,21 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
 
   Context context;
   context.proposed = decision.choice;
+  const auto usable = [&](int leader) {
+    for (const LeaderView& view : inputs.leaders) {
+      if (view.leader == leader) return view.usable;
+    }
+    return false;
+  };
+  const ControllerChoice& current = machine_->current;
+  switch (current.mode) {
+    case FollowerMode::kSeparationBearing: context.current_leader_lost = !usable(current.leader); break;
+    case FollowerMode::kSeparationSeparation:
+    case FollowerMode::kDilation:
+      context.current_leader_lost = !usable(current.leader) || !usable(current.second_leader);
+      break;
+    default: break;
+  }
   context.recovery_done = machine_->current.mode != FollowerMode::kCollisionRecovery ||
                           controllers::RecoverFromCollision(inputs.time_s - machine_->entered_at, 0.0, recovery_).done;
   machine_->automaton->Step(inputs.time_s, context);

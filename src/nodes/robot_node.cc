@@ -1,5 +1,6 @@
 #include "omniform/nodes/robot_node.h"
 
+#include <cmath>
 #include <set>
 #include <stdexcept>
 
@@ -20,6 +21,10 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
   formation::ControllerAgentParams control;
   control.use_obstacles = options.use_obstacles;
   control.stale_input_age = scenario.estimators.stale_input_age;
+  if (options.watch_teammates) {
+    control.wall_clock = &wall_clock;
+    control.teammate_lost_after = scenario.run.teammate_lost_after;
+  }
   if (robot == 1) {
     agents_.push_back(std::make_unique<formation::LeaderController>(bus, run_clock, scenario, control));
     agents_.push_back(std::make_unique<formation::Coordinator>(bus, run_clock, scenario));
@@ -38,7 +43,8 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     agents_.push_back(std::make_unique<vision::EdgeObstacleDetector>(bus, run_clock, scenario, robot));
   }
   agents_.push_back(std::make_unique<vision::ColorBlobExtractor>(bus, run_clock, scenario, robot));
-  agents_.push_back(std::make_unique<agents::HeartbeatAgent>(bus, wall_clock, run_clock, robot, "formation_node"));
+  agents_.push_back(std::make_unique<agents::HeartbeatAgent>(
+      bus, wall_clock, run_clock, robot, "formation_node", std::llround(scenario.run.heartbeat_period * 1e6)));
 }
 
 RobotNode::~RobotNode() { Stop(); }

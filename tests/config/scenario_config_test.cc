@@ -164,6 +164,14 @@ TEST(ScenarioConfig, RejectsR1NotBelowR2) {
             "s.yaml: switching.r1_m: expected r1_m < r2_m (2), got 3");
 }
 
+TEST(ScenarioConfig, RejectsATeammateTimeoutThatOneLateHeartbeatWouldTrip) {
+  EXPECT_EQ(ErrorOf([] { Load(Scenario({}, "run: {heartbeat_period_s: 0.5, teammate_lost_after_s: 0.9}\n")); }),
+            "s.yaml: run.teammate_lost_after_s: expected more than 2 x run.heartbeat_period_s (1), got 0.9");
+  const ScenarioConfig ok = Load(Scenario({}, "run: {heartbeat_period_s: 0.2, teammate_lost_after_s: 0.5}\n"));
+  EXPECT_EQ(0.2, ok.run.heartbeat_period);
+  EXPECT_EQ(0.5, ok.run.teammate_lost_after);
+}
+
 TEST(ScenarioConfig, RejectsDeltaONotBelowDeltaSafe) {
   EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "switching: {delta_safe_m: 0.5, delta_o_m: 0.6}\n")); }),
               HasSubstr("s.yaml: switching.delta_o_m: expected delta_o_m < delta_safe_m (0.5), got 0.6"));

@@ -143,6 +143,67 @@ TEST(ControllerAgents, StaleEstimatesAreNotUsed) {
   EXPECT_EQ(4, changes[2].tick);
 }
 
+// Issue 7 item 1: a leader whose process stops beating is dropped — R3 leaves
+// S13S23C for SB13C (another leader by the control graph), says why in its
+// MODE, and takes R2 back when its heartbeat returns.
+TEST(ControllerAgents, FollowerDropsALeaderWhoseHeartbeatStops) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  ControllerAgentParams params;
+  params.wall_clock = &clock;
+  params.teammate_lost_after = 0.3;
+  FollowerController three(bus, clock, scenario, 3, {1, 2}, params);
+  Collector<omniform_msgs::mode_t> modes(bus, clock, "R3.MODE");
+  Collector<omniform_msgs::command_t> commands(bus, clock, "R3.CMD");
+  bus.Start();
+  three.Start();
+  modes.Start();
+  commands.Start();
+  const auto beat = [&](int robot) {
+    omniform_msgs::heartbeat_t h{};
+    h.robot = robot;
+    h.state = omniform_msgs::heartbeat_t::STATE_RUNNING;
+    bus.Publish("R" + std::to_string(robot) + ".HEARTBEAT", h);
+  };
+  int64_t tick = 0;
+  const auto frame = [&] {
+    ++tick;
+    bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, tick, 1.0, 2.6));
+    bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, tick, 1.0, -2.6));
+    omniform_msgs::detections_t d{};
+    d.robot = 3;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    bus.Publish("R3.DETECTIONS", d);
+    ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == static_cast<size_t>(tick); }));
+  };
+  beat(1);
+  beat(2);
+  frame();
+  ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 1; }));
+  EXPECT_EQ("S13S23C", modes.messages()[0].mode);
+  // R1 keeps beating, R2 falls silent for 0.5 s (> 0.3 s).
+  for (int i = 0; i < 5; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    beat(1);
+  }
+  frame();
+  ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 2; }));
+  EXPECT_EQ("SB13C", modes.messages()[1].mode);
+  EXPECT_NE(std::string::npos, modes.messages()[1].guard.find("R2 lost (no heartbeat)")) << modes.messages()[1].guard;
+  EXPECT_EQ(1u, three.leaders_lost());
+  // R2 is back; the formation's dwell time passes, and SSC returns.
+  for (int i = 0; i < 30 && modes.messages().size() < 3; ++i) {
+    beat(1);
+    beat(2);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    frame();
+  }
+  ASSERT_EQ(3u, modes.messages().size());
+  EXPECT_EQ("S13S23C", modes.messages()[2].mode);
+}
+
 TEST(ControllerAgents, LeaderFollowsItsReferenceOnItsOwnFrames) {
   const config::ScenarioConfig scenario = Paper();
   agents::Bus bus("memq://");

@@ -1,4 +1,5 @@
-// HeartbeatAgent: says, twice a second, that a process is alive.
+// HeartbeatAgent: says, every period (0.5 s by default; nodes use
+// run.heartbeat_period_s), that a process is alive.
 //
 // @system HeartbeatAgent
 // @output R<robot>.HEARTBEAT (heartbeat_t), or SIM.HEARTBEAT for robot 0

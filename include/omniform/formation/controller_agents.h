@@ -8,6 +8,7 @@
 // @input  R<j>.LEADER_ESTIMATE (leader_estimate_t) one per observed leader per frame
 // @input  R<j>.OBSTACLE        (obstacle_t)         when use_obstacles
 // @input  TEAM.FORMATION       (formation_t)        the active shape (by name, from the config)
+// @input  R<i>.HEARTBEAT       (heartbeat_t)        of each leader i, when watching teammates
 // @output R<j>.CMD             (command_t)          one per frame, stamped with its tick
 // @output R<j>.MODE            (mode_t)             on every transition
 // @endsystem
@@ -31,6 +32,9 @@
 // If a later frame completes first, the older one is dropped (counted).
 // An estimate that is not TRACKING, or PREDICTING for longer than
 // stale_input_age, is not used: the mode logic sees that leader as lost.
+// So is a leader whose process is lost (no heartbeat, see
+// ControllerAgentParams): its truck may still be in view, standing where its
+// last command left it, but it no longer keeps the formation.
 
 #include <cstdint>
 #include <map>
@@ -39,6 +43,7 @@
 #include <string>
 
 #include "omniform/agents/live_object.h"
+#include "omniform/agents/teammate_liveness.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/controllers/leader_reference.h"
 #include "omniform/controllers/truck_limits.h"
@@ -51,6 +56,13 @@ namespace omniform::formation {
 struct ControllerAgentParams {
   bool use_obstacles = false;      ///< wait for, and use, R<i>.OBSTACLE of each frame
   double stale_input_age = 0.25;   ///< [s]
+  /// Followers: watch each leader's R<i>.HEARTBEAT on `wall_clock`; a leader
+  /// silent for longer than `teammate_lost_after` [s] (or never heard for
+  /// that long since the start) is dropped as a leader — the mode logic
+  /// then picks another leader by the control graph, or stops — until it is
+  /// heard again. Off when wall_clock is null or teammate_lost_after ≤ 0.
+  const agents::Clock* wall_clock = nullptr;
+  double teammate_lost_after = 0.0;
 };
 
 class FollowerController final : public agents::LiveObject {
@@ -62,6 +74,8 @@ class FollowerController final : public agents::LiveObject {
 
   uint64_t commands() const { return commands_.load(); }
   uint64_t dropped_frames() const { return dropped_frames_.load(); }
+  /// Times a leader was found lost (each loss counts once).
+  uint64_t leaders_lost() const { return leaders_lost_.load(); }
 
  private:
   struct Frame {
@@ -75,10 +89,16 @@ class FollowerController final : public agents::LiveObject {
   void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
   void OnFormation(const omniform_msgs::formation_t& formation);
   void TryFrame(int64_t tick);
+  void OnStart() override;
+  bool Watching() const { return params_.wall_clock != nullptr && params_.teammate_lost_after > 0; }
+  /// The leaders lost now; says so on stderr when the set changes.
+  std::set<int> LostLeaders();
 
   config::ScenarioConfig scenario_;
   int robot_;
   std::set<int> leaders_;
+  agents::TeammateLiveness liveness_;
+  std::set<int> lost_;
   ControllerAgentParams params_;
   FollowerControl control_;
   std::string formation_name_;
@@ -89,6 +109,7 @@ class FollowerController final : public agents::LiveObject {
   int64_t seq_ = 0;
   std::atomic<uint64_t> commands_{0};
   std::atomic<uint64_t> dropped_frames_{0};
+  std::atomic<uint64_t> leaders_lost_{0};
 };
 
 class LeaderController final : public agents::LiveObject {

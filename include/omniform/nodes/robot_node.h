@@ -30,6 +30,9 @@ namespace omniform::nodes {
 struct RobotNodeOptions {
   bool use_obstacles = true;   ///< run the obstacle detector and let the controllers use it
   bool team_localizer = true;  ///< on robot 1: the centralized localizer of §V-B
+  /// Followers drop a leader whose heartbeat stops (run.teammate_lost_after_s
+  /// of wall time). Off for replays, which feed no heartbeats.
+  bool watch_teammates = true;
 };
 
 class RobotNode {
