@@ -18,14 +18,6 @@ void Require(bool ok, const char* field, double value, const char* expected) {
   }
 }
 
-struct Edge {
-  bool present = false;
-  bool triangulated = false;
-  double quality = 0;  // smallest interior angle of the triple that gave it
-  double scale = 0;    // that triple's scale
-  RelativePose pose;   // pose of the edge's target in its source's frame
-};
-
 RelativePose Inverse(const RelativePose& pose) {
   RelativePose inverse = pose;
   inverse.rotation = pose.rotation.transpose();
@@ -78,8 +70,10 @@ TeamPoseEstimate TeamLocalizer::Solve(const TeamObservations& observations) {
   const bool allow_pairwise = params_.mode_request != LocalizerModeRequest::kTriangulationOnly;
 
   // 1–2. Triangulated edges from active triples.
-  std::array<Edge, kMaxTeamSize * kMaxTeamSize> edges{};
-  auto edge = [&edges](int a, int b) -> Edge& { return edges[static_cast<size_t>(a * kMaxTeamSize + b)]; };
+  auto edge = [this](int a, int b) -> std::optional<Edge>& { return edges_[static_cast<size_t>(a * kMaxTeamSize + b)]; };
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) edge(a, b).reset();
+  }
   double min_angle = std::numeric_limits<double>::infinity();
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
@@ -113,15 +107,15 @@ TeamPoseEstimate TeamLocalizer::Solve(const TeamObservations& observations) {
         bool solved = true;
         for (int a = 0; a < 3; ++a) {
           for (int b = a + 1; b < 3; ++b) {
-            Edge& forward = edge(members[a], members[b]);
-            if (forward.triangulated && forward.quality >= triangle.min_interior_angle) continue;
+            std::optional<Edge>& forward = edge(members[a], members[b]);
+            if (forward && forward->triangulated && forward->quality >= triangle.min_interior_angle) continue;
             const RelativePose pose = TriangleEdgePose(triangle, a, b, params_.triangle);
             if (pose.status != RelativePoseStatus::kOk) {
               solved = false;
               continue;
             }
-            forward = {true, true, triangle.min_interior_angle, triangle.scale, pose};
-            edge(members[b], members[a]) = {true, true, triangle.min_interior_angle, triangle.scale, Inverse(pose)};
+            forward = Edge{true, triangle.min_interior_angle, triangle.scale, pose};
+            edge(members[b], members[a]) = Edge{true, triangle.min_interior_angle, triangle.scale, Inverse(pose)};
           }
         }
         // Active even if better-conditioned triples gave all its edges.
@@ -139,11 +133,11 @@ TeamPoseEstimate TeamLocalizer::Solve(const TeamObservations& observations) {
   if (allow_pairwise) {
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
-        if (edge(a, b).triangulated) continue;
+        if (edge(a, b) && edge(a, b)->triangulated) continue;
         const RelativePose pose = SolvePair(observations, a, b);
         if (pose.status != RelativePoseStatus::kOk) continue;
-        edge(a, b) = {true, false, 0.0, 0.0, pose};
-        edge(b, a) = {true, false, 0.0, 0.0, Inverse(pose)};
+        edge(a, b) = Edge{false, 0.0, 0.0, pose};
+        edge(b, a) = Edge{false, 0.0, 0.0, Inverse(pose)};
       }
     }
   }
@@ -174,7 +168,7 @@ TeamPoseEstimate TeamLocalizer::Solve(const TeamObservations& observations) {
     if (best != 0) {
       // 4. Compose along the parent edge.
       const LocalizedRobot& parent = estimate.robots[static_cast<size_t>(robot.parent)];
-      const Edge& used = edge(robot.parent, best);
+      const Edge& used = *edge(robot.parent, best);  // set with robot.parent below
       robot.rotation = parent.rotation * used.pose.rotation;
       robot.position = parent.position + parent.rotation * used.pose.translation;
       robot.by = used.triangulated ? LocalizedBy::kTriangulation : LocalizedBy::kPairwise;
@@ -200,9 +194,10 @@ TeamPoseEstimate TeamLocalizer::Solve(const TeamObservations& observations) {
       }
     }
     for (int next = 0; next < n; ++next) {
-      const Edge& candidate = edge(best, next);
-      if (settled[static_cast<size_t>(next)] || !candidate.present) continue;
-      const double through = cost[static_cast<size_t>(best)] + (candidate.triangulated ? 1.0 : params_.pairwise_edge_cost);
+      const std::optional<Edge>& candidate = edge(best, next);
+      if (settled[static_cast<size_t>(next)] || !candidate) continue;
+      const double through =
+          cost[static_cast<size_t>(best)] + (candidate->triangulated ? 1.0 : params_.pairwise_edge_cost);
       if (through < cost[static_cast<size_t>(next)]) {
         cost[static_cast<size_t>(next)] = through;
         estimate.robots[static_cast<size_t>(next)].parent = best;

@@ -9,8 +9,6 @@ namespace {
 
 constexpr double kTinyDirection = 1e-12;
 
-bool PositiveFinite(double x) { return std::isfinite(x) && x > 0; }
-
 }  // namespace
 
 TeamObservations::TeamObservations(int num_robots) : num_robots_(num_robots) {
@@ -20,13 +18,10 @@ TeamObservations::TeamObservations(int num_robots) : num_robots_(num_robots) {
   }
 }
 
-int TeamObservations::Index(int observer, int target) const {
-  if (observer < 0 || observer >= num_robots_ || target < 0 || target >= num_robots_ || observer == target) {
-    throw std::out_of_range("TeamObservations: observation (" + std::to_string(observer) + ", " +
-                            std::to_string(target) + "): expected two different indices in 0.." +
-                            std::to_string(num_robots_ - 1));
-  }
-  return observer * kMaxTeamSize + target;
+void TeamObservations::ThrowBadIndex(int observer, int target) const {
+  throw std::out_of_range("TeamObservations: observation (" + std::to_string(observer) + ", " +
+                          std::to_string(target) + "): expected two different indices in 0.." +
+                          std::to_string(num_robots_ - 1));
 }
 
 void TeamObservations::SetDirection(int observer, int target, const Eigen::Vector3d& direction, double range,
@@ -49,23 +44,26 @@ void TeamObservations::Hide(int observer, int target) {
   entries_[static_cast<size_t>(Index(observer, target))] = DirectionObservation{};
 }
 
-const DirectionObservation& TeamObservations::at(int observer, int target) const {
-  return entries_[static_cast<size_t>(Index(observer, target))];
-}
-
 bool TeamObservations::DirectionUsable(int observer, int target) const {
-  const DirectionObservation& entry = at(observer, target);
-  if (!entry.seen || !entry.direction.allFinite()) return false;
-  return entry.direction.norm() > kTinyDirection;
+  Eigen::Vector3d unit;
+  return UsableUnitDirection(observer, target, &unit);
 }
 
 bool TeamObservations::RangeUsable(int observer, int target) const {
-  const DirectionObservation& entry = at(observer, target);
-  return DirectionUsable(observer, target) && PositiveFinite(entry.range) && PositiveFinite(entry.range_sigma);
+  return DirectionUsable(observer, target) && at(observer, target).HasUsableRange();
 }
 
 Eigen::Vector3d TeamObservations::UnitDirection(int observer, int target) const {
   return at(observer, target).direction.normalized();
+}
+
+bool TeamObservations::UsableUnitDirection(int observer, int target, Eigen::Vector3d* unit) const {
+  const DirectionObservation& entry = at(observer, target);
+  if (!entry.seen) return false;
+  const double norm = entry.direction.norm();  // NaN or ∞ for a non-finite direction
+  if (!std::isfinite(norm) || !(norm > kTinyDirection)) return false;
+  *unit = entry.direction / norm;
+  return true;
 }
 
 int TeamObservations::CountInvalid() const {
@@ -77,7 +75,7 @@ int TeamObservations::CountInvalid() const {
       // a range that is given must be valid.
       const DirectionObservation& entry = at(a, b);
       const bool range_given = entry.range != 0 || entry.range_sigma != 0;
-      if (!DirectionUsable(a, b) || (range_given && !RangeUsable(a, b))) ++invalid;
+      if (!DirectionUsable(a, b) || (range_given && !entry.HasUsableRange())) ++invalid;
     }
   }
   return invalid;

@@ -18,12 +18,6 @@ constexpr double kMinUnitSide = 1e-9;
 
 double Square(double x) { return x * x; }
 
-RelativePoseStatus DirectionStatus(const TeamObservations& observations, int a, int b) {
-  if (!observations.at(a, b).seen) return RelativePoseStatus::kNotVisible;
-  if (!observations.DirectionUsable(a, b)) return RelativePoseStatus::kInvalidInput;
-  return RelativePoseStatus::kOk;
-}
-
 }  // namespace
 
 TriangleSolution SolveTriangle(const TeamObservations& observations, int i, int j, int k,
@@ -34,17 +28,18 @@ TriangleSolution SolveTriangle(const TeamObservations& observations, int i, int 
   triangle.robots[2] = k;
   if (i == j || j == k || i == k) throw std::out_of_range("SolveTriangle: the three robots must differ");
   // Not-visible wins over invalid: an occlusion is the more useful report.
+  // Each direction is normalized once, here; everything below uses the units.
   RelativePoseStatus worst = RelativePoseStatus::kOk;
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {
       if (a == b) continue;
-      const RelativePoseStatus status = DirectionStatus(observations, triangle.robots[a], triangle.robots[b]);
-      if (status == RelativePoseStatus::kNotVisible) worst = status;
-      if (status == RelativePoseStatus::kInvalidInput && worst == RelativePoseStatus::kOk) worst = status;
-      if (status == RelativePoseStatus::kOk) {
-        triangle.unit[a][b] = observations.UnitDirection(triangle.robots[a], triangle.robots[b]);
-        triangle.bearing_sigma =
-            std::max(triangle.bearing_sigma, observations.at(triangle.robots[a], triangle.robots[b]).bearing_sigma);
+      const DirectionObservation& entry = observations.at(triangle.robots[a], triangle.robots[b]);
+      if (!entry.seen) {
+        worst = RelativePoseStatus::kNotVisible;
+      } else if (!observations.UsableUnitDirection(triangle.robots[a], triangle.robots[b], &triangle.unit[a][b])) {
+        if (worst == RelativePoseStatus::kOk) worst = RelativePoseStatus::kInvalidInput;
+      } else {
+        triangle.bearing_sigma = std::max(triangle.bearing_sigma, entry.bearing_sigma);
       }
     }
   }
@@ -53,25 +48,31 @@ TriangleSolution SolveTriangle(const TeamObservations& observations, int i, int 
     return triangle;
   }
 
-  // 1. Interior angles, corrected to sum to π.
+  // 1. Interior angles, corrected to sum to π. For unit û, |û_ab × û_ac| and
+  // û_ab·û_ac are sin ψ and cos ψ (to rounding): kept for the sine rule.
+  double sin_angle[3], cos_angle[3];
   double sum = 0;
   for (int v = 0; v < 3; ++v) {
     const Eigen::Vector3d& to_b = triangle.unit[v][(v + 1) % 3];
     const Eigen::Vector3d& to_c = triangle.unit[v][(v + 2) % 3];
-    triangle.interior_angle[v] = std::atan2(to_b.cross(to_c).norm(), to_b.dot(to_c));
+    sin_angle[v] = to_b.cross(to_c).norm();
+    cos_angle[v] = to_b.dot(to_c);
+    triangle.interior_angle[v] = std::atan2(sin_angle[v], cos_angle[v]);
     sum += triangle.interior_angle[v];
   }
   triangle.angle_sum_error = sum - kPi;
-  for (double& angle : triangle.interior_angle) angle -= triangle.angle_sum_error / 3.0;
+  const double correction = triangle.angle_sum_error / 3.0;
+  for (double& angle : triangle.interior_angle) angle -= correction;
   triangle.min_interior_angle = std::min({triangle.interior_angle[0], triangle.interior_angle[1],
                                           triangle.interior_angle[2]});
   triangle.status = RelativePoseStatus::kDegenerate;
   if (!(std::abs(triangle.angle_sum_error) <= params.max_angle_sum_error)) return triangle;
 
-  // 2. Sine rule: unit side opposite vertex v.
+  // 2. Sine rule: unit side opposite vertex v, sin(ψ − δ) = sin ψ cos δ − cos ψ sin δ.
+  const double cos_correction = std::cos(correction), sin_correction = std::sin(correction);
   double unit_side[3];
   for (int v = 0; v < 3; ++v) {
-    unit_side[v] = std::sin(triangle.interior_angle[v]);
+    unit_side[v] = sin_angle[v] * cos_correction - cos_angle[v] * sin_correction;
     if (!(unit_side[v] > kMinUnitSide)) return triangle;
   }
 
@@ -79,8 +80,10 @@ TriangleSolution SolveTriangle(const TeamObservations& observations, int i, int 
   double weighted_rd = 0, weighted_dd = 0;
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {
-      if (a == b || !observations.RangeUsable(triangle.robots[a], triangle.robots[b])) continue;
+      if (a == b) continue;
+      // Every direction is usable here: only the range is left to check.
       const DirectionObservation& entry = observations.at(triangle.robots[a], triangle.robots[b]);
+      if (!entry.HasUsableRange()) continue;
       const double d = unit_side[3 - a - b];
       const double w = 1.0 / Square(entry.range_sigma);
       weighted_rd += w * entry.range * d;
@@ -105,37 +108,41 @@ RelativePose TriangleEdgePose(const TriangleSolution& triangle, int a, int b, co
   pose.status = triangle.status;
   if (triangle.status != RelativePoseStatus::kOk) return pose;
   const int c = 3 - a - b;
-  const double d_ab = triangle.side[c], d_ac = triangle.side[b], d_bc = triangle.side[a];
-  const Eigen::Vector3d t_ab = d_ab * triangle.unit[a][b];
-  const Eigen::Vector3d t_ac = d_ac * triangle.unit[a][c];
-  const Eigen::Vector3d t_ba = d_ab * triangle.unit[b][a];
-  const Eigen::Vector3d t_bc = d_bc * triangle.unit[b][c];
-  // Eq. 34: −^aT_b = ^aR_b ^bT_a and ^aT_c − ^aT_b = ^aR_b ^bT_c.
-  const RotationFit fit = RotationFromVectorPairs(t_ba, -t_ab, t_bc, t_ac - t_ab);
+  const double d_ab = triangle.side[c], d_ac = triangle.side[b];
+  const Eigen::Vector3d& u_ab = triangle.unit[a][b];
+  // Eq. 34: −^aT_b = ^aR_b ^bT_a and ^aT_c − ^aT_b = ^aR_b ^bT_c with
+  // ^aT_b = d_ab û_ab, … Only directions matter to eq. 36 (unit pairs, equal
+  // weights), and three of the four are the unit û already: û_ba ↦ −û_ab,
+  // û_bc ↦ (d_ac û_ac − d_ab û_ab)/‖·‖.
+  const Eigen::Vector3d ac_minus_ab = d_ac * triangle.unit[a][c] - d_ab * u_ab;
+  const double ac_minus_ab_norm = ac_minus_ab.norm();
+  RotationFit fit;
+  if (ac_minus_ab_norm > kMinUnitSide * triangle.scale) {
+    fit = RotationFromUnitVectorPairs(triangle.unit[b][a], -u_ab, triangle.unit[b][c], ac_minus_ab / ac_minus_ab_norm);
+  }
   if (fit.status != RotationStatus::kOk || !(fit.rms_residual <= params.max_rotation_residual)) {
     pose.status = RelativePoseStatus::kDegenerate;
     return pose;
   }
   pose.rotation = fit.rotation;
-  pose.translation = t_ab;
-  pose.position_sigma = d_ab * std::hypot(triangle.scale_sigma / triangle.scale, triangle.bearing_sigma);
+  pose.translation = d_ab * u_ab;
+  const double relative_scale_sigma = triangle.scale_sigma / triangle.scale;  // both small: no overflow
+  pose.position_sigma = d_ab * std::sqrt(relative_scale_sigma * relative_scale_sigma + Square(triangle.bearing_sigma));
   pose.heading_sigma = std::sqrt(2.0) * triangle.bearing_sigma;
   return pose;
 }
 
 RelativePose SolvePair(const TeamObservations& observations, int a, int b) {
   RelativePose pose;
-  const RelativePoseStatus ab = DirectionStatus(observations, a, b);
-  const RelativePoseStatus ba = DirectionStatus(observations, b, a);
-  if (ab == RelativePoseStatus::kNotVisible || ba == RelativePoseStatus::kNotVisible) return pose;
+  if (!observations.at(a, b).seen || !observations.at(b, a).seen) return pose;  // kNotVisible
   pose.status = RelativePoseStatus::kInvalidInput;
-  if (ab != RelativePoseStatus::kOk || ba != RelativePoseStatus::kOk) return pose;
-  const Eigen::Vector3d u_ab = observations.UnitDirection(a, b), u_ba = observations.UnitDirection(b, a);
+  Eigen::Vector3d u_ab, u_ba;
+  if (!observations.UsableUnitDirection(a, b, &u_ab) || !observations.UsableUnitDirection(b, a, &u_ba)) return pose;
   if (std::hypot(u_ab.x(), u_ab.y()) < 1e-9 || std::hypot(u_ba.x(), u_ba.y()) < 1e-9) return pose;
   double weight_sum = 0, weighted_range = 0;
   for (const auto& [from, to] : {std::pair<int, int>{a, b}, std::pair<int, int>{b, a}}) {
-    if (!observations.RangeUsable(from, to)) continue;
     const DirectionObservation& entry = observations.at(from, to);
+    if (!entry.HasUsableRange()) continue;  // both directions are usable here
     const double w = 1.0 / Square(entry.range_sigma);
     weight_sum += w;
     weighted_range += w * entry.range;

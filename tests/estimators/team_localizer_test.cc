@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -14,6 +15,8 @@
 #include <vector>
 
 #include "omniform/estimators/angles.h"
+#include "omniform/estimators/rotation_from_vectors.h"
+#include "omniform/estimators/triangle_solver.h"
 
 namespace omniform::estimators {
 namespace {
@@ -161,6 +164,67 @@ TEST(TeamLocalizer, TriangulationHasLowerRangeErrorThanPairwiseOnTheSameData) {
   // room for the angle noise in the sine rule and still fails if the scale
   // were taken from fewer ranges.
   EXPECT_LT(triangulation_error, 0.8 * pairwise_error);
+}
+
+TEST(TriangleSolver, EdgeRotationEqualsTheSvdFitOfEquation34) {
+  // TriangleEdgePose solves eq. 36 in closed form; the reference solves the
+  // same eq. 34 pairs (−^aT_b ↔ ^bT_a, ^aT_c − ^aT_b ↔ ^bT_c, plus their
+  // cross product) by SVD with the determinant check. Noisy directions in
+  // 3-D (non-level robots) and in the plane, every ordered edge: the two
+  // must agree to rounding (1e-12 on rotation entries).
+  std::mt19937 rng(13);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double worst = 0;
+  int compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const bool planar = trial % 2 == 0;
+    std::vector<WorldPose> team(3);
+    for (auto& pose : team) {
+      pose = planar ? Planar(normal(rng), normal(rng), kPi * normal(rng))
+                    : WorldPose{Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
+                                Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng))
+                                    .normalized()
+                                    .toRotationMatrix()};
+    }
+    if (MinInteriorAngle(team) < 0.3) continue;
+    TeamObservations observations(3);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        if (a == b) continue;
+        const WorldPose& from = team[static_cast<size_t>(a)];
+        Eigen::Vector3d direction = from.rotation.transpose() * (team[static_cast<size_t>(b)].position - from.position);
+        const double range = direction.norm();
+        Eigen::Vector3d noise = 0.02 * range * Eigen::Vector3d(normal(rng), normal(rng), planar ? 0.0 : normal(rng));
+        observations.SetDirection(a, b, direction + noise, range * (1 + 0.05 * normal(rng)), 0.05 * range, 0.02);
+      }
+    }
+    const TriangleSolution triangle = SolveTriangle(observations, 0, 1, 2);
+    ASSERT_EQ(triangle.status, RelativePoseStatus::kOk);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        if (a == b) continue;
+        const int c = 3 - a - b;
+        const RelativePose pose = TriangleEdgePose(triangle, a, b);
+        ASSERT_EQ(pose.status, RelativePoseStatus::kOk);
+        const Eigen::Vector3d t_ab = triangle.side[c] * triangle.unit[a][b];
+        const Eigen::Vector3d t_ac = triangle.side[b] * triangle.unit[a][c];
+        const Eigen::Vector3d t_ba = triangle.side[c] * triangle.unit[b][a];
+        const Eigen::Vector3d t_bc = triangle.side[a] * triangle.unit[b][c];
+        const Eigen::Vector3d a1 = t_ba.normalized(), b1 = (-t_ab).normalized();
+        const Eigen::Vector3d a2 = t_bc.normalized(), b2 = (t_ac - t_ab).normalized();
+        const Eigen::Vector3d a3 = a1.cross(a2).normalized(), b3 = b1.cross(b2).normalized();
+        const RotationFit reference =
+            RotationFromCorrelation(a1 * b1.transpose() + a2 * b2.transpose() + a3 * b3.transpose());
+        ASSERT_EQ(reference.status, RotationStatus::kOk);
+        worst = std::max(worst, (pose.rotation - reference.rotation).cwiseAbs().maxCoeff());
+        EXPECT_LT((pose.translation - t_ab).cwiseAbs().maxCoeff(), 1e-15);
+        ++compared;
+      }
+    }
+  }
+  std::printf("triangle edge rotation vs SVD over %d edges: worst entry %.1e\n", compared, worst);
+  EXPECT_GT(compared, 1000);
+  EXPECT_LT(worst, 1e-12);
 }
 
 // R1 and R3 two metres apart, R2 between them at height h: the interior angles
@@ -321,6 +385,28 @@ TEST(TeamLocalizer, DegenerateInputGivesAStatusNotACrash) {
   one_nan_range.SetDirection(1, 2, one_nan_range.at(1, 2).direction, nan, 0.01, 0.01);
   TeamLocalizer still;
   EXPECT_EQ(still.Solve(one_nan_range).mode, LocalizerMode::kTriangulation);
+}
+
+TEST(TeamObservations, UsableUnitDirectionAgreesWithDirectionUsableAndUnitDirection) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  TeamObservations observations(2);
+  Eigen::Vector3d unit;
+  EXPECT_FALSE(observations.UsableUnitDirection(0, 1, &unit));  // not seen
+  observations.SetDirection(0, 1, Eigen::Vector3d(3.0, -4.0, 12.0), 13.0, 0.1, 0.01);
+  ASSERT_TRUE(observations.UsableUnitDirection(0, 1, &unit));
+  EXPECT_TRUE(observations.DirectionUsable(0, 1));
+  EXPECT_LT((unit - Eigen::Vector3d(3.0, -4.0, 12.0) / 13.0).cwiseAbs().maxCoeff(), 1e-16);
+  EXPECT_EQ(unit, observations.UnitDirection(0, 1));
+  // Zero, NaN, infinite, and finite but too long to normalize (‖·‖² overflows):
+  // none is usable, by either call.
+  for (const Eigen::Vector3d& bad : {Eigen::Vector3d::Zero().eval(), Eigen::Vector3d(nan, 0, 0),
+                                     Eigen::Vector3d(inf, 0, 0), Eigen::Vector3d(1e200, 1e200, 0)}) {
+    observations.SetDirection(0, 1, bad, 1.0, 0.1, 0.01);
+    EXPECT_FALSE(observations.UsableUnitDirection(0, 1, &unit)) << bad.transpose();
+    EXPECT_FALSE(observations.DirectionUsable(0, 1)) << bad.transpose();
+    EXPECT_FALSE(observations.RangeUsable(0, 1)) << bad.transpose();
+  }
+  EXPECT_EQ(observations.CountInvalid(), 1);
 }
 
 TEST(TeamLocalizer, BadParametersAndIndicesThrow) {

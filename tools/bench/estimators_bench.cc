@@ -7,8 +7,10 @@
 // experiment for the EKF, 256 noisy team observations for the triangulation —
 // and their answers are compared (a mismatch fails the benchmark). The peer
 // uses the same structure (H = [I 0] exploited by blocks, the same Joseph
-// form, the same cross-product pair and determinant check); only the matrix
-// sizes are dynamic, which is what the targets measure.
+// form; for the triangulation each direction normalized once, the same
+// sine-rule identity and the same closed-form rotation of eq. 36 — frames
+// [a₁, n × a₁, n] and the in-plane bisector, rotation_from_vectors.h); only
+// the matrix sizes are dynamic, which is what the targets measure.
 #include <Eigen/Dense>
 
 #include <chrono>
@@ -231,34 +233,50 @@ struct DynamicPose {
   Eigen::VectorXd translation;
 };
 
-Eigen::MatrixXd DynamicRotation(const Eigen::VectorXd& a1, const Eigen::VectorXd& b1, const Eigen::VectorXd& a2,
-                                const Eigen::VectorXd& b2) {
-  const Eigen::VectorXd ua1 = a1.normalized(), ub1 = b1.normalized(), ua2 = a2.normalized(), ub2 = b2.normalized();
-  Eigen::VectorXd ua3(3), ub3(3);
-  ua3 << ua1(1) * ua2(2) - ua1(2) * ua2(1), ua1(2) * ua2(0) - ua1(0) * ua2(2), ua1(0) * ua2(1) - ua1(1) * ua2(0);
-  ub3 << ub1(1) * ub2(2) - ub1(2) * ub2(1), ub1(2) * ub2(0) - ub1(0) * ub2(2), ub1(0) * ub2(1) - ub1(1) * ub2(0);
-  ua3.normalize();
-  ub3.normalize();
-  const Eigen::MatrixXd M = ua1 * ub1.transpose() + ua2 * ub2.transpose() + ua3 * ub3.transpose();
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::MatrixXd D = Eigen::MatrixXd::Identity(3, 3);
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return svd.matrixV() * D * svd.matrixU().transpose();
+Eigen::VectorXd DynamicCross(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  Eigen::VectorXd c(3);
+  c << a(1) * b(2) - a(2) * b(1), a(2) * b(0) - a(0) * b(2), a(0) * b(1) - a(1) * b(0);
+  return c;
+}
+
+// RotationFromUnitVectorPairs on dynamic-size matrices, step for step:
+// R = B Rz(φ) Aᵀ with A = [a₁, n_a × a₁, n_a], B likewise.
+Eigen::MatrixXd DynamicUnitRotation(const Eigen::VectorXd& a1, const Eigen::VectorXd& b1, const Eigen::VectorXd& a2,
+                                    const Eigen::VectorXd& b2) {
+  const Eigen::VectorXd cross_a = DynamicCross(a1, a2), cross_b = DynamicCross(b1, b2);
+  const double sin_a = cross_a.norm(), sin_b = cross_b.norm(), cos_a = a1.dot(a2), cos_b = b1.dot(b2);
+  const Eigen::VectorXd normal_a = cross_a / sin_a, normal_b = cross_b / sin_b;
+  Eigen::MatrixXd A(3, 3), B(3, 3);
+  A << a1, DynamicCross(normal_a, a1), normal_a;
+  B << b1, DynamicCross(normal_b, b1), normal_b;
+  const double dot_sum = 1.0 + cos_a * cos_b + sin_a * sin_b, cross_sum = cos_a * sin_b - sin_a * cos_b;
+  const double length = std::sqrt(dot_sum * dot_sum + cross_sum * cross_sum);
+  Eigen::MatrixXd turn = Eigen::MatrixXd::Identity(3, 3);
+  turn(0, 0) = turn(1, 1) = dot_sum / length;
+  turn(1, 0) = cross_sum / length;
+  turn(0, 1) = -turn(1, 0);
+  return B * turn * A.transpose();
 }
 
 // Poses of vertices 1 and 2 in vertex 0's frame, as SolveTriangle + TriangleEdgePose.
 void DynamicTriangulate(const DynamicTeamInput& in, DynamicPose* pose1, DynamicPose* pose2) {
-  auto u = [&](int a, int b) -> Eigen::VectorXd { return in.direction[static_cast<size_t>(a * 3 + b)].normalized(); };
-  Eigen::VectorXd angle(3);
-  for (int v = 0; v < 3; ++v) {
-    const Eigen::VectorXd to_b = u(v, (v + 1) % 3), to_c = u(v, (v + 2) % 3);
-    Eigen::VectorXd c(3);
-    c << to_b(1) * to_c(2) - to_b(2) * to_c(1), to_b(2) * to_c(0) - to_b(0) * to_c(2),
-        to_b(0) * to_c(1) - to_b(1) * to_c(0);
-    angle(v) = std::atan2(c.norm(), to_b.dot(to_c));
+  std::vector<Eigen::VectorXd> unit(9);
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      if (a != b) unit[static_cast<size_t>(a * 3 + b)] = in.direction[static_cast<size_t>(a * 3 + b)].normalized();
+    }
   }
-  angle.array() -= (angle.sum() - kPi) / 3.0;
-  const Eigen::VectorXd unit_side = angle.array().sin();
+  auto u = [&](int a, int b) -> const Eigen::VectorXd& { return unit[static_cast<size_t>(a * 3 + b)]; };
+  Eigen::VectorXd angle(3), sin_angle(3), cos_angle(3);
+  for (int v = 0; v < 3; ++v) {
+    const Eigen::VectorXd& to_b = u(v, (v + 1) % 3);
+    const Eigen::VectorXd& to_c = u(v, (v + 2) % 3);
+    sin_angle(v) = DynamicCross(to_b, to_c).norm();
+    cos_angle(v) = to_b.dot(to_c);
+    angle(v) = std::atan2(sin_angle(v), cos_angle(v));
+  }
+  const double correction = (angle.sum() - kPi) / 3.0;
+  const Eigen::VectorXd unit_side = std::cos(correction) * sin_angle - std::sin(correction) * cos_angle;
   double rd = 0, dd = 0;
   for (int a = 0; a < 3; ++a) {
     for (int b = 0; b < 3; ++b) {
@@ -272,11 +290,10 @@ void DynamicTriangulate(const DynamicTeamInput& in, DynamicPose* pose1, DynamicP
   const Eigen::VectorXd side = (rd / dd) * unit_side;
   for (int b = 1; b <= 2; ++b) {
     const int c = 3 - b;
-    const Eigen::VectorXd t_ab = side(c) * u(0, b), t_ac = side(b) * u(0, c);
-    const Eigen::VectorXd t_ba = side(c) * u(b, 0), t_bc = side(0) * u(b, c);
+    const Eigen::VectorXd ac_minus_ab = side(b) * u(0, c) - side(c) * u(0, b);
     DynamicPose& pose = b == 1 ? *pose1 : *pose2;
-    pose.rotation = DynamicRotation(t_ba, -t_ab, t_bc, t_ac - t_ab);
-    pose.translation = t_ab;
+    pose.rotation = DynamicUnitRotation(u(b, 0), -u(0, b), u(b, c), ac_minus_ab.normalized());
+    pose.translation = side(c) * u(0, b);
   }
 }
 
@@ -343,7 +360,7 @@ Result TriangulationBenchmark() {
                      (ours_out[i].translation - Eigen::Vector3d(peer_out[i].translation)).cwiseAbs().maxCoeff());
   }
   if (!(worst < 1e-9)) throw std::runtime_error("triangulation peer disagrees by " + std::to_string(worst));
-  return {"triangulation_solve", ours_us, peer_us, "same triangulation on Eigen::MatrixXd, JacobiSVD<MatrixXd>",
+  return {"triangulation_solve", ours_us, peer_us, "same triangulation and closed-form rotation on Eigen::MatrixXd/VectorXd",
           "us per 3-robot solve (angles, sine rule, scale, 2 rotations)"};
 }
 

@@ -3,7 +3,8 @@
 // robots' direction (and range) observations of one frame it solves the pose
 // of every robot in R1's frame (index 0), in closed form, and switches
 // between triangulation and pair-wise localization. Pure core: no threads,
-// no I/O, no clock; it keeps only the switching state between calls.
+// no I/O, no clock; it keeps only the switching state between calls (and an
+// edge table reused as scratch, which carries nothing from one call to the next).
 // Units: metres, radians; poses are in R1's body frame.
 //
 // Strategy, for any n (2 … kMaxTeamSize):
@@ -36,6 +37,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "omniform/estimators/team_observations.h"
@@ -113,11 +115,22 @@ class TeamLocalizer {
     hybrid::Hysteresis well_conditioned;
     int visible_streak;
   };
+  // One directed edge of step 2: the pose of its target in its source's frame.
+  struct Edge {
+    bool triangulated = false;
+    double quality = 0;  // smallest interior angle of the triple that gave it
+    double scale = 0;    // that triple's scale
+    RelativePose pose;
+  };
   static int TripleIndex(int i, int j, int k) { return (i * kMaxTeamSize + j) * kMaxTeamSize + k; }
 
   TeamLocalizerParams params_;
   int num_robots_ = 0;
   std::vector<TripleState> triples_;  // by TripleIndex(i < j < k)
+  // Solve's edge table, by a · kMaxTeamSize + b; only its n × n corner is
+  // reset and used per frame (a member so that a frame does not construct
+  // kMaxTeamSize² poses).
+  std::array<std::optional<Edge>, kMaxTeamSize * kMaxTeamSize> edges_;
 };
 
 }  // namespace omniform::estimators

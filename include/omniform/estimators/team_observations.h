@@ -13,6 +13,8 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cmath>
+#include <cstddef>
 
 namespace omniform::estimators {
 
@@ -25,6 +27,9 @@ struct DirectionObservation {
   double range = 0;          ///< m, a's range to b; ≤ 0 or non-finite: none
   double range_sigma = 0;    ///< m, > 0 for the range to be used
   double bearing_sigma = 0;  ///< rad, angular standard deviation of the direction (for σ figures only)
+
+  /// A finite positive range with a finite positive sigma (the direction is not checked).
+  bool HasUsableRange() const { return std::isfinite(range) && range > 0 && std::isfinite(range_sigma) && range_sigma > 0; }
 };
 
 class TeamObservations {
@@ -42,19 +47,30 @@ class TeamObservations {
   void SetBearing(int observer, int target, double bearing, double range, double range_sigma, double bearing_sigma);
   /// Marks a → b as not seen (occluded).
   void Hide(int observer, int target);
-  const DirectionObservation& at(int observer, int target) const;
+  const DirectionObservation& at(int observer, int target) const {
+    return entries_[static_cast<size_t>(Index(observer, target))];
+  }
 
-  /// Seen with a finite non-zero direction.
+  /// Seen with a non-zero direction of finite length (a NaN, ∞ or overflowing vector is not).
   bool DirectionUsable(int observer, int target) const;
   /// DirectionUsable and a finite positive range with a finite positive sigma.
   bool RangeUsable(int observer, int target) const;
   /// Unit û_ab; precondition DirectionUsable(a, b).
   Eigen::Vector3d UnitDirection(int observer, int target) const;
+  /// DirectionUsable(a, b), and if so writes û_ab to *unit: one norm for both.
+  bool UsableUnitDirection(int observer, int target, Eigen::Vector3d* unit) const;
   /// Entries that are seen but unusable (zero/NaN direction, bad range or sigma).
   int CountInvalid() const;
 
  private:
-  int Index(int observer, int target) const;
+  // Inline: the localizer reads entries in its inner loops; the message is built out of line.
+  int Index(int observer, int target) const {
+    if (observer < 0 || observer >= num_robots_ || target < 0 || target >= num_robots_ || observer == target) {
+      ThrowBadIndex(observer, target);
+    }
+    return observer * kMaxTeamSize + target;
+  }
+  [[noreturn]] void ThrowBadIndex(int observer, int target) const;
   int num_robots_;
   std::array<DirectionObservation, kMaxTeamSize * kMaxTeamSize> entries_{};
 };

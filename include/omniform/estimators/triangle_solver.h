@@ -5,14 +5,18 @@
 // direction vectors û_ab (each in a's frame) and the redundant ranges:
 //   1. interior angles ψ_a = ∠(û_ab, û_ac) = atan2(|û_ab × û_ac|, û_ab·û_ac)
 //      (the paper's cos⁻¹(û·û), better conditioned near 0 and π); their sum
-//      should be π, the excess is removed in equal thirds (least squares);
-//   2. sine rule: the side opposite vertex a has length s·sin ψ_a — the shape
-//      to one unknown scale s;
+//      should be π, the excess 3δ is removed in equal thirds (least squares);
+//   2. sine rule: the side opposite vertex a has length s·sin(ψ_a − δ) — the
+//      shape to one unknown scale s (sin(ψ_a − δ) from the sin ψ_a, cos ψ_a of
+//      step 1 and one sin δ, cos δ);
 //   3. scale from the ranges (two per robot, up to six): weighted least
 //      squares s = Σ w r d / Σ w d², w = 1/σ_r², d the unit-scale side;
 //   4. translations ^aT_b = s d_ab û_ab; rotation ^aR_b from the two pairs of
-//      eq. 34, −^aT_b = ^aR_b ^bT_a and ^aT_c − ^aT_b = ^aR_b ^bT_c, solved by
-//      RotationFromVectorPairs (eq. 36; eq. 37 is singular here, see there).
+//      eq. 34, −^aT_b = ^aR_b ^bT_a and ^aT_c − ^aT_b = ^aR_b ^bT_c, as unit
+//      directions (û_ba ↦ −û_ab, û_bc ↦ unit(^aT_c − ^aT_b)) solved in closed
+//      form by RotationFromUnitVectorPairs (eq. 36; eq. 37 is singular here,
+//      see there).
+// Each û is normalized once, in SolveTriangle.
 // It is a full 3-D solution (non-level robots too).
 //
 // SolvePair — pair-wise localization in the plane (robots on a flat floor):
