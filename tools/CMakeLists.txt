@@ -8,7 +8,7 @@ target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS})
 # the area's library exists.
 set(bench_sources formation_bench.cc bench/benchmark.cc bench/bus_bench.cc)
 set(bench_deps omniform::agents omniform_cli)
-foreach(area controllers formation estimators vision sim)
+foreach(area controllers formation estimators vision sim nodes)
   # The vision benchmark draws its frames with the simulator's renderer.
   if(area STREQUAL "vision" AND NOT TARGET omniform_sim)
     continue()

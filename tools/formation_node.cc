@@ -22,6 +22,7 @@
 #include "omniform/agents/process.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/nodes/robot_node.h"
+#include "omniform/nodes/run_watchers.h"
 
 namespace {
 
@@ -32,7 +33,8 @@ const char* kKeys =
     "{log       |        | record every channel to this LCM log file}"
     "{duration  | -1     | stop after S seconds of wall time (default: run until SIGINT/SIGTERM)}"
     "{clock     | sim    | the run's clock: sim (driven by SIM.CLOCK) or wall}"
-    "{quiet     | false  | no status lines}";
+    "{quiet     | false  | no status lines}"
+    "{stay      | false  | with --clock sim: keep running when the simulator ends the run (default: exit 0 with it)}";
 
 }  // namespace
 
@@ -103,9 +105,14 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
 
+  std::unique_ptr<nodes::SimulationEndWatcher> end_watcher;
+  if (clock_name == "sim" && !command_line.Get<bool>("stay")) {
+    end_watcher = std::make_unique<nodes::SimulationEndWatcher>(*bus, wall_clock);
+  }
   bus->Start();
   if (recorder) recorder->Start();
   node->Start();
+  if (end_watcher) end_watcher->Start();
   if (!quiet) {
     std::string names;
     for (const std::string& name : node->AgentNames()) names += (names.empty() ? "" : ", ") + name;
@@ -116,6 +123,7 @@ int main(int argc, char** argv) {
 
   const agents::ExitRequest request = agents::WaitForExit(duration);
   // Producers first, then the recorder, so that the log holds the last words.
+  if (end_watcher) end_watcher->Stop();
   node->Stop();
   if (recorder) {
     // Let the dispatch thread hand over what is already published.

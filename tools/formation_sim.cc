@@ -3,7 +3,7 @@
 // over memq:// — the embedded default of tools/demo and most tests.
 //
 //   formation_sim CONFIG [--inproc] [--log FILE] [--duration S] [--seed N]
-//                 [--realtime] [--lcm-url URL] [--quiet]
+//                 [--realtime] [--lcm-url URL] [--quiet] [--wait-nodes S] [--frames raw|jpeg]
 //
 // Exit codes: 0 the run reached its duration (or SIGINT/SIGTERM), 1 an agent
 // failed, 2 bad arguments or config.
@@ -16,6 +16,7 @@
 #include <fstream>
 #include <sstream>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "omniform/agents/process.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/nodes/robot_node.h"
+#include "omniform/nodes/run_watchers.h"
 #include "omniform/sim/omni_renderer.h"
 #include "omniform/sim/simulator_agent.h"
 
@@ -40,7 +42,9 @@ const char* kKeys =
     "{seed      | -1     | seed of every random source (default: the config's run.seed)}"
     "{realtime  | false  | step on the wall clock (default: lockstep)}"
     "{lcm-url   |        | LCM URL (default memq:// with --inproc, else udpm://239.255.76.67:7667?ttl=0)}"
-    "{quiet     | false  | no progress line}";
+    "{quiet     | false  | no progress line}"
+    "{frames    |        | how R<i>.IMAGE travels: raw (YUYV) or jpeg (default: jpeg over udpm://, raw otherwise)}"
+    "{wait-nodes | 30    | without --inproc: seconds to wait for every robot's formation_node (its heartbeat) before tick 0; 0: do not wait}";
 
 // Frames over udpm:// travel JPEG-encoded so that one frame fits one datagram (DESIGN.md).
 void EncodeJpeg(omniform_msgs::frame_t* frame) {
@@ -111,7 +115,13 @@ int main(int argc, char** argv) {
   }
   std::string url = command_line.Get<std::string>("lcm-url");
   if (url.empty()) url = inproc ? "memq://" : "udpm://239.255.76.67:7667?ttl=0";
-  const bool jpeg = url.rfind("udpm://", 0) == 0;
+  std::string frames = command_line.Get<std::string>("frames");
+  if (frames.empty()) frames = url.rfind("udpm://", 0) == 0 ? "jpeg" : "raw";
+  if (frames != "raw" && frames != "jpeg") {
+    std::fprintf(stderr, "formation_sim: --frames %s: expected raw or jpeg\n", frames.c_str());
+    return cli::kExitBadInput;
+  }
+  const bool jpeg = frames == "jpeg";
 
   std::unique_ptr<agents::Bus> bus;
   try {
@@ -157,8 +167,46 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
 
+  const double wait_nodes = command_line.Get<double>("wait-nodes");
+  if (!(wait_nodes >= 0)) {
+    std::fprintf(stderr, "formation_sim: --wait-nodes %g: expected seconds >= 0\n", wait_nodes);
+    return cli::kExitBadInput;
+  }
+  nodes::TeamPresence presence(*bus, wall_clock, static_cast<int>(scenario.robots.size()));
   bus->Start();
   if (recorder) recorder->Start();
+  if (!inproc && wait_nodes > 0) {
+    // Tick 0 goes out when every node listens: a frame published before a
+    // node subscribed would be lost and, in lockstep, cost a deadline.
+    presence.Start();
+    const auto waiting_since = std::chrono::steady_clock::now();
+    std::set<int> missing = presence.Missing();
+    bool said = false;
+    while (!missing.empty()) {
+      if (!quiet && !said) {
+        std::string list;
+        for (int r : missing) list += (list.empty() ? "" : ", ") + std::to_string(r);
+        std::fprintf(stderr, "formation_sim: waiting up to %.0f s for the nodes of robots %s (formation_node --robot I)\n",
+                     wait_nodes, list.c_str());
+        said = true;
+      }
+      if (const auto signal = agents::WaitForExitFor(0.05)) {
+        std::fprintf(stderr, "formation_sim: stopped (%s) while waiting for the nodes\n", signal->reason.c_str());
+        if (recorder) recorder->Stop();
+        bus->Stop();
+        return signal->exit_code;
+      }
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - waiting_since).count() > wait_nodes) {
+        std::string list;
+        for (int r : missing) list += (list.empty() ? "" : ", ") + std::to_string(r);
+        std::fprintf(stderr, "formation_sim: no heartbeat from robots %s within %.0f s; starting without them\n",
+                     list.c_str(), wait_nodes);
+        break;
+      }
+      missing = presence.Missing();
+    }
+    presence.Stop();
+  }
   PublishRunInfo(*bus, scenario, config_path, url, inproc,
                  jpeg ? omniform_msgs::frame_t::FORMAT_JPEG : omniform_msgs::frame_t::FORMAT_YUYV);
   for (auto& node : robot_nodes) node->Start();
@@ -196,6 +244,10 @@ int main(int argc, char** argv) {
   const sim::SimulatorStats stats = simulator->stats();
   uint64_t missed = 0;
   for (uint64_t m : stats.missed_commands) missed += m;
+  std::string lost;
+  for (size_t i = 0; i < stats.lost.size(); ++i) {
+    if (stats.lost[i]) lost += (lost.empty() ? "" : ", ") + std::to_string(i + 1);
+  }
   if (!quiet) {
     std::fprintf(stderr,
                  "formation_sim: stopped (%s) at t = %.2f s: %lld ticks, real-time factor %.1f, %llu missed commands, "
@@ -204,6 +256,7 @@ int main(int argc, char** argv) {
                  static_cast<long long>(stats.ticks), stats.real_time_factor, static_cast<unsigned long long>(missed),
                  static_cast<unsigned long long>(stats.stale_commands), static_cast<unsigned long long>(handler_errors),
                  static_cast<unsigned long long>(bus->decode_counters().TotalRejected()));
+    if (!lost.empty()) std::fprintf(stderr, "; lost robots: %s", lost.c_str());
     if (recorder) {
       std::fprintf(stderr, "; log %s: %llu messages, %llu dropped", recorder->path().c_str(),
                    static_cast<unsigned long long>(recorder->written()),

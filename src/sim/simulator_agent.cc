@@ -1,6 +1,7 @@
 #include "omniform/sim/simulator_agent.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace omniform::sim {
 
@@ -22,14 +23,22 @@ SimulatorAgent::SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock,
       consecutive_misses_(scenario.robots.size(), 0),
       latest_(scenario.robots.size()),
       delayed_(scenario.robots.size()),
-      rng_(static_cast<uint64_t>(scenario.run.seed) * 0x9E3779B97F4A7C15ULL + 1) {
+      rng_(static_cast<uint64_t>(scenario.run.seed) * 0x9E3779B97F4A7C15ULL + 1),
+      liveness_({std::llround(scenario.run.teammate_lost_after * 1e6), /*lost_if_never_heard=*/false}) {
   const size_t n = scenario.robots.size();
   stats_.missed_commands.assign(n, 0);
   stats_.dropped_commands.assign(n, 0);
   stats_.withheld_frames.assign(n, 0);
+  stats_.lost.assign(n, false);
   for (size_t i = 0; i < n; ++i) {
-    Subscribe<omniform_msgs::command_t>(messages::RobotChannel(static_cast<int>(i + 1), messages::kCommand),
+    const int robot = static_cast<int>(i + 1);
+    Subscribe<omniform_msgs::command_t>(messages::RobotChannel(robot, messages::kCommand),
                                         [this](const omniform_msgs::command_t& c) { OnCommand(c); });
+    // A node that was heard and fell silent is not waited for (lockstep).
+    Subscribe<omniform_msgs::heartbeat_t>(
+        messages::RobotChannel(robot, messages::kHeartbeat), [this, robot](const omniform_msgs::heartbeat_t& h) {
+          liveness_.Heard(robot, NowMicros(), h.state == omniform_msgs::heartbeat_t::STATE_STOPPING);
+        });
   }
   if (scenario.run.time_mode != config::TimeMode::kFast) {
     AddTimer(kPollUs, [this] { CheckDeadline(); });
@@ -62,7 +71,7 @@ bool SimulatorAgent::FaultActive(config::FaultType type, int robot, double time_
 
 bool SimulatorAgent::Awaited(int robot) const {
   const double t = world_.time();
-  return !FaultActive(config::FaultType::kKillLink, robot, t) &&
+  return !liveness_.Lost(robot, NowMicros()) && !FaultActive(config::FaultType::kKillLink, robot, t) &&
          !FaultActive(config::FaultType::kDelay, robot, t) && !FaultActive(config::FaultType::kDrop, robot, t);
 }
 
@@ -131,6 +140,16 @@ void SimulatorAgent::Advance() {
     while (!delayed_[i].empty() && delayed_[i].front().apply_at_us <= SimMicros()) {
       latest_[i] = delayed_[i].front().command;
       delayed_[i].pop_front();
+    }
+    // A lost node's truck keeps its last command for one step, then stops.
+    const bool lost = liveness_.Lost(r, NowMicros());
+    if (lost && !answered_[i] && ++consecutive_misses_[i] >= 2) latest_[i] = {};
+    {
+      std::lock_guard lock(stats_mutex_);
+      if (lost && !stats_.lost[i]) {
+        std::fprintf(stderr, "simulator: %s; not waiting for it\n", liveness_.Describe(r, NowMicros()).c_str());
+      }
+      stats_.lost[i] = lost;
     }
     world_.SetRestrained(r, FaultActive(config::FaultType::kRestrain, r, t));
     world_.SetCommand(r, latest_[i]);

@@ -8,9 +8,7 @@
 #include <cmath>
 #include <map>
 
-#include "omniform/controllers/relative_state.h"
-#include "omniform/messages/guarded_decode.h"
-#include "omniform/messages/messages.h"
+#include "tools/logged_run.h"
 #include "tools/tool_runner.h"
 
 namespace omniform::testing {
@@ -20,36 +18,6 @@ using ::testing::HasSubstr;
 
 const std::string kSim = std::string(OMNIFORM_BINARY_DIR) + "/formation_sim";
 const std::string kConfig = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml";
-
-struct LoggedRun {
-  std::map<int64_t, std::map<int, omniform_msgs::pose_truth_t>> truth;  // tick -> robot -> pose
-  std::map<std::string, int> channels;
-  std::map<int, std::vector<std::string>> modes;
-  int commands = 0;
-};
-
-LoggedRun ReadLog(const std::string& path) {
-  LoggedRun run;
-  lcm::LogFile log(path, "r");
-  EXPECT_TRUE(log.good()) << path;
-  while (const lcm::LogEvent* event = log.readNextEvent()) {
-    ++run.channels[event->channel];
-    const auto size = static_cast<size_t>(event->datalen);
-    omniform_msgs::pose_truth_t truth;
-    omniform_msgs::mode_t mode;
-    omniform_msgs::command_t command;
-    if (messages::GuardedDecode(event->data, size, &truth) == messages::DecodeStatus::kOk) {
-      run.truth[truth.tick][truth.robot] = truth;
-    } else if (messages::GuardedDecode(event->data, size, &mode) == messages::DecodeStatus::kOk) {
-      run.modes[mode.robot].push_back(mode.mode);
-    } else if (messages::GuardedDecode(event->data, size, &command) == messages::DecodeStatus::kOk) {
-      ++run.commands;
-    }
-  }
-  return run;
-}
-
-controllers::Pose PoseOf(const omniform_msgs::pose_truth_t& t) { return {t.x, t.y, t.theta}; }
 
 TEST(FormationSim, PaperScenarioHoldsTheTriangleFromVisionAlone) {
   const std::string log = MakeTempDir() + "/run.lcm";
@@ -69,18 +37,10 @@ TEST(FormationSim, PaperScenarioHoldsTheTriangleFromVisionAlone) {
   EXPECT_EQ("S13S23C", run.modes.at(3).back());
   EXPECT_EQ("SB12C", run.modes.at(2).back());
   // Over the last 4 s the triangle's separations stay within 10 % of the
-  // desired ones (l12 = l13 = 0.915 m to P_j, l23 = 1.0 m): perception noise
-  // and the 15-20 % corrupted frames make it wiggle, not drift.
-  const double d = 0.1;
-  double worst = 0.0;
-  for (const auto& [tick, poses] : run.truth) {
-    if (tick < 160 || poses.size() < 3) continue;
-    const double l12 = controllers::SeparationBearingFromPoses(PoseOf(poses.at(1)), PoseOf(poses.at(2)), d).separation;
-    const double l13 = controllers::SeparationBearingFromPoses(PoseOf(poses.at(1)), PoseOf(poses.at(3)), d).separation;
-    const double l23 = controllers::SeparationBearingFromPoses(PoseOf(poses.at(2)), PoseOf(poses.at(3)), d).separation;
-    worst = std::max({worst, std::abs(l12 - 0.9148) / 0.9148, std::abs(l13 - 0.9148) / 0.9148, std::abs(l23 - 1.0)});
-  }
-  EXPECT_LT(worst, 0.10);
+  // desired ones: perception noise and the 15-20 % corrupted frames make it
+  // wiggle, not drift.
+  EXPECT_LT(WorstTriangleError(run, 160), 0.10);
+  EXPECT_EQ(0, ContactTicks(run)) << "ticks with a truck touching something";
 }
 
 TEST(FormationSim, WithoutDurationRunsTheConfigsDuration) {

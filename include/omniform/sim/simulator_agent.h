@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "omniform/agents/live_object.h"
+#include "omniform/agents/teammate_liveness.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/messages/messages.h"
 #include "omniform/sim/sim_world.h"
@@ -51,6 +52,7 @@ struct SimulatorStats {
   std::vector<uint64_t> dropped_commands;  ///< by drop/kill_link faults
   std::vector<uint64_t> withheld_frames;   ///< by drop/kill_link faults
   uint64_t stale_commands = 0;             ///< stamped with another tick (lockstep)
+  std::vector<bool> lost;                  ///< per robot: its node's heartbeat is lost now
   double real_time_factor = 0.0;
 };
 
@@ -96,6 +98,7 @@ class SimulatorAgent final : public agents::LiveObject {
   std::vector<controllers::VelocityCommand> latest_;
   std::vector<std::deque<PendingCommand>> delayed_;
   std::mt19937_64 rng_;
+  agents::TeammateLiveness liveness_;  // of the robots' nodes, on wall time
   std::atomic<bool> finished_{false};
   mutable std::mutex stats_mutex_;
   SimulatorStats stats_;
