@@ -1,14 +1,20 @@
-// formation_report LOG: the metrics, per-robot CSV and figures of a run
+// formation_report LOG: the metrics, per-robot CSV, figures and video of a run
 // (DESIGN.md "Contract of the tools"; include/omniform/report/ for what each
-// number and column means).
+// number, column and pixel means).
+//
+// The run's config (scenario name, report.settle_s, gains.d_m, trucks,
+// obstacles, objects, the leader's path) is --config when given, else the
+// config text the simulator logged on SIM.RUN_INFO; the summary says which.
 //
 // Exit codes: 0 done; 1 the report is partial (the log is truncated or
-// corrupt, or an output could not be written) — everything that could be read
-// is still reported; 2 bad arguments or config, or a LOG that is missing or
-// holds no LCM event.
+// corrupt, an output could not be written, the logged config does not load,
+// or a metric that applies needs a config the run does not have) — everything
+// that could be read is still reported; 2 bad arguments or config, or a LOG
+// that is missing or holds no LCM event.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -19,17 +25,22 @@
 #include "omniform/report/run_log.h"
 #include "omniform/report/run_metrics.h"
 #include "omniform/report/run_series.h"
+#include "omniform/report/run_video.h"
 
 namespace {
 
 const char* kKeys =
-    "{@log    |       | the run's LCM log (formation_sim --log FILE)}"
-    "{json    |       | write the metrics JSON to this file}"
-    "{csv     |       | write robot_<i>.csv into this directory (created if missing)}"
-    "{plots   |       | write the PNG figures into this directory (created if missing)}"
-    "{config  |       | the run's scenario YAML: name, report.settle_s, gains.d_m, trucks, obstacles}"
-    "{settle  |       | seconds excluded from the means (default: the config's report.settle_s, else 5)}"
-    "{quiet   | false | no summary on stdout}";
+    "{@log        |       | the run's LCM log (formation_sim --log FILE)}"
+    "{json        |       | write the metrics JSON to this file}"
+    "{csv         |       | write robot_<i>.csv into this directory (created if missing)}"
+    "{plots       |       | write the PNG figures into this directory (created if missing)}"
+    "{video       |       | write the run seen from above with each robot's camera inset to this .avi (MJPG)}"
+    "{video-fps   |       | frames per second of the video, (0, 240] (default: real time)}"
+    "{video-every |       | a video frame every N-th control tick, N >= 1 (default 1)}"
+    "{video-scale |       | size of the video, (0, 4]: 1 is 1040x720 px (default 1)}"
+    "{config      |       | the run's scenario YAML (default: the config text logged on SIM.RUN_INFO)}"
+    "{settle      |       | seconds excluded from the means (default: the config's report.settle_s, else 5)}"
+    "{quiet       | false | no summary on stdout}";
 
 constexpr const char* kProgram = "formation_report";
 
@@ -44,12 +55,51 @@ bool MakeDirectory(const std::string& option, const std::string& dir) {
   return true;
 }
 
-void PrintSummary(const omniform::report::RunMetrics& metrics) {
+/// The option's number within [low, high] (`low_open`: > low), or empty after a message on stderr.
+std::optional<double> NumberOption(const omniform::cli::CommandLine& command_line, const std::string& option,
+                                   double low, bool low_open, double high, const char* expected) {
+  const std::string text = command_line.Get<std::string>(option);
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  const bool in_range = (low_open ? value > low : value >= low) && value <= high;
+  if (end == text.c_str() || *end != '\0' || !in_range) {
+    std::fprintf(stderr, "%s: --%s %s: expected %s\n", kProgram, option.c_str(), text.c_str(), expected);
+    return std::nullopt;
+  }
+  return value;
+}
+
+/// Where the config came from, for the summary.
+struct ConfigChoice {
+  std::optional<omniform::config::ScenarioConfig> scenario;
+  std::string source;  // "--config FILE", "SIM.RUN_INFO of LOG (...)" or "none (...)"
+};
+
+void PrintSummary(const omniform::report::RunMetrics& metrics, const std::string& config_source) {
+  std::printf("config: %s\n", config_source.c_str());
   std::printf("scenario %s: %.1f s", metrics.scenario.c_str(), metrics.duration_s);
   if (metrics.real_time_factor) std::printf(", real-time factor %.2f", *metrics.real_time_factor);
   if (metrics.collisions_robot_robot) std::printf(", robot-robot collisions %d", *metrics.collisions_robot_robot);
   if (metrics.collisions_robot_obstacle) std::printf(", robot-obstacle collisions %d", *metrics.collisions_robot_obstacle);
-  std::printf("\n%-6s %14s %14s %14s %9s\n", "robot", "l track [%]", "l estim. [%]", "psi track [deg]", "switches");
+  std::printf("\n");
+  if (metrics.frames_rendered) {
+    std::printf("frames: %d rendered", *metrics.frames_rendered);
+    if (metrics.frames_corrupted) std::printf(", %d corrupted", *metrics.frames_corrupted);
+    if (metrics.frames_rejected) std::printf(", %d rejected", *metrics.frames_rejected);
+    if (metrics.frames_rejected_of_corrupted_pct) {
+      std::printf(" (%.1f %% of the corrupted", *metrics.frames_rejected_of_corrupted_pct);
+      if (metrics.frames_clean_rejected_pct) std::printf(", %.1f %% of the clean", *metrics.frames_clean_rejected_pct);
+      std::printf(")");
+    }
+    std::printf("\n");
+  }
+  if (metrics.object_contact_fraction || metrics.object_path_error_max_m) {
+    std::printf("object:");
+    if (metrics.object_contact_fraction) std::printf(" in contact %.1f %% of the time", 100 * *metrics.object_contact_fraction);
+    if (metrics.object_path_error_max_m) std::printf(", max path error %.3f m", *metrics.object_path_error_max_m);
+    std::printf("\n");
+  }
+  std::printf("%-6s %14s %14s %14s %9s\n", "robot", "l track [%]", "l estim. [%]", "psi track [deg]", "switches");
   const auto cell = [](const std::optional<double>& v) {
     char text[32];
     std::snprintf(text, sizeof(text), v ? "%.2f" : "-", v ? *v : 0.0);
@@ -68,8 +118,9 @@ void PrintSummary(const omniform::report::RunMetrics& metrics) {
 int main(int argc, char** argv) {
   using namespace omniform;
   cli::CommandLine command_line(argc, argv, kKeys,
-                                "formation_report: metrics, CSV and figures of a run's LCM log (omniform). Usage: "
-                                "formation_report LOG [--json FILE] [--csv DIR] [--plots DIR] [--config YAML]");
+                                "formation_report: metrics, CSV, figures and video of a run's LCM log (omniform). "
+                                "Usage: formation_report LOG [--json FILE] [--csv DIR] [--plots DIR] [--video FILE.avi] "
+                                "[--config YAML]");
   if (!command_line.Ok()) return command_line.ExitCode();
   const std::string log_path = command_line.Positional(0);
   if (log_path.empty()) {
@@ -77,25 +128,45 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
 
-  report::ReportOptions options;
-  options.scenario = std::filesystem::path(log_path).stem().string();
+  ConfigChoice config;
   if (command_line.Has("config")) {
+    const std::string path = command_line.Get<std::string>("config");
     try {
-      options = report::ReportOptionsFromConfig(config::LoadScenarioConfig(command_line.Get<std::string>("config")));
+      config.scenario = config::LoadScenarioConfig(path);
+      config.source = "--config " + path;
     } catch (const config::ConfigError& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return cli::kExitBadInput;
     }
   }
+  std::optional<double> settle;
   if (command_line.Has("settle")) {
-    const std::string text = command_line.Get<std::string>("settle");
-    char* end = nullptr;
-    const double settle = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0' || !(settle >= 0)) {
-      std::fprintf(stderr, "%s: --settle %s: expected a number of seconds >= 0\n", kProgram, text.c_str());
+    settle = NumberOption(command_line, "settle", 0.0, false, 1e9, "a number of seconds >= 0");
+    if (!settle) return cli::kExitBadInput;
+  }
+  report::VideoOptions video;
+  video.path = command_line.Has("video") ? command_line.Get<std::string>("video") : "";
+  if (!video.path.empty() && std::filesystem::path(video.path).extension() != ".avi") {
+    std::fprintf(stderr, "%s: --video %s: expected a .avi file (MJPG)\n", kProgram, video.path.c_str());
+    return cli::kExitBadInput;
+  }
+  if (command_line.Has("video-fps")) {
+    const auto fps = NumberOption(command_line, "video-fps", 0.0, true, 240.0, "frames per second in (0, 240]");
+    if (!fps) return cli::kExitBadInput;
+    video.fps = *fps;
+  }
+  if (command_line.Has("video-every")) {
+    const auto every = NumberOption(command_line, "video-every", 1.0, false, 1e6, "a whole number of ticks >= 1");
+    if (!every || *every != static_cast<double>(static_cast<int>(*every))) {
+      if (every) std::fprintf(stderr, "%s: --video-every: expected a whole number of ticks >= 1\n", kProgram);
       return cli::kExitBadInput;
     }
-    options.settle = settle;
+    video.every = static_cast<int>(*every);
+  }
+  if (command_line.Has("video-scale")) {
+    const auto scale = NumberOption(command_line, "video-scale", 0.0, true, 4.0, "a scale in (0, 4]");
+    if (!scale) return cli::kExitBadInput;
+    video.scale = *scale;
   }
   const std::string json_path = command_line.Has("json") ? command_line.Get<std::string>("json") : "";
   const std::string csv_dir = command_line.Has("csv") ? command_line.Get<std::string>("csv") : "";
@@ -123,6 +194,35 @@ int main(int argc, char** argv) {
     exit_code = cli::kExitRunFailed;
   }
 
+  // The config: --config, else the one the simulator logged.
+  if (!config.scenario && log.run_info) {
+    const std::string name = log_path + ":SIM.RUN_INFO";
+    try {
+      config.scenario = config::LoadScenarioConfigFromString(log.run_info->config_text, name);
+      config.source = "SIM.RUN_INFO of " + log_path + " (" + log.run_info->config_path + ")";
+    } catch (const config::ConfigError& e) {
+      std::fprintf(stderr, "%s: the config logged on SIM.RUN_INFO does not load; give --config YAML: %s\n", kProgram,
+                   e.what());
+      exit_code = cli::kExitRunFailed;
+    }
+  }
+  report::ReportOptions options;
+  options.scenario = std::filesystem::path(log_path).stem().string();
+  if (config.scenario) {
+    options = report::ReportOptionsFromConfig(*config.scenario);
+  } else {
+    if (config.source.empty()) config.source = std::string("none (no --config, and ") + log_path +
+                                               (log.run_info ? " has a SIM.RUN_INFO that does not load)" : " has no SIM.RUN_INFO)");
+    if (!log.object_truths.empty()) {
+      std::fprintf(stderr,
+                   "%s: object.path_error_max_m needs the run's config (the leader's path and the object's start): "
+                   "give --config YAML (%s has no usable SIM.RUN_INFO); it is omitted\n",
+                   kProgram, log_path.c_str());
+      exit_code = cli::kExitRunFailed;
+    }
+  }
+  if (settle) options.settle = *settle;
+
   const report::RunSeries series = report::BuildRunSeries(log, options.d);
   const report::RunMetrics metrics = report::ComputeRunMetrics(log, series, options);
   if (!json_path.empty() && !report::WriteMetricsJson(metrics, json_path)) {
@@ -136,6 +236,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     exit_code = cli::kExitRunFailed;
   }
-  if (!command_line.Get<bool>("quiet")) PrintSummary(metrics);
+  std::optional<report::VideoSummary> video_summary;
+  if (!video.path.empty()) {
+    try {
+      video_summary = report::WriteRunVideo(log, series, options, video);
+    } catch (const std::exception& e) {  // invalid_argument (nothing to show), ReportInputError, runtime_error
+      std::fprintf(stderr, "%s: --video %s: %s\n", kProgram, video.path.c_str(), e.what());
+      exit_code = cli::kExitRunFailed;
+    }
+  }
+  if (!command_line.Get<bool>("quiet")) {
+    PrintSummary(metrics, config.source);
+    if (video_summary) {
+      std::printf("video %s: %d frames at %.2f fps; %d insets with a camera frame, %d without (%d undecodable)\n",
+                  video.path.c_str(), video_summary->frames_written, video_summary->fps, video_summary->insets_shown,
+                  video_summary->insets_without_frame, video_summary->frames_undecodable);
+    }
+  }
   return exit_code;
 }

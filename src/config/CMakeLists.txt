@@ -11,6 +11,8 @@ omniform_library(config
     leader_config.cc
     world_config.cc
     estimator_config.cc
+    vision_config.cc
+    bridge_config.cc
     scenario_config.cc
     scenario_validation.cc
     control_graph_rules.cc

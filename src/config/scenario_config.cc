@@ -53,6 +53,8 @@ ScenarioConfig ReadScenario(const ConfigReader& reader) {
   c.sensing = ReadSensingParams(root.Map("sensing"));
   for (const ConfigNode& f : root.Sequence("faults")) c.faults.push_back(ReadFaultConfig(f));
   c.estimators = ReadEstimatorConfig(root.Map("estimators"));
+  c.vision = ReadVisionConfig(root.Map("vision"));
+  c.bridge = ReadBridgeConfig(root.Map("bridge"));
   c.report.settle = root.Map("report").Double("settle_s", c.report.settle, Range::NonNegative());
   return c;
 }

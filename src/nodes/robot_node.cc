@@ -39,10 +39,17 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     agents_.push_back(std::make_unique<estimators::LeaderObserver>(
         bus, run_clock, estimators::LeaderObserverParamsFromConfig(scenario, robot)));
   }
+  // The extractor perceives each frame once (decode, corruption check,
+  // segmentation) and shares it with the obstacle detector.
+  auto extractor = std::make_unique<vision::ColorBlobExtractor>(bus, run_clock, scenario, robot);
   if (options.use_obstacles) {
-    agents_.push_back(std::make_unique<vision::EdgeObstacleDetector>(bus, run_clock, scenario, robot));
+    auto obstacles = std::make_unique<vision::EdgeObstacleDetector>(
+        bus, run_clock, scenario, robot, vision::ObstacleDetectorParamsFromConfig(scenario.vision),
+        vision::TeammateDetectorParams{}, vision::CorruptFrameParams{}, vision::FrameSource::kExtractor);
+    extractor->ShareFramesWith(*obstacles);
+    agents_.push_back(std::move(obstacles));
   }
-  agents_.push_back(std::make_unique<vision::ColorBlobExtractor>(bus, run_clock, scenario, robot));
+  agents_.push_back(std::move(extractor));
   agents_.push_back(std::make_unique<agents::HeartbeatAgent>(
       bus, wall_clock, run_clock, robot, "formation_node", std::llround(scenario.run.heartbeat_period * 1e6)));
 }

@@ -1,7 +1,8 @@
 # formation_report's library (DESIGN.md "Contract of the tools"): an LCM log
-# -> time series -> metrics JSON, per-robot CSV and PNG figures.
+# -> time series -> metrics JSON, per-robot CSV, PNG figures and the top-view video.
 omniform_library(report
   SOURCES
+    log_event_walker.cc
     run_log.cc
     run_series.cc
     collision_counter.cc
@@ -10,4 +11,8 @@ omniform_library(report
     csv_export.cc
     plot_canvas.cc
     report_figures.cc
+    object_path.cc
+    frame_image.cc
+    video_canvas.cc
+    run_video.cc
   DEPS omniform::messages omniform::controllers omniform::config ${OpenCV_LIBS})

@@ -68,6 +68,8 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
       WriteIf(fs, "rendered", metrics.frames_rendered);
       WriteIf(fs, "corrupted", metrics.frames_corrupted);
       WriteIf(fs, "rejected", metrics.frames_rejected);
+      WriteIf(fs, "rejected_of_corrupted_pct", metrics.frames_rejected_of_corrupted_pct);
+      WriteIf(fs, "clean_rejected_pct", metrics.frames_clean_rejected_pct);
       fs << "}";
     }
     if (!metrics.robots.empty()) {
@@ -91,6 +93,12 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
         fs << "}";
       }
       fs << "]";
+    }
+    if (metrics.object_contact_fraction || metrics.object_path_error_max_m) {
+      fs << "object" << "{";
+      WriteIf(fs, "contact_fraction", metrics.object_contact_fraction);
+      WriteIf(fs, "path_error_max_m", metrics.object_path_error_max_m);
+      fs << "}";
     }
     fs.release();
     return true;

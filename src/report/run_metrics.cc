@@ -1,9 +1,13 @@
 #include "omniform/report/run_metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
+#include "omniform/controllers/config_adapters.h"
 #include "omniform/controllers/controller_types.h"
+#include "omniform/report/object_path.h"
 
 namespace omniform::report {
 
@@ -117,6 +121,60 @@ void CountCollisions(const RunLog& log, const ReportOptions& options, RunMetrics
   if (options.obstacles_known) metrics->collisions_robot_obstacle = counter.counts().robot_obstacle;
 }
 
+/// rendered / corrupted from the truth (or rendered from the frames), rejected
+/// from the detections, and the rejected shares of corrupted and clean frames.
+void CountFrames(const RunLog& log, RunMetrics* metrics) {
+  using Truth = omniform_msgs::pose_truth_t;
+  std::map<std::pair<int, int64_t>, bool> corrupted_by_tick;  // (robot, tick) of a published frame
+  int rendered = 0, corrupted = 0;
+  for (const Truth& truth : log.truths) {
+    if (truth.frame_corruption == Truth::FRAME_NONE) continue;
+    ++rendered;
+    const bool is_corrupted = truth.frame_corruption >= Truth::FRAME_TEARING;
+    corrupted += is_corrupted ? 1 : 0;
+    corrupted_by_tick[{truth.robot, truth.tick}] = is_corrupted;
+  }
+  if (rendered > 0) {
+    metrics->frames_rendered = rendered;
+    metrics->frames_corrupted = corrupted;
+  } else if (!log.frames.empty()) {
+    metrics->frames_rendered = static_cast<int>(log.frames.size());
+  }
+  if (log.detections.empty()) return;
+  int rejected = 0;
+  int corrupted_seen = 0, corrupted_rejected = 0, clean_seen = 0, clean_rejected = 0;
+  for (const DetectionsRecord& d : log.detections) {
+    rejected += d.frame_rejected ? 1 : 0;
+    const auto it = corrupted_by_tick.find({d.robot, d.tick});
+    if (it == corrupted_by_tick.end()) continue;
+    (it->second ? corrupted_seen : clean_seen) += 1;
+    (it->second ? corrupted_rejected : clean_rejected) += d.frame_rejected ? 1 : 0;
+  }
+  metrics->frames_rejected = rejected;
+  if (corrupted_seen > 0) metrics->frames_rejected_of_corrupted_pct = 100.0 * corrupted_rejected / corrupted_seen;
+  if (clean_seen > 0) metrics->frames_clean_rejected_pct = 100.0 * clean_rejected / clean_seen;
+}
+
+/// contact_fraction (t ≥ settle) and path_error_max_m (whole run) of SIM.OBJECT_TRUTH.
+void MeasureObjects(const RunLog& log, const RunSeries& series, const ReportOptions& options, RunMetrics* metrics) {
+  int after_settle = 0, in_contact = 0;
+  std::optional<double> path_error_max;
+  for (const omniform_msgs::object_truth_t& object : log.object_truths) {
+    const double t = 1e-6 * static_cast<double>(object.utime - series.start_utime);
+    if (t >= options.settle) {
+      ++after_settle;
+      in_contact += object.in_contact ? 1 : 0;
+    }
+    if (object.object < 0 || static_cast<size_t>(object.object) >= options.object_paths.size()) continue;
+    const auto& path = options.object_paths[static_cast<size_t>(object.object)];
+    if (path.empty()) continue;
+    const double error = DistanceToPolyline({object.x, object.y}, path);
+    path_error_max = std::max(path_error_max.value_or(0.0), error);
+  }
+  if (after_settle > 0) metrics->object_contact_fraction = static_cast<double>(in_contact) / after_settle;
+  metrics->object_path_error_max_m = path_error_max;
+}
+
 }  // namespace
 
 ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario) {
@@ -127,6 +185,14 @@ ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario) {
   for (const auto& robot : scenario.robots) options.footprints[robot.id] = {robot.truck.length, robot.truck.width};
   options.obstacles = scenario.obstacles;
   options.obstacles_known = true;
+  options.objects = scenario.objects;
+  if (scenario.leader.mode == config::LeaderMode::kPath && !scenario.robots.empty()) {
+    const controllers::Pose start = controllers::PoseFromConfig(scenario.robots.front().start);
+    options.leader_path = SampleLeaderReference(controllers::LeaderReferenceFromConfig(scenario.leader, start));
+    for (const config::ObjectConfig& object : scenario.objects) {
+      options.object_paths.push_back(ObjectReferencePath(options.leader_path, start, object));
+    }
+  }
   return options;
 }
 
@@ -142,12 +208,8 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
   metrics.duration_s = series.duration;
   metrics.real_time_factor = series.real_time_factor;
   CountCollisions(log, options, &metrics);
-  if (!log.frames.empty()) metrics.frames_rendered = static_cast<int>(log.frames.size());
-  if (!log.detections.empty()) {
-    int rejected = 0;
-    for (const auto& d : log.detections) rejected += d.frame_rejected ? 1 : 0;
-    metrics.frames_rejected = rejected;
-  }
+  CountFrames(log, &metrics);
+  MeasureObjects(log, series, options, &metrics);
   for (const RobotSeries& robot : series.robots) {
     metrics.robots.push_back(RobotMetricsOf(robot, options.settle, series.duration));
   }

@@ -12,6 +12,9 @@ omniform_library(vision
     frame_decoder.cc
     corrupt_frame_detector.cc
     obstacle_detector.cc
+    frame_perception.cc
     color_blob_extractor.cc
     edge_obstacle_detector.cc
+    color_calibration.cc
+    color_config_editor.cc
   DEPS omniform::config omniform::agents omniform::messages Eigen3::Eigen ${OpenCV_LIBS})

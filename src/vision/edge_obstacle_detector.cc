@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace omniform::vision {
 
@@ -9,31 +10,56 @@ EdgeObstacleDetector::EdgeObstacleDetector(agents::Bus& bus, agents::Clock& cloc
                                            const config::ScenarioConfig& scenario, int robot,
                                            const ObstacleDetectorParams& obstacle_params,
                                            const TeammateDetectorParams& detector_params,
-                                           const CorruptFrameParams& corrupt_params)
+                                           const CorruptFrameParams& corrupt_params, FrameSource source)
     : LiveObject("edge_obstacle_detector_R" + std::to_string(robot), bus, clock),
+      robot_(robot),
+      source_(source),
       output_channel_(messages::RobotChannel(robot, messages::kObstacle)),
-      decoder_(scenario.RobotOrThrow(robot).camera.width, scenario.RobotOrThrow(robot).camera.height),
-      corrupt_(scenario.RobotOrThrow(robot).camera, corrupt_params),
-      teammates_(scenario.RobotOrThrow(robot).camera, scenario.colors, TeammatesOf(scenario, robot), detector_params),
       obstacles_(scenario.RobotOrThrow(robot), obstacle_params) {
-  Subscribe<omniform_msgs::frame_t>(
-      messages::RobotChannel(robot, messages::kImage), [this](const omniform_msgs::frame_t& frame) { OnFrame(frame); },
-      agents::SubscribeOptions{1});
+  if (source == FrameSource::kImage) {
+    perception_.emplace(scenario, robot, detector_params, corrupt_params);
+    Subscribe<omniform_msgs::frame_t>(
+        messages::RobotChannel(robot, messages::kImage),
+        [this](const omniform_msgs::frame_t& frame) { OnFrame(frame); }, agents::SubscribeOptions{1});
+  }
 }
 
 EdgeObstacleDetector::~EdgeObstacleDetector() { Stop(); }
 
 void EdgeObstacleDetector::OnFrame(const omniform_msgs::frame_t& frame) {
-  ImageView view;
-  if (!AcceptFrame(decoder_, corrupt_, frame, counters_, &view)) return;
+  // Used only within this handler, so the pixels may stay where they are.
+  Handle(*perception_->Perceive(frame, FramePerception::Pixels::kBorrowed, counters_));
+}
+
+void EdgeObstacleDetector::OfferFrame(std::shared_ptr<const PerceivedFrame> frame) {
+  bool wake;
+  {
+    std::lock_guard lock(offered_mutex_);
+    wake = offered_ == nullptr;  // otherwise a wake-up is already on its way and takes the newer frame
+    offered_ = std::move(frame);
+  }
+  if (wake) Post([this] { TakeOffered(); });
+}
+
+void EdgeObstacleDetector::TakeOffered() {
+  std::shared_ptr<const PerceivedFrame> frame;
+  {
+    std::lock_guard lock(offered_mutex_);
+    frame = std::move(offered_);
+    offered_ = nullptr;
+  }
+  if (frame) Handle(*frame);
+}
+
+void EdgeObstacleDetector::Handle(const PerceivedFrame& frame) {
+  CountVerdict(frame, counters_);
+  if (!frame.accepted()) return;
   teammate_points_.clear();
-  if (teammates_.Detect(view, &detections_) == ImageStatus::kOk) {
-    for (const Detection& d : detections_) {
-      teammate_points_.emplace_back(d.range * std::cos(d.bearing), d.range * std::sin(d.bearing));
-    }
+  for (const Detection& d : frame.teammates) {
+    teammate_points_.emplace_back(d.range * std::cos(d.bearing), d.range * std::sin(d.bearing));
   }
   ObstacleReading reading;
-  if (obstacles_.Detect(view, teammate_points_, &reading) != FrameStatus::kOk) {
+  if (obstacles_.Detect(frame.image, teammate_points_, &reading) != FrameStatus::kOk) {
     counters_.malformed.fetch_add(1);
     return;
   }

@@ -65,6 +65,7 @@ void FrameDecoder::BgrToYuyv(const std::uint8_t* bgr, int width, int height, std
 
 FrameStatus FrameDecoder::Decode(const omniform_msgs::frame_t& frame, ImageView* yuyv) {
   *yuyv = ImageView{};
+  converted_ = false;
   if (frame.size <= 0 || frame.data.empty()) return FrameStatus::kEmpty;
   if (static_cast<std::size_t>(frame.size) != frame.data.size()) return FrameStatus::kBadBuffer;
   const std::size_t pixels = static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
@@ -99,7 +100,15 @@ FrameStatus FrameDecoder::Decode(const omniform_msgs::frame_t& frame, ImageView*
     default: return FrameStatus::kUnsupportedFormat;
   }
   *yuyv = ImageView{buffer_.data(), buffer_.size(), width_, height_, PixelFormat::kYuyv};
+  converted_ = true;
   return FrameStatus::kOk;
+}
+
+bool FrameDecoder::ExchangeBuffer(std::vector<std::uint8_t>* other) {
+  if (!converted_) return false;
+  buffer_.swap(*other);
+  converted_ = false;
+  return true;
 }
 
 }  // namespace omniform::vision

@@ -19,17 +19,12 @@ constexpr double kTraceStep = 0.003;
 
 }  // namespace
 
-std::vector<config::ColorConfig> DefaultFloorColors() {
-  // Tiles Y 150 and 120, grout Y 70, at gains 0.95..1.05 and ±4σ of noise:
-  // Y 58..166 (the top bound leaves room for JPEG overshoot); chroma 124..132
-  // (the tiles' and the 4:2:2 means at their borders), ±2.
-  config::ColorConfig floor;
-  floor.name = "floor";
-  floor.y = {58, 172};
-  floor.u = {122, 134};
-  floor.v = {122, 134};
-  floor.yuv = {120, 128, 128};
-  return {floor};
+std::vector<config::ColorConfig> DefaultFloorColors() { return config::DefaultFloorColors(); }
+
+ObstacleDetectorParams ObstacleDetectorParamsFromConfig(const config::VisionConfig& vision) {
+  ObstacleDetectorParams params;
+  params.floor_colors = vision.floor_colors;
+  return params;
 }
 
 ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const ObstacleDetectorParams& params)

@@ -1,8 +1,10 @@
 // formation_report as users run it: --help, outputs, and its exit codes on
-// good, damaged, missing and foreign logs and bad arguments.
+// good, damaged, missing and foreign logs and bad arguments; the config taken
+// from the log's SIM.RUN_INFO; the video.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/core/persistence.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -99,6 +101,135 @@ TEST_F(FormationReportTool, MissingOrForeignLogAndBadArgumentsExitTwoNamingTheCu
   const auto config = RunTool({kTool, log_, "--config", dir_ + "/missing.yaml"});
   EXPECT_EQ(config.exit_code, 2);
   EXPECT_THAT(config.stderr_text, HasSubstr("missing.yaml"));
+}
+
+/// Reads the JSON the tool wrote.
+cv::FileStorage Json(const std::string& path) {
+  return cv::FileStorage(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+}
+
+/// (frames read, frame size) of a video file.
+std::pair<int, cv::Size> VideoFrames(const std::string& path) {
+  cv::VideoCapture capture(path);
+  int count = 0;
+  cv::Size size;
+  cv::Mat frame;
+  while (capture.read(frame)) {
+    ++count;
+    size = frame.size();
+  }
+  return {count, size};
+}
+
+TEST_F(FormationReportTool, WithoutConfigOptionTheConfigComesFromRunInfo) {
+  testing::LineRunSpec spec;
+  spec.run_info_config = testing::LineRunConfigYaml("pushed_box");
+  testing::WriteLineRun(log_, spec);
+  const auto result = RunTool({kTool, log_, "--json", dir_ + "/m.json", "--quiet"});
+  ASSERT_EQ(result.exit_code, 0) << result.stderr_text;
+  cv::FileStorage fs = Json(dir_ + "/m.json");
+  EXPECT_EQ(static_cast<std::string>(fs["scenario"]), "pushed_box");  // the config's name, not the log's
+  // The hand-computed figures of ObjectMetrics (object_and_frame_metrics_test.cc):
+  // the path and report.settle_s 5 come from the logged config.
+  EXPECT_NEAR(static_cast<double>(fs["object"]["path_error_max_m"]), 0.1, 1e-9);
+  EXPECT_NEAR(static_cast<double>(fs["object"]["contact_fraction"]), 2.0 / 3.0, 1e-9);
+}
+
+TEST_F(FormationReportTool, ConfigOptionOverridesRunInfo) {
+  testing::LineRunSpec spec;
+  spec.run_info_config = testing::LineRunConfigYaml("pushed_box");
+  testing::WriteLineRun(log_, spec);
+  std::ofstream(dir_ + "/shifted.yaml") << testing::LineRunConfigYaml("shifted", 1.0, 0.3);
+  const auto result = RunTool({kTool, log_, "--json", dir_ + "/m.json", "--config", dir_ + "/shifted.yaml", "--quiet"});
+  ASSERT_EQ(result.exit_code, 0) << result.stderr_text;
+  cv::FileStorage fs = Json(dir_ + "/m.json");
+  EXPECT_EQ(static_cast<std::string>(fs["scenario"]), "shifted");
+  EXPECT_NEAR(static_cast<double>(fs["object"]["path_error_max_m"]), 0.3, 1e-9);  // the box was set 0.3 m aside
+}
+
+TEST_F(FormationReportTool, AnObjectMetricWithoutAnyConfigIsAClearErrorAndTheRestIsReported) {
+  testing::WriteLineRun(log_);  // a box, but no SIM.RUN_INFO
+  const auto result = RunTool({kTool, log_, "--json", dir_ + "/m.json", "--settle", "5", "--quiet"});
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_THAT(result.stderr_text, HasSubstr("object.path_error_max_m needs the run's config"));
+  EXPECT_THAT(result.stderr_text, HasSubstr("give --config YAML"));
+  EXPECT_THAT(result.stderr_text, HasSubstr(log_ + " has no usable SIM.RUN_INFO"));
+  cv::FileStorage fs = Json(dir_ + "/m.json");
+  EXPECT_TRUE(fs["object"]["path_error_max_m"].empty());
+  EXPECT_NEAR(static_cast<double>(fs["object"]["contact_fraction"]), 2.0 / 3.0, 1e-9);  // needs no config
+}
+
+TEST_F(FormationReportTool, ALoggedConfigThatDoesNotLoadIsNamedAndExitsOne) {
+  testing::LineRunSpec spec;
+  spec.box = false;
+  spec.run_info_config = "%YAML:1.0\n---\nname: broken\nrobots: 3\n";
+  testing::WriteLineRun(log_, spec);
+  const auto result = RunTool({kTool, log_, "--json", dir_ + "/m.json", "--quiet"});
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_THAT(result.stderr_text, HasSubstr("the config logged on SIM.RUN_INFO does not load"));
+  EXPECT_THAT(result.stderr_text, HasSubstr(log_ + ":SIM.RUN_INFO"));
+  EXPECT_EQ(static_cast<std::string>(Json(dir_ + "/m.json")["scenario"]), "run");
+}
+
+TEST_F(FormationReportTool, VideoIsWrittenAtTheChosenRateAndScale) {
+  testing::LineRunSpec spec;
+  spec.duration = 2.0;  // 40 ticks
+  spec.robots = 2;
+  spec.box = false;
+  spec.frames = {testing::LineFrames::kYuyv, testing::LineFrames::kYuyv};
+  testing::WriteLineRun(log_, spec);
+  const auto result = RunTool({kTool, log_, "--video", dir_ + "/run.avi", "--video-every", "2", "--video-scale",
+                               "0.5", "--quiet"}, -1, 0, 120);
+  ASSERT_EQ(result.exit_code, 0) << result.stderr_text;
+  const auto [count, size] = VideoFrames(dir_ + "/run.avi");
+  EXPECT_EQ(count, 20);
+  EXPECT_EQ(size, cv::Size(520, 360));
+}
+
+TEST_F(FormationReportTool, CorruptJpegFramesDoNotCrashTheVideo) {
+  testing::LineRunSpec spec;
+  spec.duration = 1.0;
+  spec.robots = 2;
+  spec.box = false;
+  spec.frames = {testing::LineFrames::kTruncatedJpeg, testing::LineFrames::kBadJpeg};
+  testing::WriteLineRun(log_, spec);
+  const auto result = RunTool({kTool, log_, "--video", dir_ + "/run.avi", "--video-scale", "0.5", "--quiet"}, -1, 0, 120);
+  EXPECT_EQ(result.term_signal, 0);
+  EXPECT_EQ(result.exit_code, 0) << result.stderr_text;
+  EXPECT_EQ(VideoFrames(dir_ + "/run.avi").first, 20);
+}
+
+TEST_F(FormationReportTool, ATruncatedLogWithVideoExitsOneAndWritesWhatItCould) {
+  testing::LineRunSpec spec;
+  spec.duration = 2.0;
+  spec.robots = 2;
+  spec.box = false;
+  spec.frames = {testing::LineFrames::kYuyv, testing::LineFrames::kYuyv};
+  testing::WriteLineRun(log_, spec);
+  std::filesystem::resize_file(log_, std::filesystem::file_size(log_) / 2 + 1000);  // inside an event
+  const auto result = RunTool({kTool, log_, "--json", dir_ + "/m.json", "--video", dir_ + "/run.avi",
+                               "--video-scale", "0.5", "--quiet"}, -1, 0, 120);
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_EQ(result.term_signal, 0);
+  EXPECT_THAT(result.stderr_text, HasSubstr(log_ + " is damaged"));
+  const int frames = VideoFrames(dir_ + "/run.avi").first;
+  // Ticks are events of equal sizes: 20 whole ones, and the next tick's first
+  // POSE_TRUTH may be whole too (it precedes the frames): 20 or 21 ticks.
+  EXPECT_GE(frames, 20);
+  EXPECT_LE(frames, 21);
+  EXPECT_TRUE(std::filesystem::exists(dir_ + "/m.json"));
+}
+
+TEST_F(FormationReportTool, BadVideoOptionsExitTwoNamingTheOption) {
+  const auto mp4 = RunTool({kTool, log_, "--video", dir_ + "/run.mp4"});
+  EXPECT_EQ(mp4.exit_code, 2);
+  EXPECT_THAT(mp4.stderr_text, HasSubstr("--video " + dir_ + "/run.mp4: expected a .avi file"));
+  for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--video-every", "0"}, {"--video-every", "1.5"}, {"--video-scale", "9"}, {"--video-fps", "-1"}}) {
+    const auto result = RunTool({kTool, log_, "--video", dir_ + "/run.avi", option, value});
+    EXPECT_EQ(result.exit_code, 2) << option << " " << value;
+    EXPECT_THAT(result.stderr_text, HasSubstr(option)) << option << " " << value;
+  }
 }
 
 }  // namespace

@@ -3,11 +3,14 @@
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -204,6 +207,168 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
     }
   }
   log.Close();
+}
+
+/// What the simulator did to one robot's frame at one tick, and what the
+/// vision said of it, for the frame counts (run_metrics.h).
+struct FrameTick {
+  int robot = 1;
+  int64_t tick = 0;
+  int8_t corruption = omniform_msgs::pose_truth_t::FRAME_CLEAN;  ///< FRAME_*
+  bool rejected = false;  ///< R<i>.DETECTIONS frame_rejected (written unless FRAME_NONE)
+};
+
+/// POSE_TRUTH (robot at rest at x = robot) and DETECTIONS per FrameTick, ticks
+/// of 50 ms; no R<i>.IMAGE, so that the counts can only come from the truth.
+inline void WriteFramesRun(const std::string& path, const std::vector<FrameTick>& ticks) {
+  TestLogWriter log(path);
+  for (const FrameTick& f : ticks) {
+    omniform_msgs::pose_truth_t truth{};
+    truth.utime = f.tick * 50'000;
+    truth.robot = f.robot;
+    truth.tick = f.tick;
+    truth.x = f.robot;
+    truth.frame_corruption = f.corruption;
+    log.Add(messages::RobotChannel(f.robot, messages::kPoseTruth), truth);
+    if (f.corruption == omniform_msgs::pose_truth_t::FRAME_NONE) continue;
+    omniform_msgs::detections_t detections{};
+    detections.utime = truth.utime;
+    detections.robot = f.robot;
+    detections.tick = f.tick;
+    detections.frame_rejected = f.rejected;
+    log.Add(messages::RobotChannel(f.robot, messages::kDetections), detections);
+  }
+}
+
+/// A YUV colour painted uniformly over a frame.
+struct Yuv {
+  uint8_t y = 128, u = 128, v = 128;
+};
+
+/// What R<i>.IMAGE carries in a LineRun.
+enum class LineFrames { kNone, kYuyv, kBadJpeg, kTruncatedJpeg, kWrongSizeYuyv };
+
+/// A box pushed along a line (§VI-B.4, made by hand): R1 drives +x from
+/// (0, 0, 0) at `speed`; R2 (when robots = 2) 0.6 m behind it. One box
+/// (object 0) starts at (box_x, 0): at rest until t = 2 s, then pushed along x
+/// at `speed` while it swerves y(t) = box_swerve · sin(π t / duration); in
+/// contact with a truck for t in [2, 16) s except [8, 9) s. Ticks of 50 ms.
+struct LineRunSpec {
+  double duration = 20.0;  ///< [s]
+  double speed = 0.2;      ///< [m/s]
+  int robots = 1;
+  bool box = true;
+  double box_x = 1.0;       ///< [m]
+  double box_swerve = 0.1;  ///< [m]
+  std::string run_info_config;  ///< non-empty: SIM.RUN_INFO with this config text
+  std::vector<LineFrames> frames = {LineFrames::kNone, LineFrames::kNone};  ///< per robot
+  std::vector<Yuv> colors = {{81, 90, 240}, {145, 54, 34}};  ///< per robot, for kYuyv
+  int frame_width = 64, frame_height = 48;  ///< [px]
+  double frames_until = 1e9;  ///< [s] no R<i>.IMAGE from this time on (a killed link)
+};
+
+/// The YUYV bytes of a uniformly coloured frame.
+inline std::vector<uint8_t> UniformYuyv(int width, int height, Yuv color) {
+  std::vector<uint8_t> data(static_cast<size_t>(width) * static_cast<size_t>(height) * 2);
+  for (size_t i = 0; i + 3 < data.size(); i += 4) {
+    data[i] = color.y;
+    data[i + 1] = color.u;
+    data[i + 2] = color.y;
+    data[i + 3] = color.v;
+  }
+  return data;
+}
+
+/// A small valid JPEG (a grey 32 × 24 image with a white diagonal), made with OpenCV.
+inline std::vector<uint8_t> SmallJpeg() {
+  cv::Mat image(24, 32, CV_8UC3, cv::Scalar(90, 90, 90));
+  cv::line(image, {0, 0}, {31, 23}, cv::Scalar(255, 255, 255), 2);
+  std::vector<uint8_t> bytes;
+  cv::imencode(".jpg", image, bytes);
+  return bytes;
+}
+
+inline void WriteLineRun(const std::string& path, const LineRunSpec& spec = {}) {
+  TestLogWriter log(path);
+  if (!spec.run_info_config.empty()) {
+    omniform_msgs::run_info_t info{};
+    info.scenario = "pushed_box";
+    info.config_path = "configs/pushed_box.yaml";
+    info.config_text = spec.run_info_config;
+    info.duration_s = spec.duration;
+    info.time_mode = "lockstep";
+    info.lcm_url = "memq://";
+    log.Add(messages::kSimRunInfoChannel, info);
+  }
+  std::mt19937 random(7);
+  const int ticks = static_cast<int>(std::lround(spec.duration / kTick));
+  for (int k = 0; k < ticks; ++k) {
+    const double t = k * kTick;
+    const int64_t utime = static_cast<int64_t>(k) * 50'000;
+    for (int robot = 1; robot <= spec.robots; ++robot) {
+      omniform_msgs::pose_truth_t truth{};
+      truth.utime = utime;
+      truth.robot = robot;
+      truth.tick = k;
+      truth.x = spec.speed * t - 0.6 * (robot - 1);
+      truth.v = spec.speed;
+      truth.frame_corruption = omniform_msgs::pose_truth_t::FRAME_CLEAN;
+      log.Add(messages::RobotChannel(robot, messages::kPoseTruth), truth);
+      const LineFrames kind = spec.frames[static_cast<size_t>(robot - 1)];
+      if (kind == LineFrames::kNone || t >= spec.frames_until - 1e-9) continue;
+      omniform_msgs::frame_t frame{};
+      frame.utime = utime;
+      frame.robot = robot;
+      frame.tick = k;
+      frame.width = spec.frame_width;
+      frame.height = spec.frame_height;
+      if (kind == LineFrames::kYuyv || kind == LineFrames::kWrongSizeYuyv) {
+        frame.format = omniform_msgs::frame_t::FORMAT_YUYV;
+        frame.data = UniformYuyv(spec.frame_width, spec.frame_height, spec.colors[static_cast<size_t>(robot - 1)]);
+        if (kind == LineFrames::kWrongSizeYuyv) frame.data.resize(frame.data.size() - 6);
+      } else {
+        frame.format = omniform_msgs::frame_t::FORMAT_JPEG;
+        frame.data = SmallJpeg();
+        if (kind == LineFrames::kTruncatedJpeg) {
+          frame.data.resize(frame.data.size() / 2);
+        } else {  // the JPEG start marker, then noise
+          frame.data.assign(400, 0);
+          for (auto& byte : frame.data) byte = static_cast<uint8_t>(random() & 0xff);
+          frame.data[0] = 0xff, frame.data[1] = 0xd8;
+        }
+      }
+      frame.size = static_cast<int32_t>(frame.data.size());
+      log.Add(messages::RobotChannel(robot, messages::kImage), frame);
+    }
+    if (spec.box) {
+      omniform_msgs::object_truth_t box{};
+      box.utime = utime;
+      box.tick = k;
+      box.object = 0;
+      box.x = spec.box_x + spec.speed * std::max(0.0, t - 2.0);
+      box.y = spec.box_swerve * std::sin(kPi * t / spec.duration);
+      box.speed = t >= 2.0 ? spec.speed : 0.0;
+      box.in_contact = t >= 2.0 - 1e-9 && t < 16.0 - 1e-9 && !(t >= 8.0 - 1e-9 && t < 9.0 - 1e-9);
+      log.Add(messages::kSimObjectTruthChannel, box);
+    }
+  }
+  log.Close();
+}
+
+/// The scenario of a one-robot LineRun: R1 at the origin, a line of
+/// speed · duration, the box at (box_x, box_y), report.settle_s 5.
+inline std::string LineRunConfigYaml(const std::string& name, double box_x = 1.0, double box_y = 0.0,
+                                     const std::string& leader_mode = "path") {
+  std::string yaml = "%YAML:1.0\n---\nname: " + name +
+                     "\nrobots:\n  - {id: 1, color: red, start: {x_m: 0.0, y_m: 0.0, theta_deg: 0}}\n";
+  if (leader_mode == "path") {
+    yaml += "leader:\n  segments:\n    - {type: line, length_m: 4.0, speed_mps: 0.2}\n";
+  } else {
+    yaml += "leader:\n  mode: explorer\n";
+  }
+  yaml += "objects:\n  - {x_m: " + std::to_string(box_x) + ", y_m: " + std::to_string(box_y) +
+          "}\nreport:\n  settle_s: 5\n";
+  return yaml;
 }
 
 /// A fresh path under /tmp for one test's files.

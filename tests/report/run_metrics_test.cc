@@ -92,7 +92,7 @@ TEST(RunMetrics, LeaderVelocityLocalizerFramesAndCollisions) {
   EXPECT_NEAR(*m.pairwise->range_error_mean_pct, 4.0, kExact);
   EXPECT_EQ(m.frames_rendered, 800);
   EXPECT_EQ(m.frames_rejected, 80);  // every 5th of 400
-  EXPECT_FALSE(m.frames_corrupted);
+  EXPECT_EQ(m.frames_corrupted, 0);  // the truth says every frame was clean
   EXPECT_EQ(m.collisions_robot_robot, 0);
   EXPECT_FALSE(m.collisions_robot_obstacle);  // no config: obstacles unknown
   EXPECT_DOUBLE_EQ(*m.real_time_factor, 3.0);
@@ -127,7 +127,8 @@ TEST(RunMetrics, JsonHasTheContractKeysAndOmitsWhatDoesNotApply) {
   EXPECT_TRUE(fs["collisions"]["robot_obstacle"].empty());
   EXPECT_EQ(static_cast<int>(fs["frames"]["rendered"]), 800);
   EXPECT_EQ(static_cast<int>(fs["frames"]["rejected"]), 80);
-  EXPECT_TRUE(fs["frames"]["corrupted"].empty());
+  EXPECT_EQ(static_cast<int>(fs["frames"]["corrupted"]), 0);
+  EXPECT_TRUE(fs["object"].empty());  // no SIM.OBJECT_TRUTH: the group does not apply
   const cv::FileNode robots = fs["robots"];
   ASSERT_EQ(robots.size(), 2u);
   EXPECT_EQ(static_cast<int>(robots[0]["id"]), 1);

@@ -18,4 +18,25 @@ if(TARGET omniform_sim)
   omniform_test(perception_agents_test SOURCES perception_agents_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS}
     LABELS threaded)
+  omniform_test(shared_perception_test SOURCES shared_perception_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS}
+    LABELS threaded)
+endif()
+
+# formation_calibrate_colors' cores: learning a box, writing it into a config.
+if(TARGET omniform_sim)
+  omniform_test(color_calibration_test SOURCES color_calibration_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
+  omniform_test(floor_config_test SOURCES floor_config_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
+endif()
+omniform_test(color_config_editor_test SOURCES color_config_editor_test.cc DEPS omniform::vision omniform::config)
+target_compile_definitions(color_config_editor_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The tool end to end (the built binary, as tests/tools do).
+if(TARGET formation_calibrate_colors AND TARGET omniform_sim)
+  omniform_test(calibrate_colors_tool_test SOURCES calibrate_colors_tool_test.cc
+    DEPS omniform::vision omniform::sim omniform::config ${OpenCV_LIBS})
+  target_compile_definitions(calibrate_colors_tool_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(calibrate_colors_tool_test formation_calibrate_colors)
 endif()

@@ -7,7 +7,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -16,41 +15,14 @@
 #include "omniform/agents/clock.h"
 #include "omniform/vision/color_blob_extractor.h"
 #include "omniform/vision/edge_obstacle_detector.h"
+#include "vision/perception_collector.h"
 #include "vision/rendered_scene_util.h"
 
 namespace omniform::vision {
 namespace {
 
 using omniform::testing::WaitFor;
-
-// Remembers what the agents published for robot 1.
-class Collector final : public agents::LiveObject {
- public:
-  Collector(agents::Bus& bus, agents::Clock& clock) : LiveObject("collector", bus, clock) {
-    Subscribe<omniform_msgs::detections_t>("R1.DETECTIONS", [this](const omniform_msgs::detections_t& m) {
-      std::lock_guard lock(mutex_);
-      detections_.push_back(m);
-    });
-    Subscribe<omniform_msgs::obstacle_t>("R1.OBSTACLE", [this](const omniform_msgs::obstacle_t& m) {
-      std::lock_guard lock(mutex_);
-      obstacles_.push_back(m);
-    });
-  }
-  ~Collector() override { Stop(); }
-  std::vector<omniform_msgs::detections_t> detections() {
-    std::lock_guard lock(mutex_);
-    return detections_;
-  }
-  std::vector<omniform_msgs::obstacle_t> obstacles() {
-    std::lock_guard lock(mutex_);
-    return obstacles_;
-  }
-
- private:
-  std::mutex mutex_;
-  std::vector<omniform_msgs::detections_t> detections_;
-  std::vector<omniform_msgs::obstacle_t> obstacles_;
-};
+using testing::Collector;
 
 class PerceptionAgents : public ::testing::Test {
  protected:

@@ -18,6 +18,7 @@
 // (the peer stops at the edge image, which is where our method differs).
 // This one links the simulator's renderer (the default build has it).
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -25,6 +26,7 @@
 #include <cstdio>
 #include <cstring>
 #include <cmath>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -37,6 +39,7 @@
 #include "omniform/vision/catadioptric_camera.h"
 #include "omniform/vision/color_blob_extractor.h"
 #include "omniform/vision/corrupt_frame_detector.h"
+#include "omniform/vision/frame_perception.h"
 #include "omniform/vision/obstacle_detector.h"
 #include "omniform/vision/teammate_detector.h"
 #include "omniform/vision/run_length_blob_extractor.h"
@@ -159,8 +162,11 @@ double MicrosPerFrame(Fn fn, int frames) {
   return std::chrono::duration<double, std::micro>(Steady::now() - start).count() / frames;
 }
 
+std::vector<Result> SharedPerceptionBenchmarks(const config::ScenarioConfig& scenario,
+                                               const std::vector<omniform_msgs::frame_t>& yuyv_frames);
+
 // The whole per-frame perception on a rendered frame (see the top).
-Result PerceptionBenchmark() {
+std::vector<Result> PerceptionBenchmark() {
   config::ScenarioConfig scenario;
   scenario.run.physics_step = 0.002;
   scenario.colors = config::DefaultColors();
@@ -238,10 +244,94 @@ Result PerceptionBenchmark() {
     ours = std::min(ours, MicrosPerFrame(ours_once, kFrames));
     theirs = std::min(theirs, MicrosPerFrame([&](int i) { peer_once(i, nullptr); }, kFrames / 4));
   }
-  return {"vision_perception_rendered_640x480", ours, theirs,
-          "mixChannels + 8x inRange + 8x connectedComponentsWithStats + Canny(Y), 1 thread",
-          "us per frame: corrupt check + segment + blobs + rays + obstacle detector (nearest " +
-              std::to_string(reading.distance).substr(0, 5) + " m)"};
+  std::vector<Result> results = {
+      {"vision_perception_rendered_640x480", ours, theirs,
+       "mixChannels + 8x inRange + 8x connectedComponentsWithStats + Canny(Y), 1 thread",
+       "us per frame: corrupt check + segment + blobs + rays + obstacle detector (nearest " +
+           std::to_string(reading.distance).substr(0, 5) + " m)"}};
+  for (Result& r : SharedPerceptionBenchmarks(scenario, frames)) results.push_back(std::move(r));
+  return results;
+}
+
+// Issue 5, work done twice per frame: what a robot's two perception agents
+// spend per frame, on the same rendered frames as above. Peer: the agents
+// as they were, each perceiving the frame itself (decode, corruption check,
+// segmentation, blobs, rays — twice), then the obstacle walk. Ours: the
+// extractor perceives the frame once into a shared product (the YUYV bytes
+// copied into a recycled buffer so that it may cross to the detector's
+// thread; a converted BGR/JPEG frame's buffer handed over without a copy)
+// and the detector walks the floor in it. Both agents' work is timed one
+// after the other on one thread (their CPU cost, not their latency). The
+// answers must be the same: teammates and obstacle reading.
+std::vector<Result> SharedPerceptionBenchmarks(const config::ScenarioConfig& scenario,
+                                               const std::vector<omniform_msgs::frame_t>& yuyv_frames) {
+  std::vector<Result> results;
+  for (const bool jpeg : {false, true}) {
+    std::vector<omniform_msgs::frame_t> frames = yuyv_frames;
+    if (jpeg) {
+      for (auto& f : frames) {
+        const cv::Mat yuyv(f.height, f.width, CV_8UC2, f.data.data());
+        cv::Mat bgr;
+        cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+        std::vector<std::uint8_t> bytes;
+        cv::imencode(".jpg", bgr, bytes, {cv::IMWRITE_JPEG_QUALITY, 90});
+        f.format = omniform_msgs::frame_t::FORMAT_JPEG;
+        f.data = bytes;
+        f.size = static_cast<std::int32_t>(bytes.size());
+      }
+    }
+    vision::FramePerception extractor_front(scenario, 1), detector_front(scenario, 1), shared_front(scenario, 1);
+    vision::ObstacleDetector apart_obstacles(scenario.robots[0]), shared_obstacles(scenario.robots[0]);
+    vision::FrameCounters counters;
+    std::vector<Eigen::Vector2d> axes;
+    vision::ObstacleReading apart_reading, shared_reading;
+    std::vector<vision::Detection> apart_detections, shared_detections;
+    const auto obstacle_walk = [&axes](vision::ObstacleDetector& detector, const vision::PerceivedFrame& p,
+                                       vision::ObstacleReading* reading) {
+      axes.clear();
+      for (const auto& d : p.teammates) axes.emplace_back(d.range * std::cos(d.bearing), d.range * std::sin(d.bearing));
+      if (p.accepted()) detector.Detect(p.image, axes, reading);
+    };
+    const auto apart_once = [&](int i) {
+      const auto& f = frames[static_cast<std::size_t>(i) % frames.size()];
+      const auto extracted = extractor_front.Perceive(f, vision::FramePerception::Pixels::kBorrowed, counters);
+      apart_detections = extracted->teammates;
+      const auto perceived = detector_front.Perceive(f, vision::FramePerception::Pixels::kBorrowed, counters);
+      obstacle_walk(apart_obstacles, *perceived, &apart_reading);
+    };
+    const auto shared_once = [&](int i) {
+      const auto& f = frames[static_cast<std::size_t>(i) % frames.size()];
+      const std::shared_ptr<const vision::PerceivedFrame> perceived =
+          shared_front.Perceive(f, vision::FramePerception::Pixels::kOwned, counters);
+      shared_detections = perceived->teammates;
+      obstacle_walk(shared_obstacles, *perceived, &shared_reading);
+    };
+    for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
+      apart_once(i);
+      shared_once(i);
+      const auto same = [](const vision::Detection& a, const vision::Detection& b) {
+        return a.teammate == b.teammate && a.bearing == b.bearing && a.range == b.range && a.area == b.area;
+      };
+      if (shared_detections.size() != 3 || apart_detections.size() != 3 ||
+          !std::equal(apart_detections.begin(), apart_detections.end(), shared_detections.begin(), same) ||
+          !shared_reading.valid || shared_reading.distance != apart_reading.distance ||
+          shared_reading.nearest != apart_reading.nearest || shared_reading.collision != apart_reading.collision) {
+        throw std::runtime_error("vision bench: shared perception differs from the agents' own");
+      }
+    }
+    const int count = jpeg ? 40 : 200;
+    double ours = 1e30, theirs = 1e30;
+    for (int round = 0; round < 5; ++round) {
+      ours = std::min(ours, MicrosPerFrame(shared_once, count));
+      theirs = std::min(theirs, MicrosPerFrame(apart_once, count));
+    }
+    results.push_back({std::string("vision_perception_agents_per_frame_") + (jpeg ? "jpeg" : "yuyv"), ours, theirs,
+                       "the two agents each decoding, checking and segmenting the frame (before)",
+                       std::string("us of CPU per frame for both agents, frame perceived once and shared (") +
+                           (jpeg ? "JPEG frames, as over udpm://" : "YUYV frames, as over memq://; 614 KB copied") +
+                           ")"});
+  }
+  return results;
 }
 
 std::vector<Result> VisionBenchmarks() {
@@ -304,18 +394,19 @@ std::vector<Result> VisionBenchmarks() {
                       sink += sum;
                     }, kFrames));
   }
-  const Result perception = PerceptionBenchmark();
+  const std::vector<Result> perception = PerceptionBenchmark();
   cv::setNumThreads(threads);
   if (sink == 42) std::printf(" ");  // keep the timed loops' results alive
   const std::string blobs_note = std::to_string(total_blobs / frames.size()) + " blobs/frame";
-  return {
+  std::vector<Result> results = {
       {"vision_segment_blobs_640x480_8colors", ours, theirs,
        "mixChannels YUYV->YUV + 8x inRange + 8x connectedComponentsWithStats, 1 thread",
        "us per frame, same blobs (" + blobs_note + "); reading the frame alone: " + std::to_string(read) + " us"},
       {"vision_segment_only_640x480_8colors", ours_segment, theirs_segment, "mixChannels + 8x inRange, 1 thread",
        "us per frame, class masks only"},
-      perception,
   };
+  results.insert(results.end(), perception.begin(), perception.end());
+  return results;
 }
 
 const Registrar kRegistrar("vision", VisionBenchmarks);

@@ -14,11 +14,13 @@
 #include <string>
 #include <vector>
 
+#include "omniform/config/bridge_config.h"
 #include "omniform/config/config_error.h"
 #include "omniform/config/estimator_config.h"
 #include "omniform/config/formation_config.h"
 #include "omniform/config/leader_config.h"
 #include "omniform/config/robot_config.h"
+#include "omniform/config/vision_config.h"
 #include "omniform/config/world_config.h"
 
 namespace omniform::config {
@@ -66,6 +68,8 @@ struct ScenarioConfig {
   SensingParams sensing;
   std::vector<FaultConfig> faults;
   EstimatorConfig estimators;
+  VisionConfig vision;
+  BridgeConfig bridge;               ///< formation_bridge only (optional `bridge` section)
   ReportParams report;
 
   /// The robot with this id (1..n); precondition: it exists.

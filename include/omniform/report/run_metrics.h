@@ -20,15 +20,30 @@
 //                                       mean|ω| is below 1e-3 (a straight line has no ω to be wrong about)
 //   collisions                          onsets of contact over the whole run (collision_counter.h);
 //                                       robot_obstacle only when the obstacles are known (a config)
-//   frames rendered / rejected          R<i>.IMAGE messages / DETECTIONS with frame_rejected, whole run;
-//                                       frames corrupted is not in the log (frame_t carries no flag)
-// Units in the names: s, pct (per cent), deg.
+//   frames rendered                     with the simulator's truth: POSE_TRUTH ticks whose frame_corruption is
+//                                       not FRAME_NONE (a frame was published); without truth: R<i>.IMAGE
+//                                       messages. Whole run. Omitted when the run has no frames at all
+//   frames corrupted                    POSE_TRUTH ticks with frame_corruption ≥ FRAME_TEARING (tearing,
+//                                       snow, colour bleeding, lost sync, dropped): truth only
+//   frames rejected                     R<i>.DETECTIONS with frame_rejected, whole run
+//   frames rejected_of_corrupted_pct    100 · (corrupted frames whose DETECTIONS say rejected) / (corrupted
+//                                       frames with a DETECTIONS), matched on (robot, tick): how much of the
+//                                       link corruption the vision caught (§VI: 15–20 % of frames corrupt)
+//   frames clean_rejected_pct           the same over the clean frames: what the vision threw away for nothing
+//   object contact_fraction             fraction of SIM.OBJECT_TRUTH samples with t ≥ settle that have
+//                                       in_contact (a truck touches the object), over every object
+//   object path_error_max_m             max over the whole run and every object of the distance of its
+//                                       centre from the path it should follow: g(t) carrying the object's
+//                                       initial offset from robot 1 (object_path.h). Needs the config
+//                                       (objects and a leader of mode path); omitted otherwise
+// Units in the names: s, m, pct (per cent), deg; a fraction is in [0, 1].
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "omniform/config/scenario_config.h"
+#include "omniform/controllers/controller_types.h"
 #include "omniform/report/collision_counter.h"
 #include "omniform/report/run_log.h"
 #include "omniform/report/run_series.h"
@@ -43,10 +58,17 @@ struct ReportOptions {
   std::map<int, Footprint> footprints;  ///< by robot id; default Footprint otherwise
   std::vector<config::ObstacleConfig> obstacles;
   bool obstacles_known = false;  ///< the obstacles come from the run's config
+  std::vector<config::ObjectConfig> objects;  ///< by SIM.OBJECT_TRUTH `object` index
+  /// g(t) sampled (object_path.h); empty without a config or with a leader of mode explorer.
+  std::vector<controllers::Pose> leader_path;
+  /// By object index: the path it should follow (object_path.h); empty without a reference.
+  std::vector<std::vector<controllers::BodyPoint>> object_paths;
 };
 
-/// scenario, report.settle_s, gains.d, each truck's footprint and the
-/// obstacles of the run's config.
+/// scenario, report.settle_s, gains.d, each truck's footprint, the obstacles
+/// and objects of the run's config, and g(t) with each object's path when the
+/// leader follows a path. Throws std::invalid_argument for a bad leader
+/// segment (a validated config has none).
 ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario);
 
 struct RobotMetrics {
@@ -76,8 +98,12 @@ struct RunMetrics {
   std::optional<int> collisions_robot_robot;
   std::optional<int> collisions_robot_obstacle;
   std::optional<int> frames_rendered;
-  std::optional<int> frames_corrupted;  ///< never set from a log today (see above)
+  std::optional<int> frames_corrupted;
   std::optional<int> frames_rejected;
+  std::optional<double> frames_rejected_of_corrupted_pct;
+  std::optional<double> frames_clean_rejected_pct;
+  std::optional<double> object_contact_fraction;
+  std::optional<double> object_path_error_max_m;
   std::vector<RobotMetrics> robots;
   std::optional<LocalizerModeMetrics> triangulation;
   std::optional<LocalizerModeMetrics> pairwise;

@@ -1,11 +1,13 @@
 #pragma once
 // EdgeObstacleDetector: the obstacle and collision detectors of §V as a live
-// object — a thin agent over FrameDecoder, CorruptFrameDetector,
-// TeammateDetector (to mask the teammates' trucks) and ObstacleDetector
-// (issue 5 item 6).
+// object — a thin agent over ObstacleDetector, with the teammates' trucks
+// masked where their collars are seen (issue 5 item 6).
 //
 // @system EdgeObstacleDetector
-// @input  R<robot>.IMAGE (frame_t: YUYV, BGR or JPEG), newest frame only
+// @input  FrameSource::kImage: R<robot>.IMAGE (frame_t: YUYV, BGR or JPEG),
+//         newest frame only, perceived here (FramePerception);
+//         FrameSource::kExtractor: the frames the robot's ColorBlobExtractor
+//         perceived (OfferFrame, in-process), newest only
 // @output R<robot>.OBSTACLE (obstacle_t), one per accepted frame
 // @endsystem
 //
@@ -14,45 +16,67 @@
 // unsafe reading): the consumer keeps its last reading, and the frame is
 // counted. Otherwise the reading of ObstacleDetector, with the frame's
 // utime, robot and tick; the teammates seen in the frame are masked.
+// With kExtractor the frame is decoded, checked and segmented once, by the
+// extractor, and this agent only walks the floor (counters().decoded and
+// .segmented stay 0); its readings are the same as with kImage when both
+// agents have the same TeammateDetectorParams and CorruptFrameParams.
 // Units: as obstacle_t (metres, radians).
 
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "omniform/agents/live_object.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/messages/messages.h"
-#include "omniform/vision/color_blob_extractor.h"
-#include "omniform/vision/corrupt_frame_detector.h"
-#include "omniform/vision/frame_decoder.h"
+#include "omniform/vision/frame_perception.h"
 #include "omniform/vision/obstacle_detector.h"
 #include "omniform/vision/teammate_detector.h"
 
 namespace omniform::vision {
 
+/// Where an EdgeObstacleDetector gets its frames.
+enum class FrameSource {
+  kImage,      ///< subscribes to R<robot>.IMAGE and perceives each frame itself (runs alone)
+  kExtractor,  ///< the robot's ColorBlobExtractor offers the frames it perceived (ShareFramesWith)
+};
+
 class EdgeObstacleDetector final : public agents::LiveObject {
  public:
   /// Throws std::invalid_argument when `robot` is not in `scenario` (and
-  /// whatever the cores throw).
+  /// whatever the cores throw). `detector_params` and `corrupt_params` are
+  /// used with FrameSource::kImage only (otherwise the extractor's apply).
   EdgeObstacleDetector(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario, int robot,
                        const ObstacleDetectorParams& obstacle_params = {},
                        const TeammateDetectorParams& detector_params = {},
-                       const CorruptFrameParams& corrupt_params = {});
+                       const CorruptFrameParams& corrupt_params = {}, FrameSource source = FrameSource::kImage);
   ~EdgeObstacleDetector() override;
 
+  /// Hands over a frame the robot's extractor perceived; it is handled on
+  /// this agent's thread. Thread-safe. One frame waits at most: a newer one
+  /// replaces it (as the image subscription keeps only the newest).
+  void OfferFrame(std::shared_ptr<const PerceivedFrame> frame);
+
+  FrameSource Source() const { return source_; }
+  int robot() const { return robot_; }
   const FrameCounters& counters() const { return counters_; }
 
  private:
   void OnFrame(const omniform_msgs::frame_t& frame);
+  void TakeOffered();
+  void Handle(const PerceivedFrame& frame);
 
+  int robot_;
+  FrameSource source_;
   std::string output_channel_;
-  FrameDecoder decoder_;
-  CorruptFrameDetector corrupt_;
-  TeammateDetector teammates_;
+  std::optional<FramePerception> perception_;  // kImage only
   ObstacleDetector obstacles_;
-  std::vector<Detection> detections_;
   std::vector<Eigen::Vector2d> teammate_points_;
   FrameCounters counters_;
+  std::mutex offered_mutex_;                        // guards offered_
+  std::shared_ptr<const PerceivedFrame> offered_;   // waiting for this agent's thread
 };
 
 }  // namespace omniform::vision

@@ -44,6 +44,13 @@ class FrameDecoder {
   /// `*yuyv` is an empty view.
   FrameStatus Decode(const omniform_msgs::frame_t& frame, ImageView* yuyv);
 
+  /// Hands the image the last Decode converted (a BGR or JPEG frame) to
+  /// `*other` by swapping buffers: the view Decode gave then points into
+  /// `*other` (a vector's swap keeps its elements where they are), and the
+  /// next conversion reuses what `*other` held. False, and nothing changes,
+  /// when the last frame was YUYV (viewed in place) or not decoded.
+  bool ExchangeBuffer(std::vector<std::uint8_t>* other);
+
   int Width() const { return width_; }
   int Height() const { return height_; }
 
@@ -55,6 +62,7 @@ class FrameDecoder {
   int width_;
   int height_;
   std::vector<std::uint8_t> buffer_;  // converted frames
+  bool converted_ = false;            // the last Decode left its image in buffer_
 };
 
 }  // namespace omniform::vision

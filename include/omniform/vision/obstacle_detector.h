@@ -48,6 +48,7 @@
 #include <Eigen/Core>
 
 #include "omniform/config/robot_config.h"
+#include "omniform/config/vision_config.h"
 #include "omniform/vision/frame_decoder.h"
 #include "omniform/vision/image_view.h"
 #include "omniform/vision/yuv_lut_segmenter.h"
@@ -55,7 +56,9 @@
 namespace omniform::vision {
 
 /// The simulator's floor (OmniRenderer: tiles Y 150 and 120, grout Y 70,
-/// chroma within 4 of grey) under its ±5 % brightness and σ = 2 noise.
+/// chroma within 4 of grey) under its ±5 % brightness and σ = 2 noise:
+/// config::DefaultFloorColors(), the default of the config's
+/// `vision.floor_colors`.
 std::vector<config::ColorConfig> DefaultFloorColors();
 
 struct ObstacleDetectorParams {
@@ -69,6 +72,10 @@ struct ObstacleDetectorParams {
   double collision_margin = 0.05;     ///< [m] from the footprint (>= 0)
   double teammate_mask_radius = 0.35; ///< [m] around a teammate's axis: a truck's half diagonal + margin (>= 0)
 };
+
+/// The parameters the scenario's `vision` section sets (floor_colors), the
+/// others at their defaults.
+ObstacleDetectorParams ObstacleDetectorParamsFromConfig(const config::VisionConfig& vision);
 
 /// What one frame shows (fields as omniform_msgs::obstacle_t).
 struct ObstacleReading {

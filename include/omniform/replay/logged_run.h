@@ -1,0 +1,87 @@
+#pragma once
+// LoggedRun: a run's LCM log (formation_sim --log), indexed for replay.
+//
+// One pass over the log (LogEventReader, robust to damage) keeps:
+//  - SIM.RUN_INFO (the scenario's YAML text, seed, duration, time mode);
+//  - the ticks, in log order, each with its SIM.CLOCK bytes and the byte
+//    offset of every robot's R<i>.IMAGE of that tick (frames are read again
+//    when replayed, never held: a minute of three robots is 2 GB of YUYV);
+//  - the nodes' outputs (RunOutputs) to compare the replay against;
+//  - what a replayed robot gets from other robots: each R<i>.DETECTIONS as
+//    published (robot 1's team localizer reads all robots'), and every
+//    TEAM.FORMATION with its place in the log;
+//  - per tick, each robot's latest R<i>.HEARTBEAT logged before it (a
+//    follower drops a leader it has not heard from for
+//    run.teammate_lost_after seconds of the wall clock);
+//  - for every follower j and tick k, which TEAM.FORMATION was in force
+//    when j's controller answered frame k (formation_in_force). A follower
+//    applies TEAM.FORMATION when its mailbox delivers it, and its mailbox
+//    delivers in bus-dispatch order — the log's order. The frame is answered
+//    when its last input (R<j>.DETECTIONS, each R<j>.LEADER_ESTIMATE,
+//    R<j>.OBSTACLE of tick k) is delivered, so the formation in force is the
+//    last TEAM.FORMATION logged before the last of those inputs. In the live
+//    run that position is a race between robot 1's coordinator thread and
+//    robot j's pipeline; the log is the only record of how it went.
+//
+// A tick is `closed` when a later SIM.CLOCK follows it in the log: the
+// simulator stepped, so every command of the tick had come in (or its
+// deadline passed). A log cut inside a tick leaves that tick open.
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "omniform/messages/messages.h"
+#include "omniform/replay/run_outputs.h"
+
+namespace omniform::replay {
+
+struct LoggedTick {
+  int64_t tick = 0;
+  int64_t utime = 0;                    ///< µs of the run's clock
+  bool running = true;                  ///< false on the simulator's last SIM.CLOCK
+  bool closed = false;                  ///< a later SIM.CLOCK follows in the log
+  std::vector<uint8_t> clock_bytes;     ///< the SIM.CLOCK message as logged
+  std::map<int, int64_t> image_offsets;                    ///< robot → byte offset of its R<i>.IMAGE event
+  std::map<int, std::vector<uint8_t>> detections_bytes;    ///< robot → its R<i>.DETECTIONS as logged
+  /// robot → its latest R<i>.HEARTBEAT logged before this tick's SIM.CLOCK.
+  std::map<int, std::vector<uint8_t>> heartbeat_bytes;
+};
+
+struct LoggedFormation {
+  int64_t event_index = 0;              ///< position in the log (0 = first event)
+  std::vector<uint8_t> bytes;           ///< as logged
+  omniform_msgs::formation_t message;
+};
+
+struct LoggedRun {
+  std::string path;
+  std::optional<omniform_msgs::run_info_t> run_info;
+  std::vector<LoggedTick> ticks;        ///< in log order
+  RunOutputs outputs;                   ///< what the live nodes published
+  std::vector<LoggedFormation> formations;  ///< every TEAM.FORMATION, in log order
+  /// (follower, tick) → index into `formations` of the one in force when the
+  /// follower answered that frame; absent while none had come.
+  std::map<std::pair<int, int64_t>, size_t> formation_in_force;
+  /// Robots seen on R<i>.IMAGE.
+  std::vector<int> robots;
+  bool ended = false;                   ///< the simulator's last SIM.CLOCK (running = false) is in the log
+
+  int64_t events_read = 0;
+  int64_t rejected = 0;                 ///< messages GuardedDecode refused, on channels replay reads
+  std::vector<std::string> problems;    ///< damage to the framing (LogEventReader::problems)
+
+  /// Whole: no damage, nothing rejected, and the run's end is in the log.
+  bool Complete() const { return problems.empty() && rejected == 0 && ended; }
+  /// The tick numbered `tick`, or nullptr.
+  const LoggedTick* FindTick(int64_t tick) const;
+};
+
+/// Reads and indexes the log at `path`. Throws LogReadError when the file
+/// is missing or unreadable, or holds no readable event; other damage goes to
+/// `problems` (and leaves the affected ticks open or incomplete).
+LoggedRun ReadLoggedRun(const std::string& path);
+
+}  // namespace omniform::replay

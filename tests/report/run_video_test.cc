@@ -1,0 +1,220 @@
+// The run's video (run_video.h, video_canvas.h, frame_image.h): written,
+// readable back with cv::VideoCapture, one frame per chosen tick, each inset
+// showing its robot's logged frame, undecodable frames shown as "no frame"
+// without a crash, and a truncated log giving the video of what it holds.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <filesystem>
+#include <set>
+
+#include "omniform/report/frame_image.h"
+#include "omniform/report/run_video.h"
+#include "omniform/report/video_canvas.h"
+#include "report_test_util.h"
+
+namespace omniform::report {
+namespace {
+
+using testing::LineFrames;
+using testing::TempPath;
+
+struct VideoRun {
+  VideoSummary summary;
+  std::string video;
+};
+
+VideoRun MakeVideo(const testing::LineRunSpec& spec, const std::string& name, VideoOptions video) {
+  const std::string log_path = TempPath(name + ".lcm");
+  testing::WriteLineRun(log_path, spec);
+  const RunLog log = ReadRunLog(log_path);
+  video.path = TempPath(name + ".avi");
+  VideoRun run;
+  run.summary = WriteRunVideo(log, BuildRunSeries(log, 0.1), ReportOptions{}, video);
+  run.video = video.path;
+  std::filesystem::remove(log_path);
+  return run;
+}
+
+/// Every frame of the video file.
+std::vector<cv::Mat> ReadVideo(const std::string& path) {
+  cv::VideoCapture capture(path);
+  EXPECT_TRUE(capture.isOpened()) << path;
+  std::vector<cv::Mat> frames;
+  cv::Mat frame;
+  while (capture.read(frame)) frames.push_back(frame.clone());
+  return frames;
+}
+
+/// BGR that OpenCV's YUYV conversion gives for a uniform colour.
+cv::Vec3d BgrOfYuyv(testing::Yuv color) {
+  const std::vector<uint8_t> yuyv = testing::UniformYuyv(2, 1, color);
+  cv::Mat bgr;
+  cv::cvtColor(cv::Mat(1, 2, CV_8UC2, const_cast<uint8_t*>(yuyv.data())), bgr, cv::COLOR_YUV2BGR_YUYV);
+  const cv::Vec3b pixel = bgr.at<cv::Vec3b>(0, 0);
+  return {static_cast<double>(pixel[0]), static_cast<double>(pixel[1]), static_cast<double>(pixel[2])};
+}
+
+/// Mean colour of a 20 × 20 patch at the centre of `cell`.
+cv::Vec3d CentreColour(const cv::Mat& image, const cv::Rect& cell) {
+  const cv::Rect patch(cell.x + cell.width / 2 - 10, cell.y + cell.height / 2 - 10, 20, 20);
+  const cv::Scalar mean = cv::mean(image(patch));
+  return {mean[0], mean[1], mean[2]};
+}
+
+TEST(FrameToBgr, DecodesYuyvBgrAndJpegAndRefusesWhatDoesNotFit) {
+  omniform_msgs::frame_t frame{};
+  frame.width = 4;
+  frame.height = 2;
+  frame.format = omniform_msgs::frame_t::FORMAT_YUYV;
+  frame.data = testing::UniformYuyv(4, 2, {81, 90, 240});
+  const cv::Mat yuyv = FrameToBgr(frame);
+  ASSERT_EQ(yuyv.size(), cv::Size(4, 2));
+  EXPECT_EQ(yuyv.at<cv::Vec3b>(1, 3), yuyv.at<cv::Vec3b>(0, 0));
+  frame.data.pop_back();  // one byte short of width · height · 2
+  EXPECT_TRUE(FrameToBgr(frame).empty());
+  frame.format = omniform_msgs::frame_t::FORMAT_BGR;
+  frame.data.assign(4 * 2 * 3, 7);
+  EXPECT_EQ(FrameToBgr(frame).at<cv::Vec3b>(1, 1), cv::Vec3b(7, 7, 7));
+  frame.width = 0;
+  EXPECT_TRUE(FrameToBgr(frame).empty());
+  frame.format = omniform_msgs::frame_t::FORMAT_JPEG;
+  frame.data = testing::SmallJpeg();
+  EXPECT_EQ(FrameToBgr(frame).size(), cv::Size(32, 24));  // a JPEG's own size wins
+  frame.data.assign(300, 0x55);
+  frame.data[0] = 0xff, frame.data[1] = 0xd8;
+  EXPECT_TRUE(FrameToBgr(frame).empty());
+  frame.format = 9;
+  EXPECT_TRUE(FrameToBgr(frame).empty());
+}
+
+TEST(RunVideo, OneFramePerChosenTickOfTheCanvasSizeReadableBack) {
+  testing::LineRunSpec spec;
+  spec.duration = 2.0;  // 40 ticks
+  spec.robots = 2;
+  spec.frames = {LineFrames::kYuyv, LineFrames::kYuyv};
+  VideoOptions options;
+  options.every = 3;
+  options.scale = 0.5;
+  const VideoRun run = MakeVideo(spec, "every3", options);
+  EXPECT_EQ(run.summary.frames_written, 14);  // ticks 0, 3, …, 39
+  EXPECT_NEAR(run.summary.fps, 20.0 / 3, 1e-9);  // real time: one frame per 0.15 s
+  EXPECT_EQ(run.summary.insets_shown, 28);
+  EXPECT_EQ(run.summary.insets_without_frame, 0);
+  const std::vector<cv::Mat> frames = ReadVideo(run.video);
+  ASSERT_EQ(frames.size(), 14u);
+  EXPECT_EQ(frames[0].size(), cv::Size(520, 360));  // (720 + 320) × 720, halved
+  std::filesystem::remove(run.video);
+}
+
+TEST(RunVideo, EachInsetShowsItsRobotsLoggedFrameColour) {
+  testing::LineRunSpec spec;
+  spec.duration = 1.0;
+  spec.robots = 2;
+  spec.frames = {LineFrames::kYuyv, LineFrames::kYuyv};
+  const VideoRun run = MakeVideo(spec, "colours", {});
+  const std::vector<cv::Mat> frames = ReadVideo(run.video);
+  ASSERT_EQ(frames.size(), 20u);
+  const VideoCanvas layout(ReportOptions{}, {1, 2}, cv::Rect2d(0, 0, 1, 1), 1.0);
+  for (size_t robot = 0; robot < 2; ++robot) {
+    const cv::Vec3d expected = BgrOfYuyv(spec.colors[robot]);
+    const cv::Vec3d seen = CentreColour(frames.back(), layout.InsetRect(robot));
+    // MJPG is lossy (4:2:0 chroma, quantisation): a uniform patch comes back
+    // within a few levels; 20 of 255 still tells red from green.
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(seen[c], expected[c], 20.0) << "robot " << robot + 1 << " channel " << c;
+  }
+  // And the two insets do differ (red vs green), so the check above can fail.
+  EXPECT_GT(cv::norm(BgrOfYuyv(spec.colors[0]) - BgrOfYuyv(spec.colors[1])), 100.0);
+  std::filesystem::remove(run.video);
+}
+
+TEST(RunVideo, UndecodableFramesShowNoFrameAndDoNotStopTheVideo) {
+  testing::LineRunSpec spec;
+  spec.duration = 1.0;  // 20 ticks
+  spec.robots = 2;
+  spec.frames = {LineFrames::kBadJpeg, LineFrames::kWrongSizeYuyv};
+  const VideoRun run = MakeVideo(spec, "corrupt", {});
+  EXPECT_EQ(run.summary.frames_written, 20);
+  EXPECT_EQ(run.summary.frames_undecodable, 40);
+  EXPECT_EQ(run.summary.insets_shown, 0);
+  EXPECT_EQ(run.summary.insets_without_frame, 40);
+  const std::vector<cv::Mat> frames = ReadVideo(run.video);
+  ASSERT_EQ(frames.size(), 20u);
+  // The "no frame" cell is grey (70, 70, 70) around its label.
+  const VideoCanvas layout(ReportOptions{}, {1, 2}, cv::Rect2d(0, 0, 1, 1), 1.0);
+  const cv::Rect cell = layout.InsetRect(0);
+  const cv::Scalar corner = cv::mean(frames[5](cv::Rect(cell.x + 10, cell.y + cell.height - 40, 30, 30)));
+  EXPECT_NEAR(corner[0], 70.0, 12.0);
+  std::filesystem::remove(run.video);
+}
+
+TEST(RunVideo, ALogWithoutFramesStillGivesTheTopView) {
+  testing::LineRunSpec spec;
+  spec.duration = 1.0;  // 20 ticks, one robot, no R<i>.IMAGE
+  const VideoRun run = MakeVideo(spec, "no_frames", {});
+  EXPECT_EQ(run.summary.frames_written, 20);
+  EXPECT_EQ(run.summary.insets_without_frame, 20);
+  EXPECT_EQ(ReadVideo(run.video).size(), 20u);
+  std::filesystem::remove(run.video);
+}
+
+TEST(RunVideo, AFrameOlderThanHalfASecondIsNotShown) {
+  testing::LineRunSpec spec;
+  spec.duration = 2.0;  // 40 ticks
+  spec.frames = {LineFrames::kYuyv};
+  spec.frames_until = 1.0;  // frames at ticks 0..19 only
+  const VideoRun run = MakeVideo(spec, "stale", {});
+  // Ticks 20..29 (t ≤ 1.45 s) still show the frame of t = 0.95 s (at most
+  // kMaxSampleAge = 0.5 s old, exact in µs); ticks 30..39 show "no frame".
+  EXPECT_EQ(run.summary.insets_shown, 30);
+  EXPECT_EQ(run.summary.insets_without_frame, 10);
+  std::filesystem::remove(run.video);
+}
+
+TEST(RunVideo, ATruncatedLogGivesTheVideoOfWhatItHolds) {
+  const std::string log_path = TempPath("truncated_video.lcm");
+  testing::LineRunSpec spec;
+  spec.duration = 2.0;
+  spec.robots = 2;
+  spec.frames = {LineFrames::kYuyv, LineFrames::kYuyv};
+  testing::WriteLineRun(log_path, spec);
+  // Cut inside an event (6/10 of the ticks is an event boundary: 1000 bytes on, inside a frame).
+  std::filesystem::resize_file(log_path, std::filesystem::file_size(log_path) * 6 / 10 + 1000);
+  const RunLog log = ReadRunLog(log_path);
+  ASSERT_FALSE(log.Complete());
+  std::set<int64_t> ticks;
+  for (const auto& truth : log.truths) ticks.insert(truth.utime);
+  ASSERT_GT(ticks.size(), 5u);
+  ASSERT_LT(ticks.size(), 40u);
+  VideoOptions options;
+  options.path = TempPath("truncated_video.avi");
+  const VideoSummary summary = WriteRunVideo(log, BuildRunSeries(log, 0.1), ReportOptions{}, options);
+  EXPECT_FALSE(summary.walk.problems.empty());
+  EXPECT_EQ(summary.frames_written, static_cast<int>(ticks.size()));
+  EXPECT_EQ(ReadVideo(options.path).size(), ticks.size());
+  std::filesystem::remove(log_path);
+  std::filesystem::remove(options.path);
+}
+
+TEST(RunVideo, BadOptionsAreRefusedNamingThem) {
+  const std::string log_path = TempPath("options.lcm");
+  testing::WriteLineRun(log_path);
+  const RunLog log = ReadRunLog(log_path);
+  const RunSeries series = BuildRunSeries(log, 0.1);
+  VideoOptions options;
+  options.path = TempPath("options.avi");
+  options.every = 0;
+  EXPECT_THROW(WriteRunVideo(log, series, {}, options), std::invalid_argument);
+  options.every = 1;
+  options.scale = 5.0;
+  EXPECT_THROW(WriteRunVideo(log, series, {}, options), std::invalid_argument);
+  options.scale = 1.0;
+  options.path = "/nonexistent_dir/x.avi";
+  EXPECT_THROW(WriteRunVideo(log, series, {}, options), std::runtime_error);
+  std::filesystem::remove(log_path);
+}
+
+}  // namespace
+}  // namespace omniform::report
