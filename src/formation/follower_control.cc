@@ -98,8 +98,13 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
   // chatter between working modes does not apply. Declared on the composite,
   // to the proposed formation mode (re-entering it for another leader).
   for (FollowerMode to : kFormationModes) {
+    // (The context is computed once per step; `machine->current` is what the
+    // entry just set, so the guard holds once.)
     builder.AddTransition(std::string("leader_lost_to_") + ModeName(to), "formation", ModeName(to),
-                          [to](const Context& context) { return context.current_leader_lost && context.proposed.mode == to; });
+                          [to, machine](const Context& context) {
+                            return context.current_leader_lost && context.proposed.mode == to &&
+                                   context.proposed != machine->current;
+                          });
   }
   // Out of formation keeping for obstacle, lost leaders or collision: on the composite mode.
   for (FollowerMode to : kOtherModes) {

@@ -192,6 +192,8 @@ TEST(ControllerAgents, FollowerDropsALeaderWhoseHeartbeatStops) {
   ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 2; }));
   EXPECT_EQ("SB13C", modes.messages()[1].mode);
   EXPECT_NE(std::string::npos, modes.messages()[1].guard.find("R2 lost (no heartbeat)")) << modes.messages()[1].guard;
+  // One transition, not a re-entry per evaluation round.
+  EXPECT_EQ(0u, modes.messages()[1].guard.rfind("leader_lost_to_SBC: ", 0)) << modes.messages()[1].guard;
   EXPECT_EQ(1u, three.leaders_lost());
   // R2 is back; the formation's dwell time passes, and SSC returns.
   for (int i = 0; i < 30 && modes.messages().size() < 3; ++i) {

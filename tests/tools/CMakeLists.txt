@@ -18,3 +18,11 @@ if(TARGET formation_render)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(formation_render_test formation_render)
 endif()
+if(TARGET formation_sim AND TARGET formation_node)
+  # Separate processes over udpm:// in a private network namespace (unshare -n).
+  omniform_test(multiprocess_test SOURCES multiprocess_test.cc DEPS omniform::messages omniform::controllers
+                LABELS threaded TIMEOUT 900)
+  target_compile_definitions(multiprocess_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(multiprocess_test formation_sim formation_node)
+endif()

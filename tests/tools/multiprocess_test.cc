@@ -35,9 +35,12 @@ std::string Node(int robot, const std::string& log_dir) {
          kUrl + "' --quiet 2>" + log_dir + "/node" + std::to_string(robot) + ".err";
 }
 
+// Raw frames, as in-process: on JPEG frames the obstacle detector still
+// reports false obstacles (a vision limit, not a transport one; see the note
+// of issue 5), and this test is about the distributed deployment.
 std::string Sim(double duration, const std::string& log) {
   return "timeout 300 " + kBin + "/formation_sim " + kConfig + " --duration " + std::to_string(duration) +
-         " --lcm-url '" + kUrl + "' --log " + log;
+         " --frames raw --lcm-url '" + kUrl + "' --log " + log;
 }
 
 TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
