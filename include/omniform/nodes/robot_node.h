@@ -4,14 +4,16 @@
 // per robot, over udpm://), formation_sim --inproc (all robots and the
 // simulator in one process, over memq://) and, later, the bridge.
 //
-//   ColorBlobExtractor    R<i>.IMAGE -> R<i>.DETECTIONS
-//   EdgeObstacleDetector  R<i>.IMAGE -> R<i>.OBSTACLE
+//   ColorBlobExtractor    R<i>.IMAGE -> R<i>.DETECTIONS; decodes, checks and
+//                         segments each frame once and hands it to
+//   EdgeObstacleDetector  (that frame, in-process) -> R<i>.OBSTACLE
 //   LeaderObserver        R<i>.DETECTIONS + R<i>.CMD -> R<i>.LEADER_ESTIMATE   (followers)
 //   FollowerController    estimates + OBSTACLE + TEAM.FORMATION -> R<i>.CMD, R<i>.MODE (followers)
 //   LeaderController      R1.DETECTIONS + R1.OBSTACLE -> R1.CMD, R1.MODE        (robot 1)
 //   Coordinator           R1.OBSTACLE -> TEAM.FORMATION                        (robot 1)
 //   TeamLocalizerAgent    all DETECTIONS -> TEAM.POSE                          (robot 1, optional)
-//   HeartbeatAgent        -> R<i>.HEARTBEAT
+//   HeartbeatAgent        -> R<i>.HEARTBEAT (run.heartbeat_period_s); followers drop a
+//                         leader whose heartbeat stops (run.teammate_lost_after_s)
 //
 // Start() starts the consumers before the producers, so that nothing a
 // producer publishes at once is missed; Stop() stops the producers first.
