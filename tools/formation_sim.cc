@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
   nodes::TeamPresence presence(*bus, wall_clock, static_cast<int>(scenario.robots.size()));
+  nodes::ModeSwitchCounter mode_switches(*bus, wall_clock, static_cast<int>(scenario.robots.size()));
   bus->Start();
   if (recorder) recorder->Start();
   if (!inproc && wait_nodes > 0) {
@@ -209,6 +210,7 @@ int main(int argc, char** argv) {
   }
   PublishRunInfo(*bus, scenario, config_path, url, inproc,
                  jpeg ? omniform_msgs::frame_t::FORMAT_JPEG : omniform_msgs::frame_t::FORMAT_YUYV);
+  mode_switches.Start();
   for (auto& node : robot_nodes) node->Start();
   simulator->Start();
   if (!quiet) {
@@ -225,15 +227,17 @@ int main(int argc, char** argv) {
     }
     if (!quiet) {
       const sim::SimulatorStats stats = simulator->stats();
-      std::fprintf(stderr, "formation_sim: t = %6.1f s of %.1f  real-time factor %5.1f  frames %lld\n",
+      std::fprintf(stderr, "formation_sim: t = %6.1f s of %.1f  real-time factor %5.1f  frames %lld  mode switches %llu\n",
                    static_cast<double>(stats.ticks) * scenario.run.control_period, scenario.run.duration,
                    stats.real_time_factor,
-                   static_cast<long long>(stats.ticks) * static_cast<long long>(scenario.robots.size()));
+                   static_cast<long long>(stats.ticks) * static_cast<long long>(scenario.robots.size()),
+                   static_cast<unsigned long long>(mode_switches.switches()));
     }
   }
   // Producers first: the simulator, then the robots, then the recorder.
   simulator->Stop();
   for (auto& node : robot_nodes) node->Stop();
+  mode_switches.Stop();
   uint64_t handler_errors = simulator->handler_errors();
   for (const auto& node : robot_nodes) handler_errors += node->HandlerErrors();
   if (recorder) {
@@ -251,10 +255,12 @@ int main(int argc, char** argv) {
   if (!quiet) {
     std::fprintf(stderr,
                  "formation_sim: stopped (%s) at t = %.2f s: %lld ticks, real-time factor %.1f, %llu missed commands, "
-                 "%llu stale commands, %llu handler errors, %llu malformed messages rejected",
+                 "%llu stale commands, %llu mode switches, %llu handler errors, %llu malformed messages rejected",
                  request.reason.c_str(), static_cast<double>(stats.ticks) * scenario.run.control_period,
                  static_cast<long long>(stats.ticks), stats.real_time_factor, static_cast<unsigned long long>(missed),
-                 static_cast<unsigned long long>(stats.stale_commands), static_cast<unsigned long long>(handler_errors),
+                 static_cast<unsigned long long>(stats.stale_commands),
+                 static_cast<unsigned long long>(mode_switches.switches()),
+                 static_cast<unsigned long long>(handler_errors),
                  static_cast<unsigned long long>(bus->decode_counters().TotalRejected()));
     if (!lost.empty()) std::fprintf(stderr, "; lost robots: %s", lost.c_str());
     if (recorder) {

@@ -14,6 +14,18 @@ SimulationEndWatcher::SimulationEndWatcher(agents::Bus& bus, agents::Clock& cloc
 
 SimulationEndWatcher::~SimulationEndWatcher() { Stop(); }
 
+ModeSwitchCounter::ModeSwitchCounter(agents::Bus& bus, agents::Clock& clock, int robot_count)
+    : LiveObject("mode_switch_counter", bus, clock) {
+  for (int robot = 1; robot <= robot_count; ++robot) {
+    Subscribe<omniform_msgs::mode_t>(messages::RobotChannel(robot, messages::kMode),
+                                     [this, robot](const omniform_msgs::mode_t&) {
+                                       if (!seen_.insert(robot).second) switches_.fetch_add(1);
+                                     });
+  }
+}
+
+ModeSwitchCounter::~ModeSwitchCounter() { Stop(); }
+
 TeamPresence::TeamPresence(agents::Bus& bus, agents::Clock& clock, int robot_count)
     : LiveObject("team_presence", bus, clock), robot_count_(robot_count) {
   for (int robot = 1; robot <= robot_count; ++robot) {

@@ -32,6 +32,10 @@ TEST(FormationSim, PaperScenarioHoldsTheTriangleFromVisionAlone) {
     EXPECT_GT(run.channels.count(channel), 0u) << channel;
   }
   EXPECT_EQ(3 * 240, run.commands);  // one per robot per tick, ticks 0..239
+  // The summary counts every mode change but each robot's initial mode.
+  size_t switches = 0;
+  for (const auto& [robot, modes] : run.modes) switches += modes.size() - 1;
+  EXPECT_THAT(result.stderr_text, HasSubstr(" " + std::to_string(switches) + " mode switches"));
   // R3 ends in S13S23C and R2 in SB12C, the triangle's control graph.
   ASSERT_FALSE(run.modes.at(3).empty());
   EXPECT_EQ("S13S23C", run.modes.at(3).back());

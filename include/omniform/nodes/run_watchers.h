@@ -15,6 +15,8 @@
 // can wait for every node before publishing tick 0 (a frame published before
 // a node subscribed would be lost, and in lockstep cost a deadline).
 
+#include <atomic>
+#include <cstdint>
 #include <mutex>
 #include <set>
 
@@ -26,6 +28,22 @@ class SimulationEndWatcher final : public agents::LiveObject {
  public:
   SimulationEndWatcher(agents::Bus& bus, agents::Clock& clock);
   ~SimulationEndWatcher() override;
+};
+
+// @system ModeSwitchCounter (in formation_sim's progress line)
+// @input  R<i>.MODE (mode_t), i = 1..n
+// @endsystem
+// Counts mode switches: every MODE message but each robot's first (its
+// initial mode).
+class ModeSwitchCounter final : public agents::LiveObject {
+ public:
+  ModeSwitchCounter(agents::Bus& bus, agents::Clock& clock, int robot_count);
+  ~ModeSwitchCounter() override;
+  uint64_t switches() const { return switches_.load(); }
+
+ private:
+  std::set<int> seen_;  // robots whose initial mode came (this object's thread only)
+  std::atomic<uint64_t> switches_{0};
 };
 
 class TeamPresence final : public agents::LiveObject {
