@@ -10,6 +10,10 @@ namespace omniform::report {
 
 cv::Mat FrameToBgr(const omniform_msgs::frame_t& frame) {
   using Frame = omniform_msgs::frame_t;
+  // `size` is the frame's length: a frame decoded into a reused message with
+  // size 0 keeps the previous one's bytes in `data` (lcm-gen leaves an
+  // empty array alone).
+  if (frame.size <= 0 || static_cast<size_t>(frame.size) != frame.data.size()) return {};
   try {
     if (frame.format == Frame::FORMAT_JPEG) {
       if (frame.data.empty()) return {};

@@ -97,6 +97,45 @@ TEST(Bus, DecodesOnceForEverySubscriberOfAType) {
   EXPECT_EQ(1u, bus.decode_counters().Get("R2.CMD").accepted);
 }
 
+// The message pool reuses decoded messages; lcm-gen's decode() leaves an
+// array alone when its count is 0, so without a reset an empty frame (the
+// renderer's "dropped" one) would arrive with the previous frame's pixels,
+// and detections with none would carry the last ones.
+TEST(Bus, ARecycledMessageCarriesNothingOfThePreviousOne) {
+  Bus bus("memq://");
+  Drainer drainer;
+  std::mutex mutex;
+  std::vector<std::pair<int32_t, size_t>> frames;  // (size, data.size()) as delivered
+  std::vector<std::pair<int32_t, size_t>> detections;
+  bus.Subscribe<omniform_msgs::frame_t>("R1.IMAGE", drainer.mailbox, [&](const omniform_msgs::frame_t& f) {
+    std::lock_guard lock(mutex);
+    frames.emplace_back(f.size, f.data.size());
+  });
+  bus.Subscribe<omniform_msgs::detections_t>("R1.DETECTIONS", drainer.mailbox,
+                                             [&](const omniform_msgs::detections_t& d) {
+                                               std::lock_guard lock(mutex);
+                                               detections.emplace_back(d.num_detections, d.detections.size());
+                                             });
+  bus.Start();
+  for (int i = 0; i < 20; ++i) {
+    omniform_msgs::frame_t frame{};
+    frame.size = i % 2 == 0 ? 1000 : 0;
+    frame.data.assign(static_cast<size_t>(frame.size), 7);
+    bus.Publish("R1.IMAGE", frame);
+    omniform_msgs::detections_t d{};
+    d.num_detections = i % 2 == 0 ? 2 : 0;
+    d.detections.resize(static_cast<size_t>(d.num_detections));
+    bus.Publish("R1.DETECTIONS", d);
+    // One at a time, so that the pool hands the same message back.
+    ASSERT_TRUE(WaitFor([&] {
+      std::lock_guard lock(mutex);
+      return frames.size() == static_cast<size_t>(i + 1) && detections.size() == static_cast<size_t>(i + 1);
+    }));
+  }
+  for (const auto& [size, stored] : frames) EXPECT_EQ(static_cast<size_t>(size), stored);
+  for (const auto& [count, stored] : detections) EXPECT_EQ(static_cast<size_t>(count), stored);
+}
+
 TEST(Bus, CountsAndDropsMalformedBytesPerChannel) {
   Bus bus("memq://");
   Drainer drainer;

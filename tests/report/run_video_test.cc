@@ -66,25 +66,36 @@ cv::Vec3d CentreColour(const cv::Mat& image, const cv::Rect& cell) {
 
 TEST(FrameToBgr, DecodesYuyvBgrAndJpegAndRefusesWhatDoesNotFit) {
   omniform_msgs::frame_t frame{};
+  const auto set = [&frame](std::vector<uint8_t> data) {
+    frame.data = std::move(data);
+    frame.size = static_cast<int32_t>(frame.data.size());
+  };
   frame.width = 4;
   frame.height = 2;
   frame.format = omniform_msgs::frame_t::FORMAT_YUYV;
-  frame.data = testing::UniformYuyv(4, 2, {81, 90, 240});
+  set(testing::UniformYuyv(4, 2, {81, 90, 240}));
   const cv::Mat yuyv = FrameToBgr(frame);
   ASSERT_EQ(yuyv.size(), cv::Size(4, 2));
   EXPECT_EQ(yuyv.at<cv::Vec3b>(1, 3), yuyv.at<cv::Vec3b>(0, 0));
-  frame.data.pop_back();  // one byte short of width · height · 2
+  // An empty frame decoded into a reused message keeps the last pixels in
+  // `data`: `size` says it is empty.
+  frame.size = 0;
+  EXPECT_TRUE(FrameToBgr(frame).empty());
+  std::vector<uint8_t> short_by_one = frame.data;
+  short_by_one.pop_back();  // one byte short of width · height · 2
+  set(short_by_one);
   EXPECT_TRUE(FrameToBgr(frame).empty());
   frame.format = omniform_msgs::frame_t::FORMAT_BGR;
-  frame.data.assign(4 * 2 * 3, 7);
+  set(std::vector<uint8_t>(4 * 2 * 3, 7));
   EXPECT_EQ(FrameToBgr(frame).at<cv::Vec3b>(1, 1), cv::Vec3b(7, 7, 7));
   frame.width = 0;
   EXPECT_TRUE(FrameToBgr(frame).empty());
   frame.format = omniform_msgs::frame_t::FORMAT_JPEG;
-  frame.data = testing::SmallJpeg();
+  set(testing::SmallJpeg());
   EXPECT_EQ(FrameToBgr(frame).size(), cv::Size(32, 24));  // a JPEG's own size wins
-  frame.data.assign(300, 0x55);
-  frame.data[0] = 0xff, frame.data[1] = 0xd8;
+  std::vector<uint8_t> garbage(300, 0x55);
+  garbage[0] = 0xff, garbage[1] = 0xd8;
+  set(garbage);
   EXPECT_TRUE(FrameToBgr(frame).empty());
   frame.format = 9;
   EXPECT_TRUE(FrameToBgr(frame).empty());

@@ -24,6 +24,7 @@
 #include "omniform/agents/clock.h"
 #include "omniform/agents/mailbox.h"
 #include "omniform/messages/guarded_decode.h"
+#include "omniform/messages/messages.h"
 
 extern "C" void OmniformBusOnMessage(const lcm_recv_buf_t* buffer, const char* channel, void* entry);
 extern "C" void OmniformBusOnClock(const lcm_recv_buf_t* buffer, const char* channel, void* bus);
@@ -166,6 +167,23 @@ class Bus {
 
 namespace internal {
 
+/// Makes a recycled message what a new one is before it is decoded into:
+/// lcm-gen's decode() leaves an array untouched when its count is 0, so a
+/// reused message would otherwise carry the previous message's elements
+/// (an empty frame would arrive with the last frame's pixels). Default:
+/// a fresh message. A camera frame keeps its buffer's capacity (the point of
+/// the pool): only its one array is emptied.
+template <typename Message>
+void ResetForReuse(Message* message) {
+  *message = Message();
+}
+inline void ResetForReuse(omniform_msgs::frame_t* frame) {
+  std::vector<uint8_t> keep = std::move(frame->data);
+  keep.clear();
+  *frame = omniform_msgs::frame_t();
+  frame->data = std::move(keep);
+}
+
 /// Recycles decoded messages of one type: a camera frame's 614 KB buffer is
 /// reused instead of allocated (and page-faulted) on one thread and freed on
 /// another for every frame. Holds at most kCapacity idle messages.
@@ -198,6 +216,7 @@ class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
  private:
   void Release(Message* message) {
     std::unique_ptr<Message> owned(message);
+    ResetForReuse(message);
     std::lock_guard lock(mutex_);
     if (idle_.size() < kCapacity) idle_.push_back(std::move(owned));
   }
