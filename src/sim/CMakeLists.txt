@@ -1,5 +1,9 @@
 # The Box2D world, trucks, renderer, faults and the simulator agent that stand
 # in for the Clodbuster trucks (issue 4).
 omniform_library(sim
-  SOURCES sim_world.cc simulator_agent.cc omni_renderer.cc
+  SOURCES sim_world.cc truck_drive.cc simulator_agent.cc parallel_for.cc omni_renderer.cc render_scene.cc
   DEPS omniform::agents omniform::config omniform::controllers omniform::vision box2d::box2d ${OpenCV_LIBS})
+# The fast renderer and the per-pixel reference evaluate the same expressions
+# in different loops (one vectorized): no fused multiply-add in either, so
+# that they agree to the bit whatever -march says.
+set_source_files_properties(omni_renderer.cc render_scene.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "omniform/controllers/car_like_model.h"
 #include "omniform/controllers/config_adapters.h"
+#include "omniform/sim/truck_drive.h"
 
 namespace omniform::sim {
 
@@ -39,11 +39,7 @@ double MeanRadius(double length, double width) {
 
 struct SimWorld::TruckBody {
   b2Body* body = nullptr;
-  controllers::TruckLimits limits;
-  double mass = 0.0;
-  double inertia = 0.0;
-  double half_length = 0.0;
-  controllers::VelocityCommand command;
+  std::unique_ptr<TruckDrive> drive;
   bool restrained = false;
   int touching = 0;  // contacts in progress
 };
@@ -96,8 +92,8 @@ SimWorld::SimWorld(const config::ScenarioConfig& scenario)
   for (size_t i = 0; i < scenario.robots.size(); ++i) {
     const config::RobotConfig& robot = scenario.robots[i];
     auto truck = std::make_unique<TruckBody>();
-    truck->limits = controllers::TruckLimitsFromConfig(robot.truck);
-    controllers::ValidateTruckLimits(truck->limits);
+    const controllers::TruckLimits limits = controllers::TruckLimitsFromConfig(robot.truck);
+    controllers::ValidateTruckLimits(limits);
     b2BodyDef def;
     def.type = b2_dynamicBody;
     def.position = Vec(robot.start.x, robot.start.y);
@@ -112,9 +108,8 @@ SimWorld::SimWorld(const config::ScenarioConfig& scenario)
     fixture.friction = 0.3f;
     fixture.userData.pointer = Tag(Kind::kRobot, i);
     truck->body->CreateFixture(&fixture);
-    truck->mass = truck->body->GetMass();
-    truck->inertia = truck->body->GetInertia();
-    truck->half_length = robot.truck.length / 2;
+    truck->drive = std::make_unique<TruckDrive>(limits, truck->body->GetMass(), truck->body->GetInertia(),
+                                                robot.truck.length / 2, physics_step_);
     trucks_.push_back(std::move(truck));
   }
 
@@ -207,16 +202,17 @@ SimWorld::~SimWorld() = default;
 
 void SimWorld::SetCommand(int robot, const controllers::VelocityCommand& command) {
   TruckBody& truck = *trucks_.at(static_cast<size_t>(robot - 1));
-  truck.command = std::isfinite(command.v) && std::isfinite(command.omega) ? command
-                                                                            : controllers::VelocityCommand{};
+  truck.drive->SetCommand(command);
+  // A body Box2D has put to sleep is woken by the first impulse of a new
+  // drive command (Drive); a stop leaves it asleep.
 }
 
 const controllers::VelocityCommand& SimWorld::command(int robot) const {
-  return trucks_.at(static_cast<size_t>(robot - 1))->command;
+  return trucks_.at(static_cast<size_t>(robot - 1))->drive->command();
 }
 
 const controllers::TruckLimits& SimWorld::limits(int robot) const {
-  return trucks_.at(static_cast<size_t>(robot - 1))->limits;
+  return trucks_.at(static_cast<size_t>(robot - 1))->drive->limits();
 }
 
 void SimWorld::SetRestrained(int robot, bool restrained) {
@@ -228,40 +224,32 @@ void SimWorld::SetRestrained(int robot, bool restrained) {
   truck.body->SetAngularVelocity(0.0f);
 }
 
-void SimWorld::Drive(TruckBody& truck, double dt) {
+void SimWorld::Drive(TruckBody& truck) {
   b2Body& body = *truck.body;
   if (truck.restrained) {
     body.SetLinearVelocity(b2Vec2(0.0f, 0.0f));
     body.SetAngularVelocity(0.0f);
     return;
   }
-  const double theta = body.GetAngle();
-  const double cos_theta = std::cos(theta), sin_theta = std::sin(theta);
-  const double vx = body.GetLinearVelocity().x, vy = body.GetLinearVelocity().y;
-  const double v_forward = vx * cos_theta + vy * sin_theta;
-  const double v_lateral = -vx * sin_theta + vy * cos_theta;
-  // The speed the motor reaches this step from the speed the truck has now
-  // (so a blocked truck does not wind up), and the curvature it steers.
-  const double current = std::clamp(v_forward, -truck.limits.max_speed, truck.limits.max_speed);
-  controllers::CarLikeTruck shadow(truck.limits, controllers::Pose{}, current);
-  shadow.Step(truck.command, dt);
-  const double target_speed = shadow.speed();
-  const double target_omega = target_speed * shadow.curvature();
-
-  const double max_drive = truck.mass * truck.limits.max_acceleration * dt;
-  const double max_tyre = kTyreFriction * truck.mass * kGravity * dt;
-  const double drive = std::clamp(truck.mass * (target_speed - v_forward), -max_drive, max_drive);
-  const double side = std::clamp(-truck.mass * v_lateral, -max_tyre, max_tyre);
-  body.ApplyLinearImpulseToCenter(Vec(drive * cos_theta - side * sin_theta, drive * sin_theta + side * cos_theta),
+  // A stopped truck Box2D has put to sleep stays asleep: no impulse, no
+  // island to solve, until a command or a contact wakes it.
+  if (truck.drive->Idle() && !body.IsAwake()) return;
+  // The body's rotation as Box2D keeps it (cos, sin of its angle): no libm
+  // call per truck per step.
+  const b2Rot& rotation = body.GetTransform().q;
+  const double cos_theta = rotation.c, sin_theta = rotation.s;
+  const b2Vec2& velocity = body.GetLinearVelocity();
+  const double vx = velocity.x, vy = velocity.y;
+  const DriveImpulse impulse = truck.drive->Impulse(vx * cos_theta + vy * sin_theta, -vx * sin_theta + vy * cos_theta,
+                                                    body.GetAngularVelocity());
+  body.ApplyLinearImpulseToCenter(Vec(impulse.forward * cos_theta - impulse.lateral * sin_theta,
+                                      impulse.forward * sin_theta + impulse.lateral * cos_theta),
                                   true);
-  const double max_turn = max_tyre * truck.half_length;
-  const double omega = body.GetAngularVelocity();
-  const double turn = std::clamp(truck.inertia * (target_omega - omega), -max_turn, max_turn);
-  body.ApplyAngularImpulse(static_cast<float>(turn), true);
+  body.ApplyAngularImpulse(static_cast<float>(impulse.angular), true);
 }
 
 void SimWorld::PhysicsStep() {
-  for (auto& truck : trucks_) Drive(*truck, physics_step_);
+  for (auto& truck : trucks_) Drive(*truck);
   constexpr int32 kVelocityIterations = 8;
   constexpr int32 kPositionIterations = 3;
   world_->Step(static_cast<float>(physics_step_), kVelocityIterations, kPositionIterations);
@@ -300,3 +288,10 @@ ObjectState SimWorld::Object(int index) const {
 }
 
 }  // namespace omniform::sim
+
+// Box2D's profiling clock, a no-op for the whole process (sim_world.h says
+// why). The packaged libbox2d calls these through its PLT, so these
+// definitions are the ones it runs; b2World::GetProfile() then reads zeros.
+b2Timer::b2Timer() : m_start_sec(0), m_start_usec(0) {}
+void b2Timer::Reset() {}
+float b2Timer::GetMilliseconds() const { return 0.0f; }

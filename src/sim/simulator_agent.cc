@@ -1,6 +1,8 @@
 #include "omniform/sim/simulator_agent.h"
 
 #include <cmath>
+
+#include "omniform/sim/parallel_for.h"
 #include <cstdio>
 
 namespace omniform::sim {
@@ -12,11 +14,12 @@ constexpr int64_t kPollUs = 2000;
 
 SimulatorAgent::SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock,
                                const config::ScenarioConfig& scenario, FrameRenderer renderer,
-                               std::function<void()> on_finished)
+                               std::function<void()> on_finished, SimulatorOptions options)
     : LiveObject("simulator", bus, wall_clock),
       scenario_(scenario),
       world_(scenario),
       renderer_(std::move(renderer)),
+      render_pool_(std::make_unique<ParallelFor>(renderer_ ? options.render_threads : 1)),
       on_finished_(std::move(on_finished)),
       period_us_(std::llround(scenario.run.control_period * 1e6)),
       answered_(scenario.robots.size(), false),
@@ -181,11 +184,15 @@ void SimulatorAgent::PublishTick() {
   // Frames are rendered first so that each robot's POSE_TRUTH of the tick can
   // say what was done to its frame; they are published after it.
   const size_t n = static_cast<size_t>(world_.robot_count());
-  std::vector<int8_t> frame_corruption(n, omniform_msgs::pose_truth_t::FRAME_NONE);
-  std::vector<omniform_msgs::frame_t> frames(renderer_ && running ? n : 0);
+  std::vector<int8_t> frame_corruption(n, static_cast<int8_t>(omniform_msgs::pose_truth_t::FRAME_NONE));
+  // The frames' buffers are kept from tick to tick: no 614 KB allocation
+  // and clearing per frame.
+  std::vector<omniform_msgs::frame_t>& frames = frames_;
+  frames.resize(renderer_ && running ? n : 0);
+  std::vector<int> rendered;  // robot indices whose frame is not withheld
+  const double t = world_.time();
   for (size_t i = 0; i < frames.size(); ++i) {
     const int r = static_cast<int>(i + 1);
-    const double t = world_.time();
     const config::FaultConfig* fault = nullptr;
     if (FaultActive(config::FaultType::kKillLink, r, t) ||
         (FaultActive(config::FaultType::kDrop, r, t, &fault) &&
@@ -194,11 +201,15 @@ void SimulatorAgent::PublishTick() {
       ++stats_.withheld_frames[i];
       continue;
     }
-    frame_corruption[i] = renderer_(r, world_, &frames[i]);
-    frames[i].utime = utime;
-    frames[i].robot = r;
-    frames[i].tick = tick_;
+    rendered.push_back(static_cast<int>(i));
   }
+  render_pool_->Run(static_cast<int>(rendered.size()), [&](int k) {
+    const auto i = static_cast<size_t>(rendered[static_cast<size_t>(k)]);
+    frame_corruption[i] = renderer_(static_cast<int>(i + 1), world_, &frames[i]);
+    frames[i].utime = utime;
+    frames[i].robot = static_cast<int>(i + 1);
+    frames[i].tick = tick_;
+  });
   PublishTruth(utime, frame_corruption);
   for (size_t i = 0; i < frames.size(); ++i) {
     if (frame_corruption[i] == omniform_msgs::pose_truth_t::FRAME_NONE) continue;

@@ -162,6 +162,41 @@ TEST(OmniRenderer, FastRendererAgreesWithThePerPixelReference) {
   }
 }
 
+TEST(OmniRenderer, FastRendererAgreesWithTheReferenceAcrossTheAzimuthSeam) {
+  // The fast renderer tests each surface only on the pixels of its azimuth
+  // and elevation range; straight behind the robot that range wraps round
+  // (±π), and a surface very near spans a wide range. Polygons, a teammate
+  // straight behind, a wall close by, three headings.
+  for (const double heading : {0.0, 3.14159265358979323846, -2.0}) {
+    SCOPED_TRACE(heading);
+    config::ScenarioConfig scenario = Scenario();
+    scenario.robots[0].start = {0.0, 0.0, heading};
+    // Robot 2 straight behind robot 1 (azimuth ±π in robot 1's frame).
+    scenario.robots[1].start = {-1.1 * std::cos(heading), -1.1 * std::sin(heading), 0.4};
+    config::ObstacleConfig polygon;
+    polygon.type = config::ObstacleType::kPolygon;
+    const double bx = -2.0 * std::cos(heading), by = -2.0 * std::sin(heading);
+    polygon.vertices = {{bx - 0.3, by - 0.2}, {bx + 0.3, by - 0.3}, {bx + 0.2, by + 0.3}, {bx - 0.25, by + 0.25}};
+    polygon.height = 0.6;
+    scenario.obstacles.push_back(polygon);
+    config::ObstacleConfig wall;
+    wall.type = config::ObstacleType::kWall;
+    wall.from = {-3.0, 0.45};
+    wall.to = {3.0, 0.45};
+    scenario.obstacles.push_back(wall);
+    SimWorld world(scenario);
+    OmniRenderer fast(scenario, {false, true, false});
+    OmniRenderer reference(scenario, {false, true, true});
+    cv::Mat a, b;
+    fast.RenderYuv(1, world, &a);
+    reference.RenderYuv(1, world, &b);
+    cv::Mat diff;
+    cv::absdiff(a.reshape(1), b.reshape(1), diff);
+    EXPECT_EQ(0, cv::countNonZero(diff));
+    EXPECT_GT(CollarPixels(a).size(), 20u);  // the teammate behind is in view
+  }
+}
+
 TEST(OmniRenderer, SameTickSameBytesAndYuyvLayout) {
   const config::ScenarioConfig scenario = Scenario();
   SimWorld world(scenario);

@@ -3,13 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cstddef>
 #include <chrono>
 #include <thread>
 #include <map>
 #include <mutex>
 
 #include "agents/test_util.h"
+#include "omniform/sim/omni_renderer.h"
 
 namespace omniform::sim {
 namespace {
@@ -69,10 +72,41 @@ class FakeNode final : public agents::LiveObject {
 struct RunResult {
   SimulatorStats stats;
   std::vector<std::map<int64_t, omniform_msgs::pose_truth_t>> truths;
+  std::map<std::pair<int, int64_t>, std::vector<uint8_t>> frames;  // (robot, tick) -> data, when recorded
+};
+
+// Keeps every R<i>.IMAGE it receives, by (robot, tick): its first
+// frame.size bytes. frame.size, not data.size(), is the frame's length: the
+// bus decodes into pooled messages and the generated LCM decoder leaves
+// `data` untouched when size is 0, so a dropped (empty) frame can arrive
+// with a previous frame's bytes still in `data`.
+class FrameRecorder final : public agents::LiveObject {
+ public:
+  FrameRecorder(agents::Bus& bus, agents::Clock& clock, int robots) : LiveObject("frame_recorder", bus, clock) {
+    for (int r = 1; r <= robots; ++r) {
+      Subscribe<omniform_msgs::frame_t>(
+          messages::RobotChannel(r, messages::kImage), [this](const omniform_msgs::frame_t& frame) {
+            const size_t size = std::min(frame.data.size(), static_cast<size_t>(std::max(frame.size, 0)));
+            std::lock_guard lock(mutex_);
+            frames_[{frame.robot, frame.tick}].assign(frame.data.begin(),
+                                                      frame.data.begin() + static_cast<std::ptrdiff_t>(size));
+          });
+    }
+  }
+  ~FrameRecorder() override { Stop(); }
+  std::map<std::pair<int, int64_t>, std::vector<uint8_t>> frames() {
+    std::lock_guard lock(mutex_);
+    return frames_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::pair<int, int64_t>, std::vector<uint8_t>> frames_;
 };
 
 RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> answers, double timeout_s = 60,
-                      FrameRenderer renderer = nullptr) {
+                      FrameRenderer renderer = nullptr, SimulatorOptions options = {},
+                      bool record_frames = false) {
   agents::Bus bus("memq://");
   agents::WallClock clock;
   std::vector<std::unique_ptr<FakeNode>> nodes;
@@ -80,8 +114,10 @@ RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> 
     nodes.push_back(std::make_unique<FakeNode>(bus, clock, static_cast<int>(i + 1), 0.4, answers[i]));
   }
   std::atomic<bool> done{false};
-  SimulatorAgent simulator(bus, clock, scenario, std::move(renderer), [&] { done = true; });
+  FrameRecorder recorder(bus, clock, static_cast<int>(scenario.robots.size()));
+  SimulatorAgent simulator(bus, clock, scenario, std::move(renderer), [&] { done = true; }, options);
   bus.Start();
+  if (record_frames) recorder.Start();
   for (auto& node : nodes) node->Start();
   simulator.Start();
   EXPECT_TRUE(WaitFor([&] { return done.load(); }, timeout_s));
@@ -91,10 +127,18 @@ RunResult RunScenario(const config::ScenarioConfig& scenario, std::vector<bool> 
   for (auto& node : nodes) {
     EXPECT_TRUE(WaitFor([&] { return node->truths().count(last_tick) == 1; }, timeout_s));
   }
+  if (record_frames) {  // every frame rendered (ticks 0 .. last − 1) and not withheld
+    const SimulatorStats stats = simulator.stats();
+    size_t expected = static_cast<size_t>(stats.ticks) * scenario.robots.size();
+    for (uint64_t w : stats.withheld_frames) expected -= static_cast<size_t>(w);
+    EXPECT_TRUE(WaitFor([&] { return recorder.frames().size() >= expected; }, timeout_s));
+  }
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   simulator.Stop();
   RunResult run;
   run.stats = simulator.stats();
+  recorder.Stop();
+  run.frames = recorder.frames();
   for (auto& node : nodes) {
     node->Stop();
     run.truths.push_back(node->truths());
@@ -193,6 +237,46 @@ TEST(SimulatorAgent, PoseTruthSaysWhatWasDoneToEachFrame) {
   }
   EXPECT_EQ(+omniform_msgs::pose_truth_t::FRAME_NONE, run.truths[0].at(30).frame_corruption);
   EXPECT_EQ(10u, run.stats.withheld_frames[1]);
+}
+
+TEST(SimulatorAgent, FramesRenderedInParallelAreTheSerialOnesToTheByte) {
+  // Three robots seeing each other, robot 2's frames dropped at random (the
+  // draws must not depend on which thread renders what; robot 2 sends no
+  // command, so that no other draw interleaves with them).
+  config::ScenarioConfig scenario = Scenario(3, config::TimeMode::kLockstep, 0.5);
+  scenario.run.seed = 11;
+  config::FaultConfig drop;
+  drop.type = config::FaultType::kDrop;
+  drop.robot = 2;
+  drop.start = 0.0;
+  drop.end = 10.0;
+  drop.probability = 0.5;
+  scenario.faults.push_back(drop);
+  std::map<std::pair<int, int64_t>, std::vector<uint8_t>> frames[2];
+  std::vector<uint64_t> withheld[2];
+  for (int threads : {1, 2}) {
+    OmniRenderer renderer(scenario);
+    const RunResult run = RunScenario(
+        scenario, {true, false, true}, 120,
+        [&renderer](int robot, const SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
+          return FrameCorruptionCode(renderer.Render(robot, world, world.steps(), frame).corruption);
+        },
+        SimulatorOptions{threads}, /*record_frames=*/true);
+    ASSERT_EQ(10, run.stats.ticks);
+    frames[threads - 1] = run.frames;
+    withheld[threads - 1] = run.stats.withheld_frames;
+  }
+  EXPECT_EQ(withheld[0], withheld[1]);
+  EXPECT_GT(withheld[0][1], 0u);
+  // Every frame not withheld arrived: ticks 0..9 render (the last tick ends
+  // the run), 3 robots, minus robot 2's withheld ones (the renderer drops
+  // some too: those are published empty).
+  EXPECT_EQ(30u - withheld[0][1], frames[0].size());
+  ASSERT_EQ(frames[0].size(), frames[1].size());
+  for (const auto& [key, data] : frames[0]) {
+    ASSERT_EQ(1u, frames[1].count(key)) << "robot " << key.first << " tick " << key.second;
+    EXPECT_TRUE(data == frames[1].at(key)) << "robot " << key.first << " tick " << key.second;
+  }
 }
 
 TEST(SimulatorAgent, FastModeRunsWithoutWaiting) {

@@ -24,15 +24,29 @@
 // Output YUYV (4:2:2, Y0 U Y1 V) by default, or BGR.
 //
 // Deterministic: the same world, robot, tick and seed give the same bytes.
-// The expensive per-pixel geometry (each pixel's ray, where it meets the
-// floor, which pixels show the robot's own body) is computed once per robot;
-// each object is tested only on the pixels of its projected bounding box.
+//
+// Cost (issue 4: a published frame must be cheap): the camera is rigid on
+// the truck and the floor is a plane a fixed height below it, so each
+// pixel's ray, where it meets the floor in the body frame, and which pixels
+// show the robot's own body are constants, computed once per robot; a frame
+// is a rigid transform and a texture lookup per floor pixel. The pixels are
+// also indexed by azimuth and elevation, so that each surface is tested,
+// with the exact ray test, only on the pixels whose rays can meet it. Noise
+// and snow come from tables drawn once, read at a per-frame seeded offset;
+// brightness, noise and YUYV packing are one pass. Render may be called
+// concurrently for different robots (each robot's buffers are its own),
+// never twice at once for the same robot.
+//
+// The reference (RendererOptions::exhaustive) lifts every pixel, meets the
+// floor and every surface with the same functions, and keeps the nearest:
+// the fast renderer equals it to the byte.
 // Units: metres, radians, pixels.
 
 #include <opencv2/core.hpp>
 
 #include <cstdint>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -83,13 +97,19 @@ class OmniRenderer {
   struct Camera;
   struct Scene;
   Scene BuildScene(int robot, const SimWorld& world) const;
-  void Shade(const Camera& camera, const Scene& scene, cv::Mat* yuv) const;
-  void ShadeExhaustive(const Camera& camera, const Scene& scene, cv::Mat* yuv) const;
+  /// The clean image of `scene` into the camera's Y, U, V planes.
+  void Draw(Camera& camera, const Scene& scene) const;
+  void Shade(Camera& camera, const Scene& scene) const;
+  void ShadeExhaustive(Camera& camera, const Scene& scene) const;
+  void Corrupt(Corruption corruption, std::mt19937_64& rng, Camera& camera) const;
 
   config::ScenarioConfig scenario_;
   RendererOptions options_;
   std::vector<std::unique_ptr<Camera>> cameras_;  // per robot
-  std::vector<int8_t> noise_;                     // N(0, pixel_noise), tiled over the frame
+  struct StaticSurfaces;
+  std::unique_ptr<StaticSurfaces> obstacles_;     // the static obstacles, world frame, built once
+  std::vector<int8_t> noise_;                     // N(0, pixel_noise), read at a per-frame offset
+  std::vector<uint8_t> snow_;                     // uniform bytes, read at per-frame offsets
 };
 
 }  // namespace omniform::sim

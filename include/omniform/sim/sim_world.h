@@ -5,9 +5,9 @@
 //
 // Top-down, no gravity along z in Box2D's plane; "ground" effects are
 // modelled: each truck is a box of length × width whose centre (x, y) is the
-// pose point of eq. 1. Every physics step its drive:
+// pose point of eq. 1. Every physics step its drive (sim::TruckDrive):
 //  - turns the held command (v_c, ω_c) into a speed target and a steering
-//    curvature with controllers::CarLikeTruck (|φ| ≤ φ_max, so a minimum
+//    curvature as controllers::CarLikeTruck does (|φ| ≤ φ_max, so a minimum
 //    turning radius; first-order speed response with time constant τ and
 //    acceleration limit; a car cannot turn on the spot);
 //  - applies the impulse that gives the body that forward speed and the
@@ -15,6 +15,8 @@
 //    m · a_max (a blocked truck pushes with that force, it does not tunnel);
 //  - removes the sideways velocity with an impulse bounded by tyre friction
 //    μ_tyre m g (no sideways sliding in normal driving).
+// A stopped truck (command (0, 0)) that Box2D has put to sleep gets no
+// impulse and costs nothing until a command or a contact wakes it.
 // The pose point is idealized as the point without lateral slip (on a real
 // car it is the rear axle; here it is the chassis centre: the chassis sits
 // L/2 further back along the path than on the truck, nothing else changes).
@@ -24,6 +26,18 @@
 // Deterministic: the same config gives the same trajectory to the bit (Box2D
 // is deterministic for the same inputs in the same order; this class adds no
 // randomness). Time is counted in whole physics steps.
+//
+// Physics step (run.physics_step_s): 2 ms by default. Every property the
+// tests check (speed lag, turning radius, slip, walls, box pushing) holds
+// from 2 ms to 10 ms; a large swarm (hundreds of trucks, where Box2D's
+// per-body cost rules) should take 5–10 ms: still 5–10 steps per 50 ms
+// control period, and 2.5–5× less work than at 2 ms.
+//
+// Box2D 2.4.1 times each island of each step with two clock reads or more
+// for its b2Profile (b2_island.cpp); with one island per free truck that was
+// the larger part of a step. sim_world.cc therefore defines b2Timer as a
+// no-op for the whole process (the packaged libbox2d calls it through its
+// PLT): b2World::GetProfile() reads zeros, nothing else changes.
 // Units: metres, seconds, radians, kilograms; world frame as in the config.
 
 #include <box2d/box2d.h>
@@ -35,6 +49,7 @@
 #include "omniform/config/scenario_config.h"
 #include "omniform/controllers/controller_types.h"
 #include "omniform/controllers/truck_limits.h"
+#include "omniform/sim/truck_drive.h"
 
 namespace omniform::sim {
 
@@ -63,8 +78,8 @@ struct ObjectState {
 class SimWorld {
  public:
   /// Tyre friction coefficient that bounds the sideways (and turning) impulse.
-  static constexpr double kTyreFriction = 1.0;
-  static constexpr double kGravity = 9.81;  ///< [m/s²]
+  static constexpr double kTyreFriction = TruckDrive::kTyreFriction;
+  static constexpr double kGravity = TruckDrive::kGravity;  ///< [m/s²]
 
   /// Builds the world of `scenario` (robots at their start poses, obstacles,
   /// objects). Throws std::invalid_argument for geometry Box2D cannot take.
@@ -101,7 +116,7 @@ class SimWorld {
   struct ObjectBody;
   class ContactRecorder;
 
-  void Drive(TruckBody& truck, double dt);
+  void Drive(TruckBody& truck);
   void PhysicsStep();
 
   std::unique_ptr<b2World> world_;

@@ -24,6 +24,13 @@
 // is not waited for in lockstep.
 // The run ends when simulated time reaches duration: a last SIM.CLOCK with
 // running = false, then `on_finished` (on the agent's thread).
+// Frames: the robots' frames of a tick are rendered in parallel by a small
+// fixed pool (SimulatorOptions::render_threads, the agent's thread among
+// them), so the FrameRenderer is called concurrently for different robots,
+// never twice at once for one robot (OmniRenderer::Render allows exactly
+// that). Which thread renders which robot does not change a byte: a frame
+// depends on the robot, the world and the tick only, and the fault draws
+// that withhold frames are made beforehand, in robot order.
 
 #include <cstdint>
 #include <deque>
@@ -36,6 +43,7 @@
 #include "omniform/agents/teammate_liveness.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/messages/messages.h"
+#include "omniform/sim/parallel_for.h"
 #include "omniform/sim/sim_world.h"
 
 namespace omniform::sim {
@@ -43,7 +51,8 @@ namespace omniform::sim {
 /// Fills the frame robot `robot` sees at the world's current state (issue 4
 /// item 3) and returns what was done to it, a pose_truth_t FRAME_* value
 /// (FRAME_CLEAN, FRAME_TEARING, ...), published in that robot's POSE_TRUTH of
-/// the tick; frame.utime/robot/tick are set by the agent.
+/// the tick; frame.utime/robot/tick are set by the agent. Called
+/// concurrently for different robots (see SimulatorOptions).
 using FrameRenderer = std::function<int8_t(int robot, const SimWorld& world, omniform_msgs::frame_t* frame)>;
 
 struct SimulatorStats {
@@ -56,12 +65,22 @@ struct SimulatorStats {
   double real_time_factor = 0.0;
 };
 
+struct SimulatorOptions {
+  /// Threads rendering a tick's frames: the agent's own and render_threads − 1
+  /// helpers (2: the two cores of the target machine); 1 renders the robots
+  /// one after the other on the agent's thread, and a FrameRenderer that is
+  /// not safe to call concurrently for different robots needs that.
+  int render_threads = 2;
+};
+
 class SimulatorAgent final : public agents::LiveObject {
  public:
   /// `wall_clock` times the agent (deadlines, real time); simulated time is
-  /// the world's. Throws what SimWorld throws for a bad world.
+  /// the world's. Throws what SimWorld throws for a bad world, and
+  /// std::invalid_argument for render_threads < 1.
   SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock, const config::ScenarioConfig& scenario,
-                 FrameRenderer renderer = nullptr, std::function<void()> on_finished = nullptr);
+                 FrameRenderer renderer = nullptr, std::function<void()> on_finished = nullptr,
+                 SimulatorOptions options = {});
   ~SimulatorAgent() override;
 
   /// A copy of the counters (thread-safe).
@@ -88,6 +107,8 @@ class SimulatorAgent final : public agents::LiveObject {
   config::ScenarioConfig scenario_;
   SimWorld world_;
   FrameRenderer renderer_;
+  std::unique_ptr<ParallelFor> render_pool_;
+  std::vector<omniform_msgs::frame_t> frames_;  // a tick's frames, reused
   std::function<void()> on_finished_;
   int64_t period_us_;
   int64_t tick_ = 0;
