@@ -1,8 +1,8 @@
 # Thin mains over the libraries; every executable lands in the build root.
-add_library(omniform_cli STATIC cli/command_line.cc)
+add_library(omniform_cli STATIC cli/command_line.cc cli/robot_scenario.cc)
 target_include_directories(omniform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(omniform_cli PRIVATE ${OMNIFORM_WARNINGS})
-target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS})
+target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS} omniform::config)
 
 # formation_bench: one bench/<area>_bench.cc per library area, built in when
 # the area's library exists.

@@ -14,9 +14,11 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "cli/command_line.h"
+#include "cli/robot_scenario.h"
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
 #include "omniform/agents/process.h"
@@ -84,18 +86,9 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
 
-  config::ScenarioConfig scenario;
-  try {
-    scenario = config::LoadScenarioConfig(config_path);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cli::kExitBadInput;
-  }
-  if (robot < 1 || robot > static_cast<int>(scenario.robots.size())) {
-    std::fprintf(stderr, "formation_bridge: --robot %d: %s has robots 1..%zu\n", robot, config_path.c_str(),
-                 scenario.robots.size());
-    return cli::kExitBadInput;
-  }
+  const std::optional<config::ScenarioConfig> loaded = cli::LoadRobotScenario("formation_bridge", config_path, robot);
+  if (!loaded) return cli::kExitBadInput;
+  const config::ScenarioConfig& scenario = *loaded;
   config::BridgeConfig bridge = scenario.bridge;
   if (command_line.Has("video")) bridge.video.source = command_line.Get<std::string>("video");
   if (command_line.Has("serial")) bridge.serial.device = command_line.Get<std::string>("serial");

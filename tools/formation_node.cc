@@ -12,10 +12,12 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "cli/command_line.h"
+#include "cli/robot_scenario.h"
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
 #include "omniform/agents/log_recorder.h"
@@ -63,18 +65,9 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
 
-  config::ScenarioConfig scenario;
-  try {
-    scenario = config::LoadScenarioConfig(config_path);
-  } catch (const config::ConfigError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return cli::kExitBadInput;
-  }
-  if (robot < 1 || robot > static_cast<int>(scenario.robots.size())) {
-    std::fprintf(stderr, "formation_node: --robot %d: %s has robots 1..%zu\n", robot,
-                 config_path.c_str(), scenario.robots.size());
-    return cli::kExitBadInput;
-  }
+  const std::optional<config::ScenarioConfig> loaded = cli::LoadRobotScenario("formation_node", config_path, robot);
+  if (!loaded) return cli::kExitBadInput;
+  const config::ScenarioConfig& scenario = *loaded;
 
   std::unique_ptr<agents::Bus> bus;
   try {

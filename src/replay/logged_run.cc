@@ -85,7 +85,7 @@ class Indexer {
   void TakeOther(const LogEvent& event, int64_t index) {
     int robot = 0;
     std::string suffix;
-    if (!SplitRobotChannel(event.channel, &robot, &suffix)) return;
+    if (!messages::ParseRobotChannel(event.channel, &robot, &suffix)) return;
     if (suffix == messages::kHeartbeat) {
       omniform_msgs::heartbeat_t beat;
       if (!Decode(event, &beat) || beat.robot != robot) {

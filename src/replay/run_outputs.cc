@@ -20,20 +20,6 @@ void File(Map* map, const Key& key, Message&& message, RunOutputs* outputs) {
 
 }  // namespace
 
-bool SplitRobotChannel(const std::string& channel, int* robot, std::string* suffix) {
-  if (channel.size() < 4 || channel[0] != 'R') return false;
-  const size_t dot = channel.find('.');
-  if (dot == std::string::npos || dot < 2 || dot > 6) return false;
-  int value = 0;
-  for (size_t i = 1; i < dot; ++i) {
-    if (channel[i] < '0' || channel[i] > '9') return false;
-    value = value * 10 + (channel[i] - '0');
-  }
-  *robot = value;
-  *suffix = channel.substr(dot + 1);
-  return value >= 1;
-}
-
 bool RunOutputs::Take(const std::string& channel, const void* data, size_t size) {
   if (channel == messages::kTeamFormationChannel) {
     omniform_msgs::formation_t m;
@@ -47,7 +33,7 @@ bool RunOutputs::Take(const std::string& channel, const void* data, size_t size)
   }
   int robot = 0;
   std::string suffix;
-  if (!SplitRobotChannel(channel, &robot, &suffix)) return false;
+  if (!messages::ParseRobotChannel(channel, &robot, &suffix)) return false;
   const auto owned = [&](int32_t message_robot) {
     if (message_robot == robot) return true;
     ++rejected;

@@ -194,18 +194,4 @@ LogWalkSummary WalkLogEvents(const std::string& path, const std::function<void(c
   return summary;
 }
 
-bool ParseRobotChannel(const std::string& channel, int* robot, std::string* suffix) {
-  if (channel.size() < 4 || channel[0] != 'R') return false;
-  const size_t dot = channel.find('.');
-  if (dot == std::string::npos || dot < 2 || dot > 6) return false;
-  int value = 0;
-  for (size_t i = 1; i < dot; ++i) {
-    if (channel[i] < '0' || channel[i] > '9') return false;
-    value = value * 10 + (channel[i] - '0');
-  }
-  *robot = value;
-  *suffix = channel.substr(dot + 1);
-  return value >= 1;
-}
-
 }  // namespace omniform::report

@@ -31,6 +31,22 @@ inline std::string RobotChannel(int robot, const std::string& name) {
   return "R" + std::to_string(robot) + "." + name;
 }
 
+/// "R12.CMD" → robot 12, suffix "CMD": the inverse of RobotChannel. False
+/// for any other shape (no 'R', no digits, robot 0, no dot).
+inline bool ParseRobotChannel(const std::string& channel, int* robot, std::string* suffix) {
+  if (channel.size() < 4 || channel[0] != 'R') return false;
+  const size_t dot = channel.find('.');
+  if (dot == std::string::npos || dot < 2 || dot > 6) return false;
+  int value = 0;
+  for (size_t i = 1; i < dot; ++i) {
+    if (channel[i] < '0' || channel[i] > '9') return false;
+    value = value * 10 + (channel[i] - '0');
+  }
+  *robot = value;
+  *suffix = channel.substr(dot + 1);
+  return value >= 1;
+}
+
 // Per-robot channel suffixes.
 inline constexpr const char* kImage = "IMAGE";                    // frame_t
 inline constexpr const char* kDetections = "DETECTIONS";          // detections_t

@@ -42,7 +42,4 @@ struct RunOutputs {
   bool Take(const std::string& channel, const void* data, size_t size);
 };
 
-/// "R12.CMD" → robot 12, suffix "CMD"; false for a channel of another shape.
-bool SplitRobotChannel(const std::string& channel, int* robot, std::string* suffix);
-
 }  // namespace omniform::replay

@@ -18,6 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "omniform/messages/messages.h"
+
 namespace lcm {
 struct LogEvent;
 }
@@ -47,8 +49,6 @@ struct LogWalkSummary {
 /// opened; an empty or damaged file is not an error here (see the summary).
 LogWalkSummary WalkLogEvents(const std::string& path, const std::function<void(const lcm::LogEvent&)>& on_event);
 
-/// "R12.CMD" → robot 12, suffix "CMD". False for any other shape (no 'R', no
-/// digits, robot 0, no dot).
-bool ParseRobotChannel(const std::string& channel, int* robot, std::string* suffix);
+using messages::ParseRobotChannel;  ///< "R12.CMD" → robot 12, suffix "CMD" (messages.h)
 
 }  // namespace omniform::report
