@@ -31,14 +31,18 @@ ColorConfig ReadFloorColor(const ConfigNode& n) {
 }  // namespace
 
 std::vector<ColorConfig> DefaultFloorColors() {
-  // Tiles Y 150 and 120, grout Y 70, at gains 0.95..1.05 and ±4σ of noise:
-  // Y 58..166 (the top bound leaves room for JPEG overshoot); chroma 124..132
-  // (the tiles' and the 4:2:2 means at their borders), ±2.
+  // Tiles Y 150 and 120 (U/V 124/132 and 130/126), grout Y 70 (grey), at
+  // gains 0.95..1.05 and ±4σ of noise: Y 58..166 (the top bound leaves room
+  // for JPEG overshoot). The obstacles' sides (U 120, V 136) lie 4 units of
+  // chroma beyond the light tile, in the same direction: on that side the
+  // box stops 2 short of them (U >= 122, V <= 134), on the other it leaves
+  // the dark tile ±8 for JPEG's 4:2:0 chroma and ringing (U <= 138, V >= 118;
+  // the movable objects' U 108..110 and every collar are far outside).
   ColorConfig floor;
   floor.name = "floor";
   floor.y = {58, 172};
-  floor.u = {122, 134};
-  floor.v = {122, 134};
+  floor.u = {122, 138};
+  floor.v = {118, 134};
   floor.yuv = {120, 128, 128};
   return {floor};
 }

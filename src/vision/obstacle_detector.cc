@@ -16,6 +16,10 @@ constexpr double kPi = 3.14159265358979323846;
 // the range is at most 0.4 px in the image with the default camera, so no
 // pixel along the ray is skipped.
 constexpr double kTraceStep = 0.003;
+// Neighbouring rays' contacts are "alike" within this fraction of the
+// distance: along a face 1 m away seen at 80° from its normal the contact
+// moves 1 m · 0.5° · tan 80° / 1 m ≈ 5 % from one ray to the next.
+constexpr double kSupportTolerance = 0.15;
 
 }  // namespace
 
@@ -98,6 +102,8 @@ ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const Obstac
     ray.end = samples_.size();
   }
   ray_distances_.assign(rays_.size(), std::nullopt);
+  contacts_.resize(rays_.size());
+  supported_.assign(rays_.size(), 0);
 }
 
 double ObstacleDetector::FootprintClearance(const Eigen::Vector2d& point) const {
@@ -115,10 +121,35 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
   if (image.width != self_.camera.width || image.height != self_.camera.height) return FrameStatus::kWrongSize;
   if (CheckYuyv(image) != ImageStatus::kOk) return FrameStatus::kBadBuffer;
 
-  const double mask_squared = params_.teammate_mask_radius * params_.teammate_mask_radius;
+  // A teammate's image: the disc of teammate_mask_radius round its axis
+  // (its chassis' base), and the floor its truck and collar hide behind it —
+  // along the azimuths of that disc, out to where the collar's top edge
+  // meets the floor (the collar is drawn there in the image, and JPEG
+  // smears its colour round it).
+  const double mask = params_.teammate_mask_radius;
+  const double eye = self_.camera.mount_height;
+  const double collar_top = self_.collar.height + self_.collar.band_height / 2;
+  const double shadow_factor = collar_top < eye ? eye / (eye - collar_top) : 1e9;
+  shadows_.clear();
+  for (const Eigen::Vector2d& teammate : teammates) {
+    const double range = teammate.norm();
+    TeammateShadow shadow;
+    shadow.axis = teammate;
+    shadow.bearing = std::atan2(teammate.y(), teammate.x());
+    shadow.half_width = range > mask ? std::asin(mask / range) : kPi;
+    shadow.near = range - mask;
+    shadow.far = (range + mask) * shadow_factor;
+    shadows_.push_back(shadow);
+  }
   const auto near_teammate = [&](const Eigen::Vector2d& point) {
-    for (const Eigen::Vector2d& teammate : teammates) {
-      if ((point - teammate).squaredNorm() <= mask_squared) return true;
+    const double range = point.norm();
+    const double bearing = std::atan2(point.y(), point.x());
+    for (const TeammateShadow& shadow : shadows_) {
+      if ((point - shadow.axis).squaredNorm() <= mask * mask) return true;
+      if (range >= shadow.near && range <= shadow.far &&
+          std::abs(std::remainder(bearing - shadow.bearing, 2.0 * kPi)) <= shadow.half_width) {
+        return true;
+      }
     }
     return false;
   };
@@ -164,15 +195,35 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
           continue;
         }
       }
-      const double distance = contact.norm();
-      ray_distances_[r] = distance;
-      hidden_base = hidden_base || hidden;
-      least_clearance = std::min(least_clearance, FootprintClearance(contact));
-      if (distance < nearest) {
-        nearest = distance;
-        reading->nearest = contact;
-      }
+      ray_distances_[r] = contact.norm();
+      contacts_[r] = {contact, hidden};
       break;
+    }
+  }
+  // Angular support: a contact counts when a neighbouring ray has one at a
+  // like distance (an obstacle's base spans rays; a JPEG artefact that
+  // passes the run test is one ray wide). Unsupported contacts are dropped
+  // from RayDistances too.
+  const std::size_t n = rays_.size();
+  const auto like = [this](std::size_t r, std::size_t other) {
+    const double a = *ray_distances_[r];
+    return ray_distances_[other].has_value() &&
+           std::abs(*ray_distances_[other] - a) <= kSupportTolerance * std::max(a, *ray_distances_[other]);
+  };
+  for (std::size_t r = 0; r < n; ++r) {
+    supported_[r] = ray_distances_[r].has_value() && (like(r, (r + 1) % n) || like(r, (r + n - 1) % n));
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    if (!supported_[r]) {
+      ray_distances_[r] = std::nullopt;
+      continue;
+    }
+    const Contact& c = contacts_[r];
+    hidden_base = hidden_base || c.hidden;
+    least_clearance = std::min(least_clearance, FootprintClearance(c.point));
+    if (*ray_distances_[r] < nearest) {
+      nearest = *ray_distances_[r];
+      reading->nearest = c.point;
     }
   }
   if (std::isfinite(nearest)) {

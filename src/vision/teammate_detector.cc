@@ -1,5 +1,7 @@
 #include "omniform/vision/teammate_detector.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -27,9 +29,26 @@ double Agreement(double measured, double expected, double tolerance) {
 
 }  // namespace
 
+std::vector<config::ColorConfig> WidenTowardGrey(std::vector<config::ColorConfig> colors, int tolerance) {
+  constexpr int kGrey = 128;
+  for (config::ColorConfig& color : colors) {
+    for (std::array<int, 2>* interval : {&color.u, &color.v}) {
+      if ((*interval)[0] > kGrey) (*interval)[0] = std::max(kGrey, (*interval)[0] - tolerance);
+      if ((*interval)[1] < kGrey) (*interval)[1] = std::min(kGrey, (*interval)[1] + tolerance);
+    }
+  }
+  return colors;
+}
+
 TeammateDetector::TeammateDetector(const config::CameraParams& camera, const std::vector<config::ColorConfig>& colors,
                                    const std::vector<Teammate>& teammates, const TeammateDetectorParams& params)
-    : camera_(camera), segmenter_(colors), params_(params), extractor_(params.min_area_px) {
+    : camera_(camera),
+      segmenter_(WidenTowardGrey(colors, params.desaturation_tolerance)),
+      params_(params),
+      extractor_(params.min_area_px) {
+  if (params.desaturation_tolerance < 0 || params.desaturation_tolerance > 64) {
+    throw std::invalid_argument("TeammateDetector: desaturation_tolerance must be in [0, 64]");
+  }
   if (!(params.max_area_ratio > 1.0)) throw std::invalid_argument("TeammateDetector: max_area_ratio must be > 1");
   if (!(params.max_spread_ratio > 1.0)) throw std::invalid_argument("TeammateDetector: max_spread_ratio must be > 1");
   if (!(params.centroid_sigma_px > 0.0)) throw std::invalid_argument("TeammateDetector: centroid_sigma_px must be > 0");

@@ -18,6 +18,10 @@ if(TARGET omniform_sim)
   omniform_test(perception_agents_test SOURCES perception_agents_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS}
     LABELS threaded)
+  # JPEG frames (what udpm:// and a real camera deliver): the paper scenario's config is read.
+  omniform_test(jpeg_frames_test SOURCES jpeg_frames_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
+  target_compile_definitions(jpeg_frames_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   omniform_test(shared_perception_test SOURCES shared_perception_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS}
     LABELS threaded)

@@ -44,8 +44,8 @@ TEST(FloorConfig, DefaultIsTodaysFloor) {
   const config::ColorConfig expected = ObstacleDetectorParams{}.floor_colors.at(0);
   EXPECT_EQ(floor.name, expected.name);
   EXPECT_EQ(floor.y, (std::array<int, 2>{58, 172}));
-  EXPECT_EQ(floor.u, (std::array<int, 2>{122, 134}));
-  EXPECT_EQ(floor.v, (std::array<int, 2>{122, 134}));
+  EXPECT_EQ(floor.u, (std::array<int, 2>{122, 138}));
+  EXPECT_EQ(floor.v, (std::array<int, 2>{118, 134}));
   EXPECT_EQ(floor.y, expected.y);
   EXPECT_EQ(floor.u, expected.u);
   EXPECT_EQ(floor.v, expected.v);

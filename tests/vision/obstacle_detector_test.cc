@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "omniform/vision/catadioptric_camera.h"
 #include "omniform/vision/color_blob_extractor.h"
 #include "omniform/vision/teammate_detector.h"
 #include "vision/rendered_scene_util.h"
@@ -177,6 +178,44 @@ TEST(ObstacleDetector, TeammateIsNoObstacleWhenItsCollarIsSeen) {
   ASSERT_EQ(detector.Detect(testing::View(frame), {}, &unmasked), FrameStatus::kOk);
   ASSERT_TRUE(unmasked.valid);
   EXPECT_LT((unmasked.nearest - Eigen::Vector2d(1.1, 0.3)).norm(), 0.35) << "the nearer truck's chassis";
+}
+
+// Angular support: a streak one pixel wide along one ray (what a JPEG
+// artefact that passes the run test looks like) is no obstacle; the same
+// streak 7 px wide, seen by several neighbouring rays, is one, at its start.
+TEST(ObstacleDetector, OneRayWideStreakIsNoObstacleAWiderOneIs) {
+  config::ScenarioConfig scenario = Scenario({{0.07, 0.11, 0.3}});
+  scenario.sensing.corruption_fraction = 0.0;
+  sim::SimWorld world(scenario);
+  sim::OmniRenderer renderer(scenario, {false, true, false});
+  omniform_msgs::frame_t clean;
+  renderer.Render(1, world, 0, &clean);
+  const CatadioptricCamera camera(scenario.robots[0].camera);
+  ObstacleDetector detector(scenario.robots[0]);
+  const int ray = 61;  // azimuth 30.5°
+  const double azimuth = 2 * kPi * ray / detector.Params().num_rays;
+  for (const int half_width : {0, 3}) {
+    omniform_msgs::frame_t frame = clean;
+    for (double range = 1.0; range < 2.0; range += 0.002) {
+      const auto pixel = camera.Project({range * std::cos(azimuth), range * std::sin(azimuth), -0.4});
+      ASSERT_TRUE(pixel.has_value());
+      const Eigen::Vector2d across(-std::sin(azimuth), -std::cos(azimuth));  // image axes: u right, v down
+      for (int k = -half_width; k <= half_width; ++k) {
+        const Eigen::Vector2d p = *pixel + k * across;
+        const std::size_t at = 2 * (static_cast<std::size_t>(std::lround(p.y())) * 640 + static_cast<std::size_t>(std::lround(p.x())));
+        frame.data[at] = 30;  // black: no floor
+      }
+    }
+    ObstacleReading reading;
+    ASSERT_EQ(detector.Detect(testing::View(frame), {}, &reading), FrameStatus::kOk);
+    if (half_width == 0) {
+      EXPECT_FALSE(reading.valid) << "a one-pixel streak at " << reading.distance << " m";
+    } else {
+      ASSERT_TRUE(reading.valid);
+      EXPECT_NEAR(reading.distance, 1.0, 0.05);
+      EXPECT_NEAR(reading.direction, azimuth, 0.03);
+    }
+  }
 }
 
 TEST(ObstacleDetector, FrameOfTheWrongSizeOrBufferGivesANotValidReading) {

@@ -206,8 +206,12 @@ TEST(TeammateDetector, ExpectedFootprintMatchesTheDrawnCollars) {
   // pixel at each run end to chroma averaging and gain about half a pixel
   // all round to the fill's edge rule: a perimeter effect, larger for the
   // smaller far blobs).
+  // Segmented with the configured boxes themselves (no desaturation
+  // tolerance, which also takes in the pairs half collar, half floor).
   const CollarFootprintModel model(config::CameraParams{}, config::CollarParams{});
-  TeammateDetector detector(config::CameraParams{}, config::DefaultColors(), EightTeammates());
+  TeammateDetectorParams exact;
+  exact.desaturation_tolerance = 0;
+  TeammateDetector detector(config::CameraParams{}, config::DefaultColors(), EightTeammates(), exact);
   for (double range : {0.5, 0.8, 1.2, 2.0, 3.0}) {
     for (double bearing : {0.3, 2.0, -2.6}) {
       const auto bytes = Render({{5, range * std::cos(bearing), range * std::sin(bearing)}}, config::CameraParams{},
@@ -255,6 +259,40 @@ TEST(TeammateDetector, BlobsCutByTheImageBorderAreRefused) {
   detector.Detect(testing::View(bytes, kWidth, kHeight - 20), &detections);
   EXPECT_TRUE(detections.empty());
   EXPECT_EQ(detector.LastRejectedBlobs(), 1);
+}
+
+// The JPEG tolerance widens each U/V interval toward grey only: blue's U
+// [178, 218] to [170, 218], yellow's U [38, 78] to [38, 86], a V interval
+// round grey untouched; never past grey; and the default palette's boxes
+// stay disjoint (their gaps are 9-10), so no pixel is two teammates' colour.
+TEST(TeammateDetector, DesaturationToleranceWidensTowardGreyOnly) {
+  const std::vector<config::ColorConfig> palette = config::DefaultColors();
+  const std::vector<config::ColorConfig> widened = WidenTowardGrey(palette, 8);
+  ASSERT_EQ(widened.size(), palette.size());
+  const auto find = [&widened](const std::string& name) {
+    for (const config::ColorConfig& c : widened) {
+      if (c.name == name) return c;
+    }
+    return config::ColorConfig{};
+  };
+  EXPECT_EQ(find("blue").u, (std::array<int, 2>{170, 218}));
+  EXPECT_EQ(find("blue").v, (std::array<int, 2>{108, 148}));
+  EXPECT_EQ(find("yellow").u, (std::array<int, 2>{38, 86}));
+  EXPECT_EQ(find("violet").v, (std::array<int, 2>{149, 197}));
+  EXPECT_EQ(find("blue").y, (std::array<int, 2>{40, 220}));
+  EXPECT_EQ(WidenTowardGrey(palette, 60)[2].u[0], 128) << "not past grey";
+  for (std::size_t a = 0; a < widened.size(); ++a) {
+    for (std::size_t b = a + 1; b < widened.size(); ++b) {
+      const auto overlap = [](const std::array<int, 2>& p, const std::array<int, 2>& q) {
+        return p[0] <= q[1] && q[0] <= p[1];
+      };
+      EXPECT_FALSE(overlap(widened[a].u, widened[b].u) && overlap(widened[a].v, widened[b].v))
+          << widened[a].name << " and " << widened[b].name;
+    }
+  }
+  TeammateDetectorParams bad;
+  bad.desaturation_tolerance = -1;
+  EXPECT_THROW({ TeammateDetector d(config::CameraParams{}, palette, EightTeammates(), bad); }, std::invalid_argument);
 }
 
 TEST(TeammateDetector, RejectsUnknownAndSharedColours) {

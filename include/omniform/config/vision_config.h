@@ -14,7 +14,9 @@ namespace omniform::config {
 
 /// The simulator's floor as the renderer draws it (tiles Y 150 and 120 with
 /// chroma within 4 of grey, grout Y 70) under its ±5 % brightness and σ = 2
-/// noise: one YUV box, Y [58, 172], U and V [122, 134]. The obstacle
+/// noise, on raw and on JPEG frames: one YUV box, Y [58, 172], U [122, 138],
+/// V [118, 134] (2 short of the obstacles' sides, U 120 / V 136, on their
+/// side; room for JPEG's chroma errors on the other). The obstacle
 /// detector's default (vision::DefaultFloorColors returns this).
 std::vector<ColorConfig> DefaultFloorColors();
 

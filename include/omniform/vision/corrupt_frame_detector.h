@@ -38,7 +38,13 @@ namespace omniform::vision {
 struct CorruptFrameParams {
   int rim_margin_px = 4;               ///< [px] only pixels this far outside the circle are read (>= 0)
   int black_luma_max = 48;             ///< Y above this is picture (video black is 16) (0..255)
-  int black_chroma_max = 12;           ///< |U−128| + |V−128| above this is colour (0..255)
+  /// |U−128| + |V−128| above this is colour (0..255). 6: the band of a clean
+  /// frame is grey to the unit (0 pixels above 3, raw or JPEG), while colour
+  /// bleeding on a JPEG frame keeps only ≈ 10 of its ≥ 21 there — a black
+  /// pixel converted to BGR can only keep chroma that makes R, G or B
+  /// positive, the rest is clipped (the bled band then has 5-25 % of its
+  /// pixels above 6 and none above 12).
+  int black_chroma_max = 6;
   double max_picture_fraction = 0.005; ///< of the band's pixels, in [0, 1)
   int min_band_pixels = 1000;          ///< fewer band pixels than this: no reference (>= 1)
 };

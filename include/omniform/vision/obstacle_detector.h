@@ -18,7 +18,10 @@
 // min_floor_run consecutive floor samples (hysteresis, so that pixel noise
 // neither makes nor breaks one); its contact point is midway between the
 // last floor sample and the first obstacle sample (±½ pixel along the ray:
-// ±1.2 cm at 1 m with the default camera).
+// ±1.2 cm at 1 m with the default camera). A ray's contact counts only
+// when a neighbouring ray has one within 15 % of its distance (angular
+// support: a base spans rays — 0.05 m at 2.5 m is 2.3 of them — while a
+// JPEG artefact that passes the run test is one ray wide).
 //   Why not a bare edge image: this floor has edges of its own (tile grout
 // and the tiles' light/dark steps are edges as strong as an obstacle's base,
 // and in one image a grout line looks exactly like the base of a face), so
@@ -28,10 +31,18 @@
 // robot's own chassis (a box of the truck's footprint, body_height high)
 // and collar, plus body_margin_px. An obstacle already there hides its own
 // base: it is reported on the footprint's boundary along that ray.
-// Teammates: a run that starts within teammate_mask_radius of a teammate's
-// collar axis (the caller passes where its collar detector saw them) is the
-// teammate's chassis and collar, not an obstacle, and the search goes on
-// past it. A teammate whose collar is not seen is an obstacle.
+// Teammates: a run that starts within a teammate's image is the teammate's
+// chassis and collar, not an obstacle, and the search goes on past it. Its
+// image: the disc of teammate_mask_radius round its collar axis (the caller
+// passes where its collar detector saw them), and, along the azimuths of
+// that disc, the floor its truck and collar hide behind it — out to
+// (ρ + teammate_mask_radius) · eye / (eye − collar top), where its collar's
+// top edge meets the floor (teammates taken to wear a collar as high as this
+// robot's), since the collar is drawn there in the image and a JPEG frame
+// smears its saturated colour into the floor round it (4:2:0 chroma). So an
+// obstacle right behind a seen teammate is not reported while it is nearer
+// than that; the teammate, which is nearer, is what the robot keeps clear of.
+// A teammate whose collar is not seen is an obstacle.
 //
 // Collision detector (the rule): a collision is flagged when an obstacle
 // point lies within collision_margin of the truck's footprint rectangle, or
@@ -65,7 +76,14 @@ struct ObstacleDetectorParams {
   std::vector<config::ColorConfig> floor_colors = DefaultFloorColors();  ///< 1..8 YUV boxes
   double max_range = 2.5;             ///< [m] farthest floor point searched (> 0)
   int num_rays = 720;                 ///< azimuths searched (>= 8)
-  int min_obstacle_run = 3;           ///< non-floor samples in a row that make an obstacle (>= 1)
+  /// Non-floor samples in a row that make an obstacle (>= 1). 6 (one sample
+  /// a pixel: 9 cm at 1 m, 15 cm at 1.5 m): JPEG's ringing at tile edges
+  /// puts runs of up to 5 light-tile pixels just outside the floor box
+  /// (measured at quality 90), while an obstacle's side fills the ray from
+  /// its base on (a 0.3 m side seen from ρ spans the floor ranges ρ..4ρ).
+  /// The price: an obstacle whose base is within 6 samples of max_range is
+  /// not seen (beyond 2.3 m with the default camera).
+  int min_obstacle_run = 6;
   int min_floor_run = 3;              ///< floor samples in a row that end it (>= 1)
   double body_height = 0.15;          ///< [m] top of the robot's own chassis (< mount_height, >= 0)
   double body_margin_px = 2.5;        ///< [px] samples skipped past the own body's image (>= 0)
@@ -102,7 +120,8 @@ class ObstacleDetector {
   FrameStatus Detect(const ImageView& image, const std::vector<Eigen::Vector2d>& teammates, ObstacleReading* reading);
 
   /// Per azimuth of the last Detect (index k: azimuth 2πk / num_rays): the
-  /// distance [m] of that ray's obstacle contact, or nullopt (none within max_range).
+  /// distance [m] of that ray's obstacle contact, or nullopt (none within
+  /// max_range, or one without angular support).
   const std::vector<std::optional<double>>& RayDistances() const { return ray_distances_; }
   /// [m] where the floor is first seen along azimuth `ray` (the own body's edge).
   double FirstVisibleRange(int ray) const { return rays_.at(static_cast<std::size_t>(ray)).first_visible_range; }
@@ -121,6 +140,13 @@ class ObstacleDetector {
     std::size_t begin = 0, end = 0;    // its samples in samples_
   };
 
+  struct TeammateShadow {
+    Eigen::Vector2d axis{0, 0};  // [m] body frame
+    double bearing = 0.0;        // [rad] of the axis
+    double half_width = 0.0;     // [rad] the mask disc's angular half-width
+    double near = 0.0, far = 0.0;  // [m] ranges of the floor its image covers
+  };
+
   double FootprintClearance(const Eigen::Vector2d& point) const;
 
   config::RobotConfig self_;
@@ -129,6 +155,13 @@ class ObstacleDetector {
   std::vector<Ray> rays_;
   std::vector<Sample> samples_;
   std::vector<std::optional<double>> ray_distances_;
+  std::vector<TeammateShadow> shadows_;  // of the teammates of the current Detect
+  struct Contact {
+    Eigen::Vector2d point{0, 0};  // [m] body frame
+    bool hidden = false;          // the base is hidden by the own body
+  };
+  std::vector<Contact> contacts_;        // per ray, where ray_distances_ has a value
+  std::vector<std::uint8_t> supported_;  // per ray: a neighbour has a like contact
 };
 
 }  // namespace omniform::vision

@@ -39,6 +39,16 @@ struct Teammate {
 
 struct TeammateDetectorParams {
   int min_area_px = 8;             ///< [px] smaller blobs are noise (>= 1)
+  /// [grey levels] each colour's U and V intervals that lie wholly on one
+  /// side of grey (128) are extended this far toward it (never past it), for
+  /// the desaturation a collar's colour suffers on the way to a JPEG frame:
+  /// a paint outside the RGB gamut is clipped in the BGR conversion (the
+  /// simulator's blue, YUV 128/198/128, comes back with U ≈ 174-190) and 4:2:0
+  /// chroma and its quantization mix the band's colour with its surroundings.
+  /// 8 keeps the default palette's boxes (centres 49-50 apart, ±20) disjoint
+  /// and stays ≥ 30 from grey, far from the floor and the obstacles (≤ 22).
+  /// (0..64)
+  int desaturation_tolerance = 8;
   double max_area_ratio = 2.5;     ///< accepted measured/expected area in [1/r, r] (> 1)
   double max_spread_ratio = 2.0;   ///< same for the radial and tangential spreads (> 1)
   double centroid_sigma_px = 0.5;  ///< [px] centroid noise per axis (> 0)
@@ -59,8 +69,15 @@ struct Detection {
   double quality = 0.0;        ///< 0..1, agreement of the blob's shape with the expected footprint
 };
 
+/// `colors` with every U and V interval that lies wholly above grey (min >
+/// 128) lowered, or wholly below it (max < 128) raised, by `tolerance`, but
+/// not past 128; intervals that contain grey, and Y, are left alone.
+std::vector<config::ColorConfig> WidenTowardGrey(std::vector<config::ColorConfig> colors, int tolerance);
+
 class TeammateDetector {
  public:
+  /// `colors` are the palette's boxes as configured; the segmenter uses them
+  /// widened by params.desaturation_tolerance (WidenTowardGrey).
   /// Throws std::invalid_argument when a teammate's colour is not in
   /// `colors`, two teammates share a colour, or a parameter is out of range
   /// (and whatever the segmenter, camera and footprint model throw).
