@@ -35,12 +35,10 @@ std::string Node(int robot, const std::string& log_dir) {
          kUrl + "' --quiet 2>" + log_dir + "/node" + std::to_string(robot) + ".err";
 }
 
-// Raw frames, as in-process: on JPEG frames the obstacle detector still
-// reports false obstacles (a vision limit, not a transport one; see the note
-// of issue 5), and this test is about the distributed deployment.
+// Frames travel as over any udpm:// deployment: JPEG (formation_sim's default there).
 std::string Sim(double duration, const std::string& log) {
   return "timeout 300 " + kBin + "/formation_sim " + kConfig + " --duration " + std::to_string(duration) +
-         " --frames raw --lcm-url '" + kUrl + "' --log " + log;
+         " --lcm-url '" + kUrl + "' --log " + log;
 }
 
 TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
