@@ -129,7 +129,8 @@ TEST_F(PerceptionAgents, CorruptFramesAreRejectedAndCounted) {
     ++sent;
   }
   EXPECT_EQ(extractor_.counters().corrupt.load(), static_cast<uint64_t>(sent));
-  EXPECT_EQ(obstacles_.counters().corrupt.load(), static_cast<uint64_t>(sent));
+  // The detector works on its own thread; RoundTrip waited for the extractor only.
+  EXPECT_TRUE(WaitFor([&] { return obstacles_.counters().corrupt.load() == static_cast<uint64_t>(sent); }));
 }
 
 TEST_F(PerceptionAgents, BgrAndJpegFramesGiveTheSameTeammates) {
@@ -182,7 +183,7 @@ TEST_F(PerceptionAgents, UnreadableFramesGiveARejectedFrameNeverACrash) {
     ++sent;
   }
   EXPECT_EQ(extractor_.counters().malformed.load(), static_cast<uint64_t>(sent));
-  EXPECT_EQ(obstacles_.counters().malformed.load(), static_cast<uint64_t>(sent));
+  EXPECT_TRUE(WaitFor([&] { return obstacles_.counters().malformed.load() == static_cast<uint64_t>(sent); }));
   EXPECT_EQ(extractor_.handler_errors(), 0u);
   EXPECT_EQ(obstacles_.handler_errors(), 0u);
 }
