@@ -15,10 +15,7 @@ namespace {
 
 using testing::Scenario;
 
-struct Tally {
-  int frames = 0, rejected = 0;
-  double rate() const { return frames > 0 ? static_cast<double>(rejected) / frames : 0.0; }
-};
+using testing::Tally;
 
 // The bounds: >= 95 % of corrupted frames rejected, <= 2 % of clean
 // ones, each measured on >= 200 frames. The renderer's default options

@@ -156,10 +156,7 @@ TEST(JpegFrames, NoFalseObstacleWithinDeltaSafeNorCollisionOnThePaperScenario) {
               frames, false_obstacles, delta_safe, collisions, least);
 }
 
-struct Tally {
-  int frames = 0, rejected = 0;
-  double rate() const { return frames > 0 ? static_cast<double>(rejected) / frames : 0.0; }
-};
+using testing::Tally;
 
 // The raw frames' bounds (corrupt_frame_detector_test) on JPEG frames: >= 95 %
 // of the corrupted frames of every kind rejected, <= 2 % of the clean ones,

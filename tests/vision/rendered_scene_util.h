@@ -84,4 +84,10 @@ inline ImageView View(const omniform_msgs::frame_t& frame) {
   return {frame.data.data(), frame.data.size(), frame.width, frame.height, PixelFormat::kYuyv};
 }
 
+/// Frames judged and rejected, for the corrupt-frame bounds (raw and JPEG).
+struct Tally {
+  int frames = 0, rejected = 0;
+  double rate() const { return frames > 0 ? static_cast<double>(rejected) / frames : 0.0; }
+};
+
 }  // namespace omniform::vision::testing
