@@ -1,7 +1,7 @@
 # Camera model, YUV look-up-table segmentation, blobs, collar geometry,
 # obstacle/collision and corrupt-frame detectors, and the perception agents
 # (DESIGN.md, "Vision").
-omniform_library(vision
+omniform_library(vision HOT
   SOURCES
     image_view.cc
     yuv_lut_segmenter.cc

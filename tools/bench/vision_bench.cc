@@ -214,7 +214,10 @@ std::vector<Result> PerceptionBenchmark() {
     for (const auto& d : detections) axes.emplace_back(d.range * std::cos(d.bearing), d.range * std::sin(d.bearing));
     obstacles.Detect(v, axes, &reading);
   };
-  OpenCvPipeline peer(scenario.colors);
+  // The detector segments with the palette widened toward grey: the peer
+  // gets the same boxes, so that both must find the same blobs.
+  OpenCvPipeline peer(
+      vision::WidenTowardGrey(scenario.colors, vision::TeammateDetectorParams{}.desaturation_tolerance));
   cv::Mat luma(kHeight, kWidth, CV_8UC1), edges;
   const auto peer_once = [&](int i, std::vector<BlobKey>* keys) {
     const auto& f = frames[static_cast<std::size_t>(i) % frames.size()];
