@@ -1,6 +1,8 @@
 #include "omniform/agents/bus.h"
 
 #include <algorithm>
+#include <chrono>
+#include <shared_mutex>
 
 #include "omniform/messages/messages.h"
 
@@ -25,7 +27,8 @@ namespace {
 constexpr int kDispatchPollMs = 50;
 }  // namespace
 
-Bus::Bus(const std::string& lcm_url) : url_(lcm_url), lcm_(lcm_url) {
+Bus::Bus(const std::string& lcm_url, BusOptions options)
+    : url_(lcm_url), direct_(options.direct_in_process && lcm_url.rfind("memq://", 0) == 0), lcm_(lcm_url) {
   if (!lcm_.good()) {
     throw BusError("cannot open LCM with URL '" + lcm_url +
                    "' (expected memq://, udpm://GROUP:PORT?ttl=N or file://PATH?mode=r|w)");
@@ -58,6 +61,9 @@ void Bus::Stop() {
 }
 
 bool Bus::PublishRaw(const std::string& channel, const void* data, size_t size) {
+  if (direct_) {
+    return DeliverDirect(channel, 0, nullptr, static_cast<const uint8_t*>(data), size, nullptr);
+  }
   OMNIFORM_TSAN_RELEASE(&tsan_sync_);
   if (size > static_cast<size_t>(INT32_MAX) ||
       lcm_.publish(channel, data, static_cast<unsigned int>(size)) != 0) {
@@ -74,8 +80,14 @@ Bus::Channel& Bus::ChannelLocked(const std::string& pattern) {
   auto entry = std::make_unique<Channel>();
   entry->bus = this;
   entry->pattern = pattern;
+  try {
+    entry->regex = std::regex(pattern, std::regex::ECMAScript | std::regex::optimize);
+  } catch (const std::regex_error& e) {
+    throw BusError("'" + pattern + "' is not a valid channel regex: " + e.what());
+  }
   Channel* raw = entry.get();
   channels_.emplace(pattern, std::move(entry));
+  routes_.clear();
   // LCM subscriptions are never removed: an empty entry costs nothing, and
   // unsubscribing while the dispatch thread is inside handle() is not safe
   // in every LCM provider.
@@ -145,9 +157,12 @@ void Bus::DriveClock(SimulatedClock* clock) {
 }
 
 void Bus::OnClock(const lcm_recv_buf_t* buffer, const std::string& channel) {
+  AdvanceClock(buffer->data, buffer->data_size, channel);
+}
+
+void Bus::AdvanceClock(const void* data, size_t size, const std::string& channel) {
   omniform_msgs::sim_clock_t tick;
-  const messages::DecodeStatus status =
-      messages::GuardedDecode(buffer->data, buffer->data_size, &tick);
+  const messages::DecodeStatus status = messages::GuardedDecode(data, size, &tick);
   if (status != messages::DecodeStatus::kOk) {
     decode_counters_.Record(channel + " (clock)", status);
     return;
@@ -190,6 +205,102 @@ void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Cha
   if (burst_bytes_ >= kMaxBurstBytes) NotifyBurst();
 }
 
+bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::shared_ptr<const void>& typed,
+                        const uint8_t* bytes, size_t size, const Encoder& encode) {
+  // The bytes, made once and only when somebody needs them.
+  std::vector<uint8_t> encoded;
+  bool have_bytes = bytes != nullptr || !typed;
+  const auto need_bytes = [&]() -> bool {
+    if (have_bytes) return true;
+    if (!encode(&encoded)) return false;
+    bytes = encoded.data();
+    size = encoded.size();
+    have_bytes = true;
+    return true;
+  };
+  if (typed && !encode) return false;
+  if (size > static_cast<size_t>(INT32_MAX)) {
+    publish_failures_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  thread_local std::vector<std::shared_ptr<const Subscribers>> snapshots;
+  snapshots.clear();
+  {
+    std::lock_guard lock(mutex_);
+    auto route = routes_.find(channel);
+    if (route == routes_.end()) {
+      std::vector<Channel*> matches;
+      for (const auto& [pattern, entry] : channels_) {
+        if (std::regex_match(channel, entry->regex)) matches.push_back(entry.get());
+      }
+      route = routes_.emplace(channel, std::move(matches)).first;
+    }
+    for (Channel* entry : route->second) snapshots.push_back(entry->subscribers);
+  }
+  // A clock message advances the clock before anything later is posted, as
+  // on the dispatch thread.
+  if (driven_clock_ != nullptr && channel == messages::kSimClockChannel) {
+    if (!need_bytes()) {
+      publish_failures_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    std::unique_lock order(delivery_order_);
+    AdvanceClock(bytes, size, channel);
+  }
+  std::shared_lock order(delivery_order_);
+  std::shared_ptr<const void> raw_message;
+  for (const auto& snapshot : snapshots) {
+    if (!snapshot->raw_subscribers.empty()) {
+      if (!raw_message) {
+        if (!need_bytes()) {
+          publish_failures_.fetch_add(1, std::memory_order_relaxed);
+          return false;
+        }
+        auto raw = std::make_shared<RawMessage>();
+        raw->channel = channel;
+        raw->receive_utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                                 std::chrono::system_clock::now().time_since_epoch())
+                                 .count();
+        raw->bytes = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + size);
+        raw_message = std::move(raw);
+      }
+      for (const auto& subscriber : snapshot->raw_subscribers) PostNow(subscriber, raw_message);
+    }
+    for (const Decoder& decoder : snapshot->decoders) {
+      if (decoder.subscribers.empty()) continue;
+      messages::DecodeStatus status = messages::DecodeStatus::kOk;
+      std::shared_ptr<const void> message;
+      if (typed && decoder.hash == hash) {
+        message = typed;
+      } else {
+        if (!need_bytes()) {
+          publish_failures_.fetch_add(1, std::memory_order_relaxed);
+          return false;
+        }
+        message = decoder.decode(bytes, size, &status);
+      }
+      decode_counters_.Record(channel, status);
+      if (!message) continue;
+      for (const auto& subscriber : decoder.subscribers) PostNow(subscriber, message);
+    }
+  }
+  snapshots.clear();
+  published_.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+void Bus::PostNow(const std::shared_ptr<Subscriber>& subscriber, const std::shared_ptr<const void>& message) {
+  bool dropped = false;
+  subscriber->mailbox->Post(subscriber->id, [subscriber, message] { subscriber->deliver(message); },
+                            subscriber->max_queued, &dropped);
+  if (dropped) CountDrop(subscriber);
+}
+
+void Bus::CountDrop(const std::shared_ptr<Subscriber>& subscriber) {
+  dropped_.fetch_add(1, std::memory_order_relaxed);
+  subscriber->dropped->fetch_add(1, std::memory_order_relaxed);
+}
+
 void Bus::Post(const std::shared_ptr<Subscriber>& subscriber,
                const std::shared_ptr<const void>& message) {
   bool dropped = false;
@@ -206,10 +317,7 @@ void Bus::Post(const std::shared_ptr<Subscriber>& subscriber,
       to_notify_.push_back(subscriber->mailbox);
     }
   }
-  if (dropped) {
-    dropped_.fetch_add(1, std::memory_order_relaxed);
-    subscriber->dropped->fetch_add(1, std::memory_order_relaxed);
-  }
+  if (dropped) CountDrop(subscriber);
 }
 
 uint64_t Bus::dropped(SubscriptionId id) const {

@@ -28,7 +28,13 @@ void ReportAgentError(const std::string& line) {
 }
 
 LiveObject::LiveObject(std::string name, Bus& bus, Clock& clock)
-    : name_(std::move(name)), bus_(bus), clock_(clock) {}
+    : name_(std::move(name)), bus_(bus), clock_(clock) {
+  if (clock_.IsSimulated()) {
+    // Simulated time: a message posted before a timer fell due is handled
+    // before the timer fires (RunTimers), whatever this thread's backlog.
+    mailbox_->StampWith([&clock] { return clock.NowMicros(); });
+  }
+}
 
 LiveObject::~LiveObject() { Stop(); }
 
@@ -109,7 +115,16 @@ void LiveObject::RunGuarded(const char* what, const std::function<void()>& work)
 }
 
 void LiveObject::RunTimers() {
-  const int64_t now = clock_.NowMicros();
+  int64_t now = clock_.NowMicros();
+  if (clock_.IsSimulated()) {
+    // Events in the order of simulated time: a timer due at D waits for the
+    // messages posted before D (stamped < D) that are still queued; those
+    // posted at D or later come after it. Without this, a thread that fell
+    // behind would fire a timer before messages that came first (a team
+    // localizer solving a tick without a detection already in its mailbox),
+    // and a run would depend on the machine's load.
+    if (const std::optional<int64_t> next = mailbox_->FrontStamp()) now = std::min(now, *next);
+  }
   std::vector<TimerId> due;
   for (const auto& [id, timer] : timers_) {
     if (timer.due_us <= now) due.push_back(id);

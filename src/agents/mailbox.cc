@@ -42,11 +42,22 @@ Mailbox::QuietPost Mailbox::PostQuietly(uint64_t source, std::function<void()> r
       }
       ++queued;
     }
-    items_.push_back(Item{source, std::move(run)});
+    items_.push_back(Item{source, std::move(run), stamp_ ? stamp_() : 0});
     sleeping = waiting_ > 0;
   }
   if (dropped_oldest != nullptr) *dropped_oldest = dropped;
   return sleeping ? QuietPost::kQueuedWaiterAsleep : QuietPost::kQueued;
+}
+
+void Mailbox::StampWith(std::function<int64_t()> now) {
+  std::lock_guard lock(mutex_);
+  stamp_ = std::move(now);
+}
+
+std::optional<int64_t> Mailbox::FrontStamp() const {
+  std::lock_guard lock(mutex_);
+  if (items_.empty()) return std::nullopt;
+  return items_.front().stamp;
 }
 
 void Mailbox::Wake() {

@@ -181,17 +181,16 @@ void SimulatorAgent::PublishTick() {
   clock.real_time_factor = stats().real_time_factor;
   clock.running = running;
   Publish(messages::kSimClockChannel, clock);
-  // Frames are rendered first so that each robot's POSE_TRUTH of the tick can
-  // say what was done to its frame; they are published after it.
+  // Each robot's frame is published as soon as it is drawn, from the pool
+  // thread that drew it, after the robot's POSE_TRUTH of the tick (which
+  // says what was done to the frame): its perception starts while the
+  // others' frames are still being drawn.
   const size_t n = static_cast<size_t>(world_.robot_count());
   std::vector<int8_t> frame_corruption(n, static_cast<int8_t>(omniform_msgs::pose_truth_t::FRAME_NONE));
-  // The frames' buffers are kept from tick to tick: no 614 KB allocation
-  // and clearing per frame.
-  std::vector<omniform_msgs::frame_t>& frames = frames_;
-  frames.resize(renderer_ && running ? n : 0);
-  std::vector<int> rendered;  // robot indices whose frame is not withheld
+  frames_.resize(n);
+  std::vector<int> rendered;  // robot indices whose frame is drawn and not withheld
   const double t = world_.time();
-  for (size_t i = 0; i < frames.size(); ++i) {
+  for (size_t i = 0; renderer_ && running && i < n; ++i) {
     const int r = static_cast<int>(i + 1);
     const config::FaultConfig* fault = nullptr;
     if (FaultActive(config::FaultType::kKillLink, r, t) ||
@@ -203,18 +202,25 @@ void SimulatorAgent::PublishTick() {
     }
     rendered.push_back(static_cast<int>(i));
   }
+  std::vector<std::shared_ptr<omniform_msgs::frame_t>> frames(n);
+  for (int i : rendered) frames[static_cast<size_t>(i)] = FreeFrame(static_cast<size_t>(i));
   render_pool_->Run(static_cast<int>(rendered.size()), [&](int k) {
     const auto i = static_cast<size_t>(rendered[static_cast<size_t>(k)]);
-    frame_corruption[i] = renderer_(static_cast<int>(i + 1), world_, &frames[i]);
-    frames[i].utime = utime;
-    frames[i].robot = static_cast<int>(i + 1);
-    frames[i].tick = tick_;
+    const int r = static_cast<int>(i + 1);
+    omniform_msgs::frame_t& frame = *frames[i];
+    frame_corruption[i] = renderer_(r, world_, &frame);
+    frame.utime = utime;
+    frame.robot = r;
+    frame.tick = tick_;
+    PublishRobotTruth(r, utime, frame_corruption[i]);
+    if (frame_corruption[i] != omniform_msgs::pose_truth_t::FRAME_NONE) {
+      Publish(messages::RobotChannel(r, messages::kImage), std::shared_ptr<const omniform_msgs::frame_t>(frames[i]));
+    }
   });
-  PublishTruth(utime, frame_corruption);
-  for (size_t i = 0; i < frames.size(); ++i) {
-    if (frame_corruption[i] == omniform_msgs::pose_truth_t::FRAME_NONE) continue;
-    Publish(messages::RobotChannel(static_cast<int>(i + 1), messages::kImage), frames[i]);
+  for (size_t i = 0; i < n; ++i) {
+    if (!frames[i]) PublishRobotTruth(static_cast<int>(i + 1), utime, frame_corruption[i]);
   }
+  PublishObjectTruth(utime);
   published_at_wall_us_ = NowMicros();
   if (!running) {
     finished_.store(true);
@@ -222,22 +228,35 @@ void SimulatorAgent::PublishTick() {
   }
 }
 
-void SimulatorAgent::PublishTruth(int64_t utime, const std::vector<int8_t>& frame_corruption) {
-  for (int r = 1; r <= world_.robot_count(); ++r) {
-    const TruckState truck = world_.Truck(r);
-    omniform_msgs::pose_truth_t truth{};
-    truth.utime = utime;
-    truth.robot = r;
-    truth.tick = tick_;
-    truth.x = truck.pose.x;
-    truth.y = truck.pose.y;
-    truth.theta = truck.pose.theta;
-    truth.v = truck.speed;
-    truth.omega = truck.angular_velocity;
-    truth.in_contact = truck.in_contact;
-    truth.frame_corruption = frame_corruption[static_cast<size_t>(r - 1)];
-    Publish(messages::RobotChannel(r, messages::kPoseTruth), truth);
+std::shared_ptr<omniform_msgs::frame_t> SimulatorAgent::FreeFrame(size_t index) {
+  constexpr size_t kFramesPerRobot = 4;
+  std::vector<std::shared_ptr<omniform_msgs::frame_t>>& kept = frames_[index];
+  for (const auto& frame : kept) {
+    // Only this agent holds it: no subscriber can take a new reference.
+    if (frame.use_count() == 1) return frame;
   }
+  auto frame = std::make_shared<omniform_msgs::frame_t>();
+  if (kept.size() < kFramesPerRobot) kept.push_back(frame);
+  return frame;
+}
+
+void SimulatorAgent::PublishRobotTruth(int r, int64_t utime, int8_t frame_corruption) {
+  const TruckState truck = world_.Truck(r);
+  omniform_msgs::pose_truth_t truth{};
+  truth.utime = utime;
+  truth.robot = r;
+  truth.tick = tick_;
+  truth.x = truck.pose.x;
+  truth.y = truck.pose.y;
+  truth.theta = truck.pose.theta;
+  truth.v = truck.speed;
+  truth.omega = truck.angular_velocity;
+  truth.in_contact = truck.in_contact;
+  truth.frame_corruption = frame_corruption;
+  Publish(messages::RobotChannel(r, messages::kPoseTruth), truth);
+}
+
+void SimulatorAgent::PublishObjectTruth(int64_t utime) {
   for (int k = 0; k < world_.object_count(); ++k) {
     const ObjectState object = world_.Object(k);
     omniform_msgs::object_truth_t truth{};

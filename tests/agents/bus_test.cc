@@ -37,6 +37,14 @@ class Drainer {
   std::thread thread_;
 };
 
+// Every behaviour holds for both in-process paths: direct delivery (the
+// default for memq://) and through LCM's memq provider and the dispatch
+// thread (as udpm:// delivers).
+class BusTest : public ::testing::TestWithParam<bool> {
+ protected:
+  static BusOptions Options() { return BusOptions{GetParam()}; }
+};
+
 TEST(Bus, RejectsAnUnknownUrlWithAClearError) {
   try {
     Bus bus("nonsense://here");
@@ -46,8 +54,8 @@ TEST(Bus, RejectsAnUnknownUrlWithAClearError) {
   }
 }
 
-TEST(Bus, PreservesPerChannelOrder) {
-  Bus bus("memq://");
+TEST_P(BusTest, PreservesPerChannelOrder) {
+  Bus bus("memq://", Options());
   Drainer drainer;
   std::mutex mutex;
   std::vector<int64_t> a, b;
@@ -76,8 +84,8 @@ TEST(Bus, PreservesPerChannelOrder) {
   }
 }
 
-TEST(Bus, DecodesOnceForEverySubscriberOfAType) {
-  Bus bus("memq://");
+TEST_P(BusTest, DecodesOnceForEverySubscriberOfAType) {
+  Bus bus("memq://", Options());
   Drainer first, second;
   std::atomic<const command_t*> seen_first{nullptr}, seen_second{nullptr};
   std::atomic<int> frames{0};
@@ -101,8 +109,8 @@ TEST(Bus, DecodesOnceForEverySubscriberOfAType) {
 // array alone when its count is 0, so without a reset an empty frame (the
 // renderer's "dropped" one) would arrive with the previous frame's pixels,
 // and detections with none would carry the last ones.
-TEST(Bus, ARecycledMessageCarriesNothingOfThePreviousOne) {
-  Bus bus("memq://");
+TEST_P(BusTest, ARecycledMessageCarriesNothingOfThePreviousOne) {
+  Bus bus("memq://", Options());
   Drainer drainer;
   std::mutex mutex;
   std::vector<std::pair<int32_t, size_t>> frames;  // (size, data.size()) as delivered
@@ -136,8 +144,8 @@ TEST(Bus, ARecycledMessageCarriesNothingOfThePreviousOne) {
   for (const auto& [count, stored] : detections) EXPECT_EQ(static_cast<size_t>(count), stored);
 }
 
-TEST(Bus, CountsAndDropsMalformedBytesPerChannel) {
-  Bus bus("memq://");
+TEST_P(BusTest, CountsAndDropsMalformedBytesPerChannel) {
+  Bus bus("memq://", Options());
   Drainer drainer;
   std::atomic<int> delivered{0};
   bus.Subscribe<command_t>("R1.CMD", drainer.mailbox, [&](const command_t&) { ++delivered; });
@@ -155,8 +163,8 @@ TEST(Bus, CountsAndDropsMalformedBytesPerChannel) {
   EXPECT_EQ(1u, counts.by_status[static_cast<size_t>(messages::DecodeStatus::kWrongFingerprint)]);
 }
 
-TEST(Bus, BoundedSubscriptionKeepsTheNewest) {
-  Bus bus("memq://");
+TEST_P(BusTest, BoundedSubscriptionKeepsTheNewest) {
+  Bus bus("memq://", Options());
   auto mailbox = std::make_shared<Mailbox>();  // nobody drains it until the end
   std::vector<int64_t> got;
   bus.Subscribe<command_t>("R1.IMAGE", mailbox, [&](const command_t& c) { got.push_back(c.seq); },
@@ -171,8 +179,8 @@ TEST(Bus, BoundedSubscriptionKeepsTheNewest) {
   EXPECT_EQ((std::vector<int64_t>{8, 9}), got);
 }
 
-TEST(Bus, RawSubscriptionSeesEveryChannelUndecoded) {
-  Bus bus("memq://");
+TEST_P(BusTest, RawSubscriptionSeesEveryChannelUndecoded) {
+  Bus bus("memq://", Options());
   Drainer drainer;
   std::mutex mutex;
   std::vector<std::string> channels;
@@ -195,8 +203,8 @@ TEST(Bus, RawSubscriptionSeesEveryChannelUndecoded) {
   EXPECT_EQ(3u, last_size);
 }
 
-TEST(Bus, UnsubscribedHandlersGetNothingNew) {
-  Bus bus("memq://");
+TEST_P(BusTest, UnsubscribedHandlersGetNothingNew) {
+  Bus bus("memq://", Options());
   Drainer drainer;
   std::atomic<int> delivered{0};
   const auto id = bus.Subscribe<command_t>("X", drainer.mailbox, [&](const command_t&) { ++delivered; });
@@ -210,8 +218,8 @@ TEST(Bus, UnsubscribedHandlersGetNothingNew) {
   EXPECT_EQ(1, delivered.load());
 }
 
-TEST(Bus, SimClockMessagesDriveTheSimulatedClock) {
-  Bus bus("memq://");
+TEST_P(BusTest, SimClockMessagesDriveTheSimulatedClock) {
+  Bus bus("memq://", Options());
   SimulatedClock clock;
   bus.DriveClock(&clock);
   bus.Start();
@@ -230,14 +238,60 @@ TEST(Bus, SimClockMessagesDriveTheSimulatedClock) {
   EXPECT_EQ(1u, bus.decode_counters().Get("SIM.CLOCK (clock)").rejected());
 }
 
-TEST(Bus, StopsPromptly) {
-  Bus bus("memq://");
+TEST_P(BusTest, StopsPromptly) {
+  Bus bus("memq://", Options());
   bus.Start();
   const auto start = std::chrono::steady_clock::now();
   bus.Stop();
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(500));
   bus.Stop();  // idempotent
 }
+
+// A message the publisher hands over whole reaches in-process subscribers
+// as that object (no copy of a camera frame); through LCM as an equal copy.
+// The log's raw bytes are its encoding either way.
+TEST_P(BusTest, ASharedMessageIsDeliveredAsItselfInProcess) {
+  Bus bus("memq://", Options());
+  Drainer drainer;
+  std::atomic<const omniform_msgs::frame_t*> seen{nullptr};
+  std::atomic<size_t> seen_bytes{0};
+  std::shared_ptr<const std::vector<uint8_t>> raw_bytes;
+  std::mutex mutex;
+  bus.Subscribe<omniform_msgs::frame_t>("R1.IMAGE", drainer.mailbox, [&](const omniform_msgs::frame_t& f) {
+    seen_bytes = f.data.size();
+    seen = &f;
+  });
+  bus.SubscribeRaw("R1.IMAGE", drainer.mailbox, [&](const RawMessage& m) {
+    std::lock_guard lock(mutex);
+    raw_bytes = m.bytes;
+  });
+  bus.Start();
+  auto frame = std::make_shared<omniform_msgs::frame_t>();
+  frame->width = 4;
+  frame->height = 2;
+  frame->format = omniform_msgs::frame_t::FORMAT_YUYV;
+  frame->data.assign(16, 9);
+  frame->size = 16;
+  ASSERT_TRUE(bus.Publish("R1.IMAGE", std::shared_ptr<const omniform_msgs::frame_t>(frame)));
+  ASSERT_TRUE(WaitFor([&] {
+    std::lock_guard lock(mutex);
+    return seen.load() != nullptr && raw_bytes != nullptr;
+  }));
+  EXPECT_EQ(16u, seen_bytes.load());
+  EXPECT_EQ(GetParam(), seen.load() == frame.get());
+  std::vector<uint8_t> expected(static_cast<size_t>(frame->getEncodedSize()));
+  frame->encode(expected.data(), 0, static_cast<int>(expected.size()));
+  std::lock_guard lock(mutex);
+  EXPECT_EQ(expected, *raw_bytes);
+}
+
+TEST_P(BusTest, DirectDeliveryIsTheDefaultInProcessOnly) {
+  EXPECT_TRUE(Bus("memq://").direct());
+  EXPECT_EQ(GetParam(), Bus("memq://", Options()).direct());
+}
+
+INSTANTIATE_TEST_SUITE_P(Paths, BusTest, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& param) { return param.param ? "Direct" : "ThroughLcm"; });
 
 }  // namespace
 }  // namespace omniform::agents

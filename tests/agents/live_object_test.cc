@@ -219,6 +219,68 @@ TEST(LiveObject, TimersFollowTheSimulatedClock) {
   for (int k = 1; k <= 10; ++k) EXPECT_EQ(k * 50000, ticker.times_[static_cast<size_t>(k - 1)]);
 }
 
+// Handles, in order, the messages on "A" (the first one slowly) and a timer
+// due at 75 ms of simulated time; says what it did, in order.
+class BacklogRecorder : public LiveObject {
+ public:
+  BacklogRecorder(Bus& bus, Clock& clock) : LiveObject("backlog", bus, clock) {
+    Subscribe<command_t>("A", [this](const command_t& c) {
+      if (c.seq == 1) {
+        started_.store(true);
+        std::this_thread::sleep_for(std::chrono::milliseconds(150));  // a backlog builds up
+      }
+      Note("message " + std::to_string(c.seq));
+    });
+    AddTimer(75000, [this] { Note("timer"); }, 75000);
+  }
+  ~BacklogRecorder() override { Stop(); }
+  std::vector<std::string> events() {
+    std::lock_guard lock(mutex_);
+    return events_;
+  }
+  std::atomic<bool> started_{false};
+
+ private:
+  void Note(const std::string& what) {
+    std::lock_guard lock(mutex_);
+    events_.push_back(what);
+  }
+  std::mutex mutex_;
+  std::vector<std::string> events_;
+};
+
+// Simulated time orders the events: a message posted at 50 ms is handled
+// before the timer due at 75 ms, even when the clock has passed 75 ms while
+// the message still waited behind a slow handler; one posted at 100 ms comes
+// after the timer. (Without this a loaded machine changed a run: a team
+// localizer solved a tick without a detection already in its mailbox.)
+TEST(LiveObject, SimulatedTimersWaitForMessagesPostedBeforeThem) {
+  for (const bool direct : {true, false}) {
+    Bus bus("memq://", BusOptions{direct});
+    SimulatedClock clock;
+    bus.DriveClock(&clock);
+    BacklogRecorder recorder(bus, clock);
+    bus.Start();
+    recorder.Start();
+    omniform_msgs::sim_clock_t tick{};
+    tick.utime = 50000;
+    bus.Publish(messages::kSimClockChannel, tick);
+    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 50000; }));
+    bus.Publish("A", Command(1));
+    ASSERT_TRUE(WaitFor([&] { return recorder.started_.load(); }));
+    bus.Publish("A", Command(2));  // waits behind message 1, stamped 50 ms
+    tick.utime = 100000;
+    bus.Publish(messages::kSimClockChannel, tick);
+    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 100000; }));
+    bus.Publish("A", Command(3));  // stamped 100 ms
+    ASSERT_TRUE(WaitFor([&] { return recorder.events().size() == 4; })) << direct;
+    EXPECT_EQ((std::vector<std::string>{"message 1", "message 2", "timer", "message 3"}), recorder.events())
+        << (direct ? "direct" : "through LCM");
+    recorder.Stop();
+    bus.Stop();
+  }
+}
+
 TEST(LiveObject, TimersFollowTheWallClock) {
   Bus bus("memq://");
   WallClock clock;

@@ -6,6 +6,21 @@
 // to it; handlers then run on the subscriber's own thread, never on the
 // dispatch thread. The URL picks the deployment: memq:// (one process),
 // udpm:// (one process per robot), file:// (logs).
+//
+// In one process (memq://) the Bus by default delivers without LCM
+// (BusOptions::direct_in_process): a typed message is posted, as one shared
+// immutable copy (or the publisher's own shared message), straight from the
+// publishing thread to every subscriber of its type, with no encoding, no
+// queue copy, no decode and no hand-off through the dispatch thread: a
+// camera frame costs one copy instead of three, a message one wake-up
+// instead of two. What the subscribers see is what LCM would have delivered:
+// the same channel regexes, per-channel order, bounded mailboxes, decode
+// counters (a typed delivery counts as accepted); raw subscribers (the log)
+// get the encoded bytes, encoded once and only if one is subscribed;
+// subscribers of another type on the channel get the bytes through the
+// guarded decode (and its refusal), as do bytes published with PublishRaw.
+// A message's array count fields must agree with its arrays, as LCM's
+// encoder assumes too.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -17,8 +32,11 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <regex>
+#include <shared_mutex>
 #include <string>
 #include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include "omniform/agents/clock.h"
@@ -43,6 +61,12 @@ struct SubscribeOptions {
   size_t max_queued = 0;
 };
 
+struct BusOptions {
+  /// memq:// only: deliver in the process without LCM (see the top). False:
+  /// through LCM's memq provider and the dispatch thread, as udpm:// does.
+  bool direct_in_process = true;
+};
+
 /// A message as it came off the wire, for loggers and bridges.
 struct RawMessage {
   std::string channel;
@@ -56,7 +80,7 @@ class Bus {
 
   /// Connects to `lcm_url` ("memq://", "udpm://239.255.76.67:7667?ttl=0", ...).
   /// Throws BusError if LCM cannot be initialized with it.
-  explicit Bus(const std::string& lcm_url = "memq://");
+  explicit Bus(const std::string& lcm_url = "memq://", BusOptions options = {});
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
@@ -73,10 +97,17 @@ class Bus {
   static constexpr size_t kMaxBurstBytes = 64 * 1024;
 
   const std::string& url() const { return url_; }
+  /// Whether messages are delivered in the process without LCM.
+  bool direct() const { return direct_; }
 
-  /// Encodes and publishes. Thread-safe. Returns false (and counts it) if LCM refused.
+  /// Encodes and publishes (in-process: posts a copy). Thread-safe. Returns
+  /// false (and counts it) if LCM refused or the message cannot be encoded.
   template <typename Message>
   bool Publish(const std::string& channel, const Message& message);
+  /// The same for a message the caller will not change any more: in-process
+  /// subscribers get this very object (no copy).
+  template <typename Message>
+  bool Publish(const std::string& channel, std::shared_ptr<const Message> message);
   bool PublishRaw(const std::string& channel, const void* data, size_t size);
 
   /// Delivers every well-formed `Message` on `channel` (an LCM channel regex)
@@ -126,8 +157,15 @@ class Bus {
   struct Channel {
     Bus* bus = nullptr;
     std::string pattern;
+    std::regex regex;  // in-process delivery: the pattern, matched whole as LCM does
     std::shared_ptr<const Subscribers> subscribers = std::make_shared<Subscribers>();
   };
+  // In-process delivery of one published message: `typed` (null for raw
+  // bytes) of type `hash`, and its bytes, given or made by `encode`.
+  using Encoder = std::function<bool(std::vector<uint8_t>*)>;
+  bool DeliverDirect(const std::string& channel, int64_t hash, const std::shared_ptr<const void>& typed,
+                     const uint8_t* bytes, size_t size, const Encoder& encode);
+  void AdvanceClock(const void* data, size_t size, const std::string& channel);
 
   SubscriptionId AddSubscriber(const std::string& channel, int64_t hash,
                                std::function<std::shared_ptr<const void>(const void*, size_t,
@@ -138,14 +176,27 @@ class Bus {
   void Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Channel* entry);
   void Post(const std::shared_ptr<Subscriber>& subscriber, const std::shared_ptr<const void>& message);
   void OnClock(const lcm_recv_buf_t* buffer, const std::string& channel);
+  void PostNow(const std::shared_ptr<Subscriber>& subscriber, const std::shared_ptr<const void>& message);
+  void CountDrop(const std::shared_ptr<Subscriber>& subscriber);
   friend void ::OmniformBusOnMessage(const lcm_recv_buf_t*, const char*, void*);
   friend void ::OmniformBusOnClock(const lcm_recv_buf_t*, const char*, void*);
   char tsan_sync_ = 0;  // an address for ThreadSanitizer's happens-before annotations
 
   std::string url_;
+  bool direct_ = false;
   lcm::LCM lcm_;
-  mutable std::mutex mutex_;  // guards channels_, drop_counters_ and the subscriber lists
+  mutable std::mutex mutex_;  // guards channels_, routes_, drop_counters_ and the subscriber lists
   std::map<std::string, std::unique_ptr<Channel>> channels_;
+  // In-process delivery: the channel entries whose pattern matches a channel
+  // name, as found the first time (cleared when a pattern is added).
+  std::unordered_map<std::string, std::vector<Channel*>> routes_;
+  // In-process delivery: a message is posted to all its subscribers (shared)
+  // before the driven clock may move (exclusive). Otherwise a publisher
+  // preempted between two subscribers would let the whole next tick run
+  // before its second post, and that subscriber would see the clock move
+  // before the message (a timer firing first): the run would depend on the
+  // machine's load. Through LCM the one dispatch thread orders both.
+  std::shared_mutex delivery_order_;
   std::map<SubscriptionId, std::shared_ptr<std::atomic<uint64_t>>> drop_counters_;
   std::atomic<SubscriptionId> next_id_{1};
   SimulatedClock* driven_clock_ = nullptr;
@@ -225,22 +276,46 @@ class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
   std::vector<std::unique_ptr<Message>> idle_;
 };
 
+/// One pool per message type for in-process publishing: the copy Publish
+/// makes of a camera frame reuses a returned frame's buffer.
+template <typename Message>
+MessagePool<Message>& PublishPool() {
+  static const std::shared_ptr<MessagePool<Message>> pool = std::make_shared<MessagePool<Message>>();
+  return *pool;
+}
+
+/// `message`'s LCM encoding into `out`; false if it cannot be encoded.
+template <typename Message>
+bool EncodeMessage(const Message& message, std::vector<uint8_t>* out) {
+  const int size = message.getEncodedSize();
+  if (size < 0) return false;
+  out->resize(static_cast<size_t>(size));
+  return message.encode(out->data(), 0, size) == size;
+}
+
 }  // namespace internal
 
 template <typename Message>
 bool Bus::Publish(const std::string& channel, const Message& message) {
-  thread_local std::vector<uint8_t> buffer;
-  const int size = message.getEncodedSize();
-  if (size < 0) {
-    publish_failures_.fetch_add(1);
-    return false;
+  if (direct_) {
+    std::shared_ptr<Message> copy = internal::PublishPool<Message>().Acquire();
+    *copy = message;
+    return Publish(channel, std::shared_ptr<const Message>(std::move(copy)));
   }
-  buffer.resize(static_cast<size_t>(size));
-  if (message.encode(buffer.data(), 0, size) != size) {
+  thread_local std::vector<uint8_t> buffer;
+  if (!internal::EncodeMessage(message, &buffer)) {
     publish_failures_.fetch_add(1);
     return false;
   }
   return PublishRaw(channel, buffer.data(), buffer.size());
+}
+
+template <typename Message>
+bool Bus::Publish(const std::string& channel, std::shared_ptr<const Message> message) {
+  if (!direct_) return Publish(channel, *message);
+  const Message* raw = message.get();
+  return DeliverDirect(channel, Message::getHash(), std::shared_ptr<const void>(std::move(message)), nullptr, 0,
+                       [raw](std::vector<uint8_t>* out) { return internal::EncodeMessage(*raw, out); });
 }
 
 template <typename Message>

@@ -77,6 +77,11 @@ class LiveObject {
   bool Publish(const std::string& channel, const Message& message) {
     return bus_.Publish(channel, message);
   }
+  /// A message this object will not change any more (in-process: shared, not copied).
+  template <typename Message>
+  bool Publish(const std::string& channel, std::shared_ptr<const Message> message) {
+    return bus_.Publish(channel, std::move(message));
+  }
 
   /// Calls `callback` every `period_us` of the run's clock, first at
   /// `first_due_us` (default: now + period). A callback that runs late does

@@ -21,7 +21,15 @@ class Mailbox {
   struct Item {
     uint64_t source = 0;  // subscription id, 0 for plain posts
     std::function<void()> run;
+    int64_t stamp = 0;    // the stamp clock's time when posted (0 without one)
   };
+
+  /// Stamps every item with `now()` as it is posted (the owner's simulated
+  /// clock), so that the owner can order its timers against its messages.
+  /// Call before anything is posted.
+  void StampWith(std::function<int64_t()> now);
+  /// The stamp of the item Wait() would return next, if any.
+  std::optional<int64_t> FrontStamp() const;
 
   enum class WaitResult { kItem, kWoken, kTimeout, kClosed };
 
@@ -63,6 +71,7 @@ class Mailbox {
   bool woken_ = false;
   bool closed_ = false;
   int waiting_ = 0;  // threads blocked in Wait(): notify only when someone sleeps
+  std::function<int64_t()> stamp_;
 };
 
 }  // namespace omniform::agents

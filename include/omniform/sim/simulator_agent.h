@@ -99,7 +99,12 @@ class SimulatorAgent final : public agents::LiveObject {
   void CheckDeadline();
   void Advance();
   void PublishTick();
-  void PublishTruth(int64_t utime, const std::vector<int8_t>& frame_corruption);
+  void PublishRobotTruth(int robot, int64_t utime, int8_t frame_corruption);
+  void PublishObjectTruth(int64_t utime);
+  /// A frame buffer of robot `index` nobody else holds any more (one of a
+  /// few kept per robot, so that a 614 KB frame is neither allocated nor
+  /// copied per tick: subscribers in the process get this very object).
+  std::shared_ptr<omniform_msgs::frame_t> FreeFrame(size_t index);
   bool Awaited(int robot) const;
   bool FaultActive(config::FaultType type, int robot, double time_s, const config::FaultConfig** fault = nullptr) const;
   int64_t SimMicros() const { return tick_ * period_us_; }
@@ -108,7 +113,7 @@ class SimulatorAgent final : public agents::LiveObject {
   SimWorld world_;
   FrameRenderer renderer_;
   std::unique_ptr<ParallelFor> render_pool_;
-  std::vector<omniform_msgs::frame_t> frames_;  // a tick's frames, reused
+  std::vector<std::vector<std::shared_ptr<omniform_msgs::frame_t>>> frames_;  // per robot, reused
   std::function<void()> on_finished_;
   int64_t period_us_;
   int64_t tick_ = 0;
