@@ -1,6 +1,8 @@
 #include "omniform/agents/log_recorder.h"
 
+#include <chrono>
 #include <cstdio>
+#include <future>
 
 namespace omniform::agents {
 
@@ -30,6 +32,13 @@ void LogRecorder::Write(const RawMessage& message) {
     return;
   }
   written_.fetch_add(1);
+}
+
+bool LogRecorder::Drain(double timeout_s) {
+  auto written = std::make_shared<std::promise<void>>();
+  std::future<void> done = written->get_future();
+  Post([written] { written->set_value(); });  // behind everything queued so far
+  return done.wait_for(std::chrono::duration<double>(timeout_s)) == std::future_status::ready;
 }
 
 void LogRecorder::OnStop() {

@@ -160,11 +160,25 @@ void FollowerController::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
 }
 
 void FollowerController::OnFormation(const omniform_msgs::formation_t& formation) {
-  if (formation.shape == formation_name_) return;
-  const config::FormationConfig* config = scenario_.Formation(formation.shape);
-  if (config == nullptr) return;  // not ours to follow: keep the current one
-  control_.SetFormation(FormationShape::FromConfig(*config, scenario_.gains.d));
-  formation_name_ = formation.shape;
+  if (scenario_.Formation(formation.shape) == nullptr) return;  // not ours to follow: keep the current one
+  if (formation.tick <= last_tick_) {
+    // Decided on a frame already answered (a repeat, or this follower fell
+    // behind): in force from the next frame on.
+    formations_[last_tick_] = formation.shape;
+  } else {
+    formations_[formation.tick] = formation.shape;
+  }
+}
+
+void FollowerController::ApplyFormationFor(int64_t tick) {
+  // The newest formation decided on a frame before `tick`.
+  const auto end = formations_.lower_bound(tick);
+  if (end == formations_.begin()) return;
+  const std::string shape = std::prev(end)->second;
+  formations_.erase(formations_.begin(), end);
+  if (shape == formation_name_) return;
+  control_.SetFormation(FormationShape::FromConfig(*scenario_.Formation(shape), scenario_.gains.d));
+  formation_name_ = shape;
 }
 
 void FollowerController::TryFrame(int64_t tick) {
@@ -174,6 +188,7 @@ void FollowerController::TryFrame(int64_t tick) {
   if (!frame.rejected || frame.estimates.size() < leaders_.size()) return;
   if (params_.use_obstacles && !*frame.rejected && !frame.obstacle) return;
   if (frame.obstacle) last_obstacle_ = frame.obstacle;
+  ApplyFormationFor(tick);
   FollowerInputs inputs;
   inputs.time_s = static_cast<double>(frame.utime) * 1e-6;
   const std::set<int> lost = LostLeaders();
@@ -254,6 +269,7 @@ void LeaderController::TryFrame(int64_t tick) {
   if (frame == frames_.end()) return;
   const auto obstacle = obstacles_.find(tick);
   if (params_.use_obstacles && !frame->second.rejected && obstacle == obstacles_.end()) return;
+  if (await_coordinator_ && obstacle != obstacles_.end() && coordinator_tick_ < tick) return;
   if (obstacle != obstacles_.end()) last_obstacle_ = obstacle->second;
   const int64_t utime = frame->second.utime;
   const double t = static_cast<double>(utime) * 1e-6;
@@ -287,6 +303,13 @@ void LeaderController::TryFrame(int64_t tick) {
   last_tick_ = tick;
 }
 
+void LeaderController::CoordinatorDecided(int64_t tick) {
+  Post([this, tick] {
+    coordinator_tick_ = std::max(coordinator_tick_, tick);
+    TryFrame(tick);
+  });
+}
+
 // --------------------------------------------------------- coordinator
 
 Coordinator::Coordinator(agents::Bus& bus, agents::Clock& clock, const config::ScenarioConfig& scenario)
@@ -304,9 +327,15 @@ void Coordinator::OnStart() { PublishFormation(0); }
 
 void Coordinator::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
   last_tick_ = obstacle.tick;
-  const FormationCoordinator::Decision decision =
-      coordinator_.Update(static_cast<double>(obstacle.utime) * 1e-6, ObservationOf(obstacle));
-  if (decision.changed) PublishFormation(obstacle.tick);
+  try {
+    const FormationCoordinator::Decision decision =
+        coordinator_.Update(static_cast<double>(obstacle.utime) * 1e-6, ObservationOf(obstacle));
+    if (decision.changed) PublishFormation(obstacle.tick);
+  } catch (...) {
+    if (on_decided_) on_decided_(obstacle.tick);  // robot 1 must not wait for a decision that failed
+    throw;
+  }
+  if (on_decided_) on_decided_(obstacle.tick);
 }
 
 void Coordinator::PublishFormation(int64_t tick) {

@@ -26,8 +26,17 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     control.teammate_lost_after = scenario.run.teammate_lost_after;
   }
   if (robot == 1) {
-    agents_.push_back(std::make_unique<formation::LeaderController>(bus, run_clock, scenario, control));
-    agents_.push_back(std::make_unique<formation::Coordinator>(bus, run_clock, scenario));
+    auto leader = std::make_unique<formation::LeaderController>(bus, run_clock, scenario, control);
+    auto coordinator = std::make_unique<formation::Coordinator>(bus, run_clock, scenario);
+    // Robot 1's command of a frame waits for the coordinator's decision on
+    // it: formation switches land on the same frame in every run.
+    if (control.use_obstacles) {
+      leader->AwaitCoordinator();
+      formation::LeaderController* answering = leader.get();
+      coordinator->OnDecided([answering](int64_t tick) { answering->CoordinatorDecided(tick); });
+    }
+    agents_.push_back(std::move(leader));
+    agents_.push_back(std::move(coordinator));
     if (options.team_localizer && scenario.robots.size() >= 2) {
       agents_.push_back(std::make_unique<estimators::TeamLocalizerAgent>(
           bus, run_clock, estimators::TeamLocalizerAgentParamsFromConfig(scenario)));

@@ -52,14 +52,16 @@ class Indexer {
 
   void Finish() {
     for (size_t i = 0; i + 1 < run_->ticks.size(); ++i) run_->ticks[i].closed = true;
-    // The formation in force at each follower's frame: the last one logged
-    // before the frame's last input was delivered.
-    std::vector<int64_t> formation_positions;
-    for (const LoggedFormation& f : run_->formations) formation_positions.push_back(f.event_index);
+    // The formation in force at each follower's frame k: the last one logged
+    // that was decided on a frame before k (FollowerController's rule).
     for (const auto& [key, completed_at] : completion_) {
-      const auto after = std::lower_bound(formation_positions.begin(), formation_positions.end(), completed_at);
-      if (after == formation_positions.begin()) continue;
-      run_->formation_in_force[key] = static_cast<size_t>(after - formation_positions.begin() - 1);
+      const int64_t tick = key.second;
+      for (size_t f = run_->formations.size(); f-- > 0;) {
+        if (run_->formations[f].message.tick < tick) {
+          run_->formation_in_force[key] = f;
+          break;
+        }
+      }
     }
     run_->robots.assign(robots_.begin(), robots_.end());
   }

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
 #include <mutex>
+#include <set>
 #include <vector>
 
 #include "agents/test_util.h"
@@ -253,6 +256,117 @@ TEST(ControllerAgents, CoordinatorPublishesTheFormationAndItsChanges) {
   ASSERT_TRUE(WaitFor([&] { return formations.messages().back().shape == "in_line"; }));
   EXPECT_EQ(1, formations.messages().back().seq);
   EXPECT_NEAR(kPi, formations.messages().back().edges[0].desired_psi, 1e-12);
+}
+
+// A formation decided on frame k is in force from frame k + 1 on, never for
+// frame k itself, whether it arrives before frame k's inputs or after: three
+// followers get the same frames; one a switch to in_line decided on frame 5,
+// one decided on frame 4, one none. Their commands say which shape each used.
+TEST(ControllerAgents, AFormationIsInForceFromTheFrameAfterItsDecision) {
+  const config::ScenarioConfig scenario = Paper();
+  struct Follower {
+    agents::Bus bus{"memq://"};
+    agents::WallClock clock;
+    std::unique_ptr<FollowerController> controller;
+    std::unique_ptr<Collector<omniform_msgs::command_t>> commands;
+  };
+  std::vector<std::unique_ptr<Follower>> followers;
+  for (int i = 0; i < 3; ++i) {
+    auto f = std::make_unique<Follower>();
+    f->controller = std::make_unique<FollowerController>(f->bus, f->clock, scenario, 2, std::set<int>{1});
+    f->commands = std::make_unique<Collector<omniform_msgs::command_t>>(f->bus, f->clock, "R2.CMD");
+    f->bus.Start();
+    f->controller->Start();
+    f->commands->Start();
+    followers.push_back(std::move(f));
+  }
+  const auto frame = [&](Follower& f, int64_t tick) {
+    omniform_msgs::detections_t d{};
+    d.robot = 2;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    f.bus.Publish("R2.DETECTIONS", d);
+    // Leader 1.0 m straight ahead: in line, R2 is in its slot (no turn);
+    // in the triangle it should be 30° off to the left (a turn).
+    f.bus.Publish("R2.LEADER_ESTIMATE", Estimate(2, 1, tick, 1.0, 0.0));
+  };
+  const auto switch_to_in_line = [&](Follower& f, int64_t decided_on) {
+    f.bus.Publish(messages::kTeamFormationChannel, FormationMessage(scenario, "in_line", 1, decided_on, 0));
+  };
+  for (int64_t tick = 3; tick <= 6; ++tick) {
+    if (tick == 5) switch_to_in_line(*followers[0], 5);  // before frame 5's inputs
+    if (tick == 4) frame(*followers[1], tick);
+    if (tick == 5) switch_to_in_line(*followers[1], 4);  // after frame 4 was answered
+    for (int i = 0; i < 3; ++i) {
+      if (!(i == 1 && tick == 4)) frame(*followers[static_cast<size_t>(i)], tick);
+    }
+    for (auto& f : followers) {
+      ASSERT_TRUE(WaitFor([&] { return f->commands->messages().size() == static_cast<size_t>(tick - 2); }));
+    }
+  }
+  // The turn rate: v starts limited by the acceleration bound in every case.
+  const auto v = [&](int follower, int64_t tick) {
+    for (const auto& c : followers[static_cast<size_t>(follower)]->commands->messages()) {
+      if (c.tick == tick) return c.omega;
+    }
+    return std::nan("");
+  };
+  // Decided on 5: frame 5 still in the triangle (as the one never switched), frame 6 in line.
+  EXPECT_EQ(v(2, 5), v(0, 5));
+  EXPECT_NE(v(2, 6), v(0, 6));
+  // Decided on 4 (arriving after frame 4): in line from frame 5.
+  EXPECT_EQ(v(2, 4), v(1, 4));
+  EXPECT_NE(v(2, 5), v(1, 5));
+  EXPECT_EQ(v(0, 6), v(1, 6));  // both in line, same inputs
+  for (auto& f : followers) {
+    f->controller->Stop();
+    f->commands->Stop();
+    f->bus.Stop();
+  }
+}
+
+// Robot 1 answers a frame with an obstacle reading only once the coordinator
+// has decided on it (a switch is then on the bus before robot 1's command,
+// before the simulator can step); a rejected frame, which has no obstacle
+// reading for the coordinator to decide on, is answered at once.
+TEST(ControllerAgents, LeaderWaitsForTheCoordinatorsDecisionOnItsFrame) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  ControllerAgentParams params;
+  params.use_obstacles = true;
+  LeaderController leader(bus, clock, scenario, params);
+  leader.AwaitCoordinator();
+  Collector<omniform_msgs::command_t> commands(bus, clock, "R1.CMD");
+  bus.Start();
+  leader.Start();
+  commands.Start();
+  const auto frame = [&](int64_t tick, bool rejected) {
+    omniform_msgs::detections_t d{};
+    d.robot = 1;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    d.frame_rejected = rejected;
+    bus.Publish("R1.DETECTIONS", d);
+    if (rejected) return;
+    omniform_msgs::obstacle_t o{};
+    o.robot = 1;
+    o.tick = tick;
+    o.utime = d.utime;
+    bus.Publish("R1.OBSTACLE", o);
+  };
+  frame(1, false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  EXPECT_TRUE(commands.messages().empty()) << "answered before the coordinator decided";
+  leader.CoordinatorDecided(1);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 1; }));
+  EXPECT_EQ(1, commands.messages()[0].tick);
+  frame(2, true);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 2; }));
+  EXPECT_EQ(2, commands.messages()[1].tick);
+  leader.Stop();
+  commands.Stop();
+  bus.Stop();
 }
 
 }  // namespace

@@ -84,10 +84,10 @@ omniform_msgs::command_t Command(int robot, int64_t tick, double v) {
   return c;
 }
 
-// The formation in force at a follower's frame is decided by where the
-// TEAM.FORMATION sits relative to the frame's last input in the log (the
-// follower's mailbox order), not by the formation's tick field.
-TEST(LoggedRun, FormationInForceIsTheLastOneLoggedBeforeTheFramesLastInput) {
+// The formation in force at a follower's frame k is the last one logged that
+// was decided on a frame before k (FollowerController's rule), wherever it
+// sits in the log relative to the frame's inputs.
+TEST(LoggedRun, FormationInForceIsTheLastOneDecidedBeforeTheFrame) {
   const std::string path =
       std::filesystem::temp_directory_path() / ("logged_run_" + std::to_string(getpid()) + ".lcm");
   {
@@ -97,31 +97,40 @@ TEST(LoggedRun, FormationInForceIsTheLastOneLoggedBeforeTheFramesLastInput) {
     log.Write(kSimClockChannel, Clock(0));
     log.Write(RobotChannel(2, kImage), Frame(2, 0));
     log.Write(RobotChannel(2, kDetections), Detections(2, 0));
-    log.Write(kTeamFormationChannel, Formation(1, "in_line", 0));         // between the inputs of frame 0
+    log.Write(kTeamFormationChannel, Formation(1, "in_line", 0));         // decided on frame 0: from frame 1 on
     log.Write(RobotChannel(2, kLeaderEstimate), Estimate(2, 1, 0));       // completes frame 0
     log.Write(RobotChannel(2, kCommand), Command(2, 0, 0.1));
     log.Write(kSimClockChannel, Clock(1));
     log.Write(RobotChannel(2, kImage), Frame(2, 1));
     log.Write(RobotChannel(2, kDetections), Detections(2, 1));
     log.Write(RobotChannel(2, kLeaderEstimate), Estimate(2, 1, 1));       // completes frame 1
-    log.Write(kTeamFormationChannel, Formation(2, "triangle", 1));        // after: applies from frame 2
+    log.Write(kTeamFormationChannel, Formation(2, "triangle", 1));        // decided on frame 1: from frame 2 on
     log.Write(RobotChannel(2, kCommand), Command(2, 1, 0.2));
-    log.Write(kSimClockChannel, Clock(2, false));
+    log.Write(kSimClockChannel, Clock(2));
+    log.Write(RobotChannel(2, kImage), Frame(2, 2));
+    log.Write(RobotChannel(2, kDetections), Detections(2, 2));
+    log.Write(RobotChannel(2, kLeaderEstimate), Estimate(2, 1, 2));
+    log.Write(RobotChannel(2, kCommand), Command(2, 2, 0.3));
+    log.Write(kSimClockChannel, Clock(3, false));
   }
   const LoggedRun run = ReadLoggedRun(path);
   EXPECT_TRUE(run.Complete());
-  ASSERT_EQ(run.ticks.size(), 3u);
+  ASSERT_EQ(run.ticks.size(), 4u);
   EXPECT_TRUE(run.ticks[0].closed);
-  EXPECT_TRUE(run.ticks[1].closed);
-  EXPECT_FALSE(run.ticks[2].closed);
+  EXPECT_TRUE(run.ticks[2].closed);
+  EXPECT_FALSE(run.ticks[3].closed);
   EXPECT_TRUE(run.ended);
   EXPECT_EQ(run.ticks[0].image_offsets.count(2), 1u);
   EXPECT_EQ(run.ticks[1].detections_bytes.count(2), 1u);
   ASSERT_EQ(run.formations.size(), 3u);
-  ASSERT_EQ(run.formation_in_force.count({2, 0}), 1u);
-  EXPECT_EQ(run.formations[run.formation_in_force.at({2, 0})].message.shape, "in_line");
+  // Frame 0: nothing was decided before it (the config's initial formation holds).
+  EXPECT_EQ(run.formation_in_force.count({2, 0}), 0u);
+  // Frame 1: seq 1, although it was logged among frame 0's inputs.
   ASSERT_EQ(run.formation_in_force.count({2, 1}), 1u);
-  EXPECT_EQ(run.formation_in_force.at({2, 1}), 1u);  // still seq 1: seq 2 came after frame 1 was complete
+  EXPECT_EQ(run.formations[run.formation_in_force.at({2, 1})].message.shape, "in_line");
+  // Frame 2: seq 2, logged after frame 1 was complete.
+  ASSERT_EQ(run.formation_in_force.count({2, 2}), 1u);
+  EXPECT_EQ(run.formation_in_force.at({2, 2}), 2u);
   EXPECT_EQ(run.outputs.robots.at(2).commands.at(1).v, 0.2);
   EXPECT_EQ(run.outputs.formations.size(), 3u);
   std::remove(path.c_str());

@@ -26,3 +26,10 @@ if(TARGET formation_sim AND TARGET formation_node)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(multiprocess_test formation_sim formation_node)
 endif()
+if(TARGET formation_sim AND TARGET formation_report)
+  # tools/demo itself on a 4 s run, with this build tree.
+  omniform_test(demo_test SOURCES demo_test.cc DEPS ${OpenCV_LIBS} LABELS threaded TIMEOUT 600)
+  target_compile_definitions(demo_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(demo_test formation_sim formation_report)
+endif()

@@ -48,13 +48,13 @@ class FormationNodeSignal : public ::testing::TestWithParam<int> {};
 TEST_P(FormationNodeSignal, StopsWithinOneSecondFlushesTheLogAndExitsZero) {
   const std::string log = MakeTempDir() + "/run.lcm";
   const ToolResult result =
-      RunTool({kNode, "--robot", "2", kConfig, "--clock", "wall", "--log", log}, 1.2, GetParam());
+      RunTool({kNode, "--robot", "2", kConfig, "--clock", "wall", "--log", log}, 2.5, GetParam());
   EXPECT_EQ(0, result.exit_code) << result.stderr_text;
   EXPECT_GE(result.seconds_after_signal, 0.0);
   EXPECT_LT(result.seconds_after_signal, 1.0) << result.stderr_text;
   EXPECT_THAT(result.stderr_text, HasSubstr(GetParam() == SIGINT ? "SIGINT" : "SIGTERM"));
   const LogSummary summary = ReadLog(log);
-  // A heartbeat at start, two a second, and the last one, sent while
+  // A heartbeat at start, four a second, and the last one, sent while
   // stopping. (With no simulator, nothing else has anything to say.)
   EXPECT_GE(summary.events, 3);
   EXPECT_EQ(1u, summary.channels.count("R2.HEARTBEAT"));

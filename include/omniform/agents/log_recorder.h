@@ -10,7 +10,10 @@
 // off every agent's. Its mailbox holds at most kMaxQueued messages: beyond
 // that the oldest are dropped and counted (dropped()), never silently. The
 // file is flushed every second and closed on Stop(), which is where a
-// SIGINT'd process ends up too.
+// SIGINT'd process ends up too. Stop() writes nothing more of what is still
+// queued: a process ending stops its producers, then Drain()s the recorder
+// (the queue can hold seconds of camera frames when the disk is slower than
+// the run), then stops it.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -37,6 +40,10 @@ class LogRecorder final : public LiveObject {
   /// Messages the bus dropped for this recorder because it fell behind.
   uint64_t dropped() const;
   const std::string& path() const { return path_; }
+  /// Waits until every message queued before the call is written, for at
+  /// most `timeout_s` of wall time; false if that was not enough (or the
+  /// recorder is not running).
+  bool Drain(double timeout_s = 60.0);
 
  private:
   void Write(const RawMessage& message);

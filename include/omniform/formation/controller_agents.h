@@ -30,6 +30,14 @@
 // which the obstacle detector publishes nothing and the last reading holds),
 // so that a lockstep run is deterministic whatever order the inputs arrive in.
 // If a later frame completes first, the older one is dropped (counted).
+// Formation switches are ticks too: a TEAM.FORMATION decided on frame k
+// (its `tick`) is in force for the followers' frames after k, never for k
+// itself; and robot 1's LeaderController, when its node runs the
+// Coordinator, answers frame k only once the Coordinator has decided on
+// frame k's obstacle reading (and published any change). The change is thus
+// on the bus before robot 1's command of frame k, hence before the
+// simulator can produce frame k + 1: every follower switches at the same
+// frame in every run, whatever the threads' timing.
 // An estimate that is not TRACKING, or PREDICTING for longer than
 // stale_input_age, is not used: the mode logic sees that leader as lost.
 // So is a leader whose process is lost (no heartbeat, see
@@ -88,6 +96,7 @@ class FollowerController final : public agents::LiveObject {
   void OnEstimate(const omniform_msgs::leader_estimate_t& estimate);
   void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
   void OnFormation(const omniform_msgs::formation_t& formation);
+  void ApplyFormationFor(int64_t tick);
   void TryFrame(int64_t tick);
   void OnStart() override;
   bool Watching() const { return params_.wall_clock != nullptr && params_.teammate_lost_after > 0; }
@@ -102,6 +111,7 @@ class FollowerController final : public agents::LiveObject {
   ControllerAgentParams params_;
   FollowerControl control_;
   std::string formation_name_;
+  std::map<int64_t, std::string> formations_;  // received, by the tick they were decided on, not yet in force
   std::string mode_;  // the last one published
   std::map<int64_t, Frame> pending_;
   std::optional<omniform_msgs::obstacle_t> last_obstacle_;
@@ -120,10 +130,18 @@ class LeaderController final : public agents::LiveObject {
 
   uint64_t commands() const { return commands_.load(); }
 
+  /// Answer a frame with an obstacle reading only after CoordinatorDecided
+  /// for its tick (see the top). Call before Start().
+  void AwaitCoordinator() { await_coordinator_ = true; }
+  /// The Coordinator has decided on frame `tick`. Thread-safe.
+  void CoordinatorDecided(int64_t tick);
+
  private:
   void OnDetections(const omniform_msgs::detections_t& detections);
   void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
   void TryFrame(int64_t tick);
+  bool await_coordinator_ = false;
+  int64_t coordinator_tick_ = -1;  // the latest frame the Coordinator decided on
 
   config::ScenarioConfig scenario_;
   ControllerAgentParams params_;
@@ -150,8 +168,13 @@ class Coordinator final : public agents::LiveObject {
 
   int seq() const { return seq_.load(); }
 
+  /// Called on the Coordinator's thread once it has decided on a frame's
+  /// obstacle reading (after publishing a change). Set before Start().
+  void OnDecided(std::function<void(int64_t tick)> callback) { on_decided_ = std::move(callback); }
+
  private:
   void OnStart() override;
+  std::function<void(int64_t)> on_decided_;
   void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
   void PublishFormation(int64_t tick);
 

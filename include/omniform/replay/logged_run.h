@@ -14,14 +14,10 @@
 //    follower drops a leader it has not heard from for
 //    run.teammate_lost_after seconds of the wall clock);
 //  - for every follower j and tick k, which TEAM.FORMATION was in force
-//    when j's controller answered frame k (formation_in_force). A follower
-//    applies TEAM.FORMATION when its mailbox delivers it, and its mailbox
-//    delivers in bus-dispatch order — the log's order. The frame is answered
-//    when its last input (R<j>.DETECTIONS, each R<j>.LEADER_ESTIMATE,
-//    R<j>.OBSTACLE of tick k) is delivered, so the formation in force is the
-//    last TEAM.FORMATION logged before the last of those inputs. In the live
-//    run that position is a race between robot 1's coordinator thread and
-//    robot j's pipeline; the log is the only record of how it went.
+//    when j's controller answered frame k (formation_in_force): the last one
+//    logged that was decided on a frame before k, the rule FollowerController
+//    applies (robot 1's command of frame k waits for the coordinator's
+//    decision on it, so the live run obeyed it whatever its timing).
 //
 // A tick is `closed` when a later SIM.CLOCK follows it in the log: the
 // simulator stepped, so every command of the tick had come in (or its
