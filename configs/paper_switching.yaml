@@ -1,13 +1,15 @@
 %YAML:1.0
 ---
-# Das et al. 2002, §IV and §VI-A/VI-B.3: three Clodbuster trucks, leader R1 on
-# a sinusoid, R2 and R3 in an isosceles triangle 1.0 m behind it (SB12C for R2,
-# S13S23C for R3), one box obstacle on R2's side of the path; near obstacles
-# the team may switch to an in-line convoy. Keys: configs/README.md.
+# Das et al. 2002, §IV and §VI-A (Figs. 11-12): three Clodbuster trucks, leader
+# R1 on a sinusoid, R2 and R3 in an isosceles triangle 1.0 m behind it (SB12C
+# for R2, S13S23C for R3), one box obstacle in R3's path: R3 avoids it by
+# switching modes (SDoC and back) while the team keeps the triangle. The
+# in-line convoy is configured but not switched to (the §VI-B.3 passage
+# behaviour: set formations.on_obstacle: in_line). Keys: configs/README.md.
 name: paper_switching
 
 run:
-  duration_s: 60
+  duration_s: 54               # the leader's reference ends at 54.3 s (Figs. 11-12 end with it)
   seed: 1
   control_period_s: 0.05      # ΔT of the paper, 20 Hz
   physics_step_s: 0.002
@@ -51,7 +53,6 @@ colors:
 
 formations:
   initial: triangle
-  on_obstacle: in_line
   shapes:
     - name: triangle          # isosceles, both followers 1.0 m from the leader (§VI-B.2)
       shape:
@@ -93,7 +94,9 @@ leader:
     - {type: line, length_m: 2.0, speed_mps: 0.3}
 
 obstacles:
-  - {type: box, x_m: 6.0, y_m: 1.3, theta_deg: 0, length_m: 0.5, width_m: 0.5, height_m: 0.3}
+  # On R3's path (R1's sinusoid is entered tangent to its heading, so its
+  # axis runs 27.6° below it: R3 passes here at t = 25-34 s).
+  - {type: box, x_m: 6.6, y_m: -3.75, theta_deg: 0, length_m: 0.5, width_m: 0.5, height_m: 0.3}
 
 sensing:
   pixel_noise: 2.0

@@ -70,8 +70,9 @@ TEST(ScenarioConfig, LoadsThePaperSwitchingScenario) {
   EXPECT_LT(c.switching.r1, c.switching.r2);
   EXPECT_GE(c.formations.shapes.size(), 2u);
   EXPECT_EQ(c.formations.initial, "triangle");
-  EXPECT_EQ(c.formations.on_obstacle, "in_line");
+  EXPECT_EQ(c.formations.on_obstacle, "");  // Figs. 11-12: the triangle is kept
   ASSERT_NE(c.Formation("triangle"), nullptr);
+  ASSERT_NE(c.Formation("in_line"), nullptr);
   EXPECT_EQ(c.Formation("triangle")->edges.size(), 3u);
   EXPECT_FALSE(c.obstacles.empty());
   EXPECT_EQ(c.leader.segments.at(1).type, SegmentType::kSinusoid);

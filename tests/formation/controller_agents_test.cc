@@ -234,7 +234,8 @@ TEST(ControllerAgents, LeaderFollowsItsReferenceOnItsOwnFrames) {
 }
 
 TEST(ControllerAgents, CoordinatorPublishesTheFormationAndItsChanges) {
-  const config::ScenarioConfig scenario = Paper();
+  config::ScenarioConfig scenario = Paper();
+  scenario.formations.on_obstacle = "in_line";  // the §VI-B.3 passage behaviour
   agents::Bus bus("memq://");
   agents::WallClock clock;
   Coordinator coordinator(bus, clock, scenario);

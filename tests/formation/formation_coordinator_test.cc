@@ -68,13 +68,18 @@ TEST(FormationCoordinator, WithoutOnObstacleNeverSwitches) {
   EXPECT_EQ("triangle", coordinator.Update(0.0, {true, 0.3, 0.0, false}).formation);
 }
 
+// The paper's Figs. 11-12 scenario keeps its triangle past the obstacle;
+// with the §VI-B.3 passage setting the same reading switches to in_line.
 TEST(FormationCoordinator, ReadsItsSettingsFromThePaperConfig) {
-  const config::ScenarioConfig scenario =
+  config::ScenarioConfig scenario =
       config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
-  FormationCoordinator coordinator(scenario.formations, scenario.switching.hysteresis);
-  EXPECT_EQ(scenario.formations.initial, coordinator.current().formation);
-  const auto d = coordinator.Update(0.0, {true, scenario.formations.switch_distance * 0.5, 0.0, false});
-  EXPECT_EQ(scenario.formations.on_obstacle, d.formation);
+  const ObstacleObservation ahead{true, scenario.formations.switch_distance * 0.5, 0.0, false};
+  FormationCoordinator keeping(scenario.formations, scenario.switching.hysteresis);
+  EXPECT_EQ(scenario.formations.initial, keeping.current().formation);
+  EXPECT_EQ("triangle", keeping.Update(0.0, ahead).formation);
+  scenario.formations.on_obstacle = "in_line";
+  FormationCoordinator passing(scenario.formations, scenario.switching.hysteresis);
+  EXPECT_EQ("in_line", passing.Update(0.0, ahead).formation);
 }
 
 }  // namespace

@@ -17,6 +17,13 @@ namespace {
 using ::testing::HasSubstr;
 
 const std::string kSim = std::string(OMNIFORM_BINARY_DIR) + "/formation_sim";
+// Wall-time bounds are the product build's; ThreadSanitizer runs the same
+// process (renderer, vision, every agent) several times slower.
+#if defined(__SANITIZE_THREAD__)
+constexpr double kSanitizerSlowdown = 3.0;
+#else
+constexpr double kSanitizerSlowdown = 1.0;
+#endif
 const std::string kConfig = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml";
 
 TEST(FormationSim, PaperScenarioHoldsTheTriangleFromVisionAlone) {
@@ -53,7 +60,7 @@ TEST(FormationSim, WithoutDurationRunsTheConfigsDuration) {
   const std::string config = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_leader_following.yaml";
   const ToolResult result = RunTool({kSim, "--inproc", config, "--quiet"}, 1.5, SIGINT, 60);
   EXPECT_EQ(0, result.exit_code) << result.stderr_text;
-  EXPECT_LT(result.seconds_after_signal, 2.0);
+  EXPECT_LT(result.seconds_after_signal, 2.0 * kSanitizerSlowdown);
 }
 
 TEST(FormationSim, BadArgumentsExitTwo) {
