@@ -38,6 +38,7 @@ Bus::Bus(const std::string& lcm_url, BusOptions options)
 Bus::~Bus() { Stop(); }
 
 void Bus::Start() {
+  stopped_.store(false, std::memory_order_release);
   if (running_.exchange(true)) return;
   dispatch_thread_ = std::thread([this] {
     while (running_.load(std::memory_order_acquire)) {
@@ -56,6 +57,7 @@ void Bus::Start() {
 }
 
 void Bus::Stop() {
+  stopped_.store(true, std::memory_order_release);
   running_.store(false, std::memory_order_release);
   if (dispatch_thread_.joinable()) dispatch_thread_.join();
 }
@@ -207,24 +209,11 @@ void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Cha
 
 bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::shared_ptr<const void>& typed,
                         const uint8_t* bytes, size_t size, const Encoder& encode) {
-  // The bytes, made once and only when somebody needs them.
-  std::vector<uint8_t> encoded;
-  bool have_bytes = bytes != nullptr || !typed;
-  const auto need_bytes = [&]() -> bool {
-    if (have_bytes) return true;
-    if (!encode(&encoded)) return false;
-    bytes = encoded.data();
-    size = encoded.size();
-    have_bytes = true;
-    return true;
-  };
   if (typed && !encode) return false;
-  if (size > static_cast<size_t>(INT32_MAX)) {
-    publish_failures_.fetch_add(1, std::memory_order_relaxed);
-    return false;
-  }
-  thread_local std::vector<std::shared_ptr<const Subscribers>> snapshots;
-  snapshots.clear();
+  // As through LCM, where the dispatch thread is gone: nothing is delivered
+  // once the Bus is stopped.
+  if (stopped_.load(std::memory_order_acquire)) return false;
+  std::vector<std::shared_ptr<const Subscribers>> snapshots;
   {
     std::lock_guard lock(mutex_);
     auto route = routes_.find(channel);
@@ -235,27 +224,49 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
       }
       route = routes_.emplace(channel, std::move(matches)).first;
     }
+    snapshots.reserve(route->second.size());
     for (Channel* entry : route->second) snapshots.push_back(entry->subscribers);
   }
-  // A clock message advances the clock before anything later is posted, as
-  // on the dispatch thread.
-  if (driven_clock_ != nullptr && channel == messages::kSimClockChannel) {
-    if (!need_bytes()) {
+  const bool clock = driven_clock_ != nullptr && channel == messages::kSimClockChannel;
+  // The bytes, made before anything is posted (so that a message that cannot
+  // be encoded reaches nobody) and only when somebody needs them: the clock,
+  // a raw subscriber, a subscriber of another type.
+  bool need_bytes = !typed || clock;
+  for (const auto& snapshot : snapshots) {
+    if (!snapshot->raw_subscribers.empty()) need_bytes = true;
+    for (const Decoder& decoder : snapshot->decoders) {
+      if (!decoder.subscribers.empty() && decoder.hash != hash) need_bytes = true;
+    }
+  }
+  std::vector<uint8_t> encoded;
+  if (need_bytes && typed) {
+    if (!encode(&encoded)) {
       publish_failures_.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
-    std::unique_lock order(delivery_order_);
-    AdvanceClock(bytes, size, channel);
+    bytes = encoded.data();
+    size = encoded.size();
   }
-  std::shared_lock order(delivery_order_);
+  if (size > static_cast<size_t>(INT32_MAX)) {
+    publish_failures_.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  // A clock message advances the clock and reaches its subscribers before
+  // anything else is posted (exclusive), as on the dispatch thread; any
+  // other message reaches all its subscribers before the clock can move
+  // (shared).
+  std::unique_lock<std::shared_mutex> exclusive(delivery_order_, std::defer_lock);
+  std::shared_lock<std::shared_mutex> shared(delivery_order_, std::defer_lock);
+  if (clock) {
+    exclusive.lock();
+    AdvanceClock(bytes, size, channel);
+  } else {
+    shared.lock();
+  }
   std::shared_ptr<const void> raw_message;
   for (const auto& snapshot : snapshots) {
     if (!snapshot->raw_subscribers.empty()) {
       if (!raw_message) {
-        if (!need_bytes()) {
-          publish_failures_.fetch_add(1, std::memory_order_relaxed);
-          return false;
-        }
         auto raw = std::make_shared<RawMessage>();
         raw->channel = channel;
         raw->receive_utime = std::chrono::duration_cast<std::chrono::microseconds>(
@@ -269,22 +280,13 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
     for (const Decoder& decoder : snapshot->decoders) {
       if (decoder.subscribers.empty()) continue;
       messages::DecodeStatus status = messages::DecodeStatus::kOk;
-      std::shared_ptr<const void> message;
-      if (typed && decoder.hash == hash) {
-        message = typed;
-      } else {
-        if (!need_bytes()) {
-          publish_failures_.fetch_add(1, std::memory_order_relaxed);
-          return false;
-        }
-        message = decoder.decode(bytes, size, &status);
-      }
+      std::shared_ptr<const void> message =
+          typed && decoder.hash == hash ? typed : decoder.decode(bytes, size, &status);
       decode_counters_.Record(channel, status);
       if (!message) continue;
       for (const auto& subscriber : decoder.subscribers) PostNow(subscriber, message);
     }
   }
-  snapshots.clear();
   published_.fetch_add(1, std::memory_order_relaxed);
   return true;
 }

@@ -35,6 +35,7 @@ void LogRecorder::Write(const RawMessage& message) {
 }
 
 bool LogRecorder::Drain(double timeout_s) {
+  if (!running()) return false;  // not started, or stopped: nothing would take the marker
   auto written = std::make_shared<std::promise<void>>();
   std::future<void> done = written->get_future();
   Post([written] { written->set_value(); });  // behind everything queued so far

@@ -1,6 +1,8 @@
 #include "omniform/replay/logged_run.h"
 
 #include <algorithm>
+#include <iterator>
+#include <map>
 #include <set>
 
 #include "omniform/messages/guarded_decode.h"
@@ -54,14 +56,23 @@ class Indexer {
     for (size_t i = 0; i + 1 < run_->ticks.size(); ++i) run_->ticks[i].closed = true;
     // The formation in force at each follower's frame k: the last one logged
     // that was decided on a frame before k (FollowerController's rule).
-    for (const auto& [key, completed_at] : completion_) {
-      const int64_t tick = key.second;
-      for (size_t f = run_->formations.size(); f-- > 0;) {
-        if (run_->formations[f].message.tick < tick) {
-          run_->formation_in_force[key] = f;
-          break;
-        }
-      }
+    // By decision tick, the latest formation (in log order) decided on that
+    // tick or before: then one search per frame.
+    std::map<int64_t, size_t> latest_by_tick;
+    for (size_t f = 0; f < run_->formations.size(); ++f) {
+      size_t& latest = latest_by_tick[run_->formations[f].message.tick];
+      latest = std::max(latest, f);
+    }
+    size_t running_max = 0;
+    for (auto& [tick, latest] : latest_by_tick) {
+      running_max = std::max(running_max, latest);
+      latest = running_max;
+    }
+    for (const auto& entry : completion_) {
+      const int64_t tick = entry.first.second;
+      const auto after = latest_by_tick.lower_bound(tick);  // first decided on tick or later
+      if (after == latest_by_tick.begin()) continue;
+      run_->formation_in_force[entry.first] = std::prev(after)->second;
     }
     run_->robots.assign(robots_.begin(), robots_.end());
   }

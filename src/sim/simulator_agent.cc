@@ -1,5 +1,7 @@
 #include "omniform/sim/simulator_agent.h"
 
+#include <atomic>
+
 #include <cmath>
 
 #include "omniform/sim/parallel_for.h"
@@ -232,8 +234,13 @@ std::shared_ptr<omniform_msgs::frame_t> SimulatorAgent::FreeFrame(size_t index) 
   constexpr size_t kFramesPerRobot = 4;
   std::vector<std::shared_ptr<omniform_msgs::frame_t>>& kept = frames_[index];
   for (const auto& frame : kept) {
-    // Only this agent holds it: no subscriber can take a new reference.
-    if (frame.use_count() == 1) return frame;
+    // Only this agent holds it: no subscriber can take a new reference. The
+    // fence orders the subscribers' last reads (before their releasing
+    // decrement) before the renderer's writes: use_count() is a relaxed load.
+    if (frame.use_count() == 1) {
+      std::atomic_thread_fence(std::memory_order_acquire);
+      return frame;
+    }
   }
   auto frame = std::make_shared<omniform_msgs::frame_t>();
   if (kept.size() < kFramesPerRobot) kept.push_back(frame);

@@ -285,6 +285,20 @@ TEST_P(BusTest, ASharedMessageIsDeliveredAsItselfInProcess) {
   EXPECT_EQ(expected, *raw_bytes);
 }
 
+TEST_P(BusTest, NothingIsDeliveredAfterStop) {
+  Bus bus("memq://", Options());
+  Drainer drainer;
+  std::atomic<int> delivered{0};
+  bus.Subscribe<command_t>("X", drainer.mailbox, [&](const command_t&) { ++delivered; });
+  bus.Start();
+  bus.Publish("X", Command(1));
+  ASSERT_TRUE(WaitFor([&] { return delivered.load() == 1; }));
+  bus.Stop();
+  bus.Publish("X", Command(2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(1, delivered.load());
+}
+
 TEST_P(BusTest, DirectDeliveryIsTheDefaultInProcessOnly) {
   EXPECT_TRUE(Bus("memq://").direct());
   EXPECT_EQ(GetParam(), Bus("memq://", Options()).direct());

@@ -20,7 +20,10 @@
 // subscribers of another type on the channel get the bytes through the
 // guarded decode (and its refusal), as do bytes published with PublishRaw.
 // A message's array count fields must agree with its arrays, as LCM's
-// encoder assumes too.
+// encoder assumes too; a subscriber of the same type gets the publisher's
+// values unchecked (the guarded decode is for bytes). A channel regex
+// matches the whole channel name. Messages published before Start() are
+// delivered at once (LCM would queue them until then), none after Stop().
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -201,6 +204,7 @@ class Bus {
   std::atomic<SubscriptionId> next_id_{1};
   SimulatedClock* driven_clock_ = nullptr;
   std::atomic<bool> running_{false};
+  std::atomic<bool> stopped_{false};  // Stop() was called: in-process delivery ends too
   std::thread dispatch_thread_;
   // Consumers posted to during the current burst, woken when it ends
   // (dispatch thread only).

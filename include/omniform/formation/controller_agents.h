@@ -37,7 +37,10 @@
 // frame k's obstacle reading (and published any change). The change is thus
 // on the bus before robot 1's command of frame k, hence before the
 // simulator can produce frame k + 1: every follower switches at the same
-// frame in every run, whatever the threads' timing.
+// frame in every run, whatever the threads' timing. (Formations are taken
+// in the order they arrive, by their tick, not by seq: one coordinator's
+// messages come in order; a reordering network could bring an older one
+// back until the next once-a-second repeat.)
 // An estimate that is not TRACKING, or PREDICTING for longer than
 // stale_input_age, is not used: the mode logic sees that leader as lost.
 // So is a leader whose process is lost (no heartbeat, see

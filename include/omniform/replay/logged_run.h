@@ -17,7 +17,11 @@
 //    when j's controller answered frame k (formation_in_force): the last one
 //    logged that was decided on a frame before k, the rule FollowerController
 //    applies (robot 1's command of frame k waits for the coordinator's
-//    decision on it, so the live run obeyed it whatever its timing).
+//    decision on it, so the live run obeyed it whatever its timing). Not
+//    so where robot 1 is not waited for (its link faulted or lost, a
+//    lockstep deadline passed, real-time runs): a follower that had
+//    answered later frames than the decision's switched after its latest,
+//    which the log does not say; such runs do not replay bit-identically.
 //
 // A tick is `closed` when a later SIM.CLOCK follows it in the log: the
 // simulator stepped, so every command of the tick had come in (or its
