@@ -1,7 +1,5 @@
 #include "omniform/sim/simulator_agent.h"
 
-#include <atomic>
-
 #include <cmath>
 
 #include "omniform/sim/parallel_for.h"
@@ -189,7 +187,6 @@ void SimulatorAgent::PublishTick() {
   // others' frames are still being drawn.
   const size_t n = static_cast<size_t>(world_.robot_count());
   std::vector<int8_t> frame_corruption(n, static_cast<int8_t>(omniform_msgs::pose_truth_t::FRAME_NONE));
-  frames_.resize(n);
   std::vector<int> rendered;  // robot indices whose frame is drawn and not withheld
   const double t = world_.time();
   for (size_t i = 0; renderer_ && running && i < n; ++i) {
@@ -205,7 +202,7 @@ void SimulatorAgent::PublishTick() {
     rendered.push_back(static_cast<int>(i));
   }
   std::vector<std::shared_ptr<omniform_msgs::frame_t>> frames(n);
-  for (int i : rendered) frames[static_cast<size_t>(i)] = FreeFrame(static_cast<size_t>(i));
+  for (int i : rendered) frames[static_cast<size_t>(i)] = FreeFrame();
   render_pool_->Run(static_cast<int>(rendered.size()), [&](int k) {
     const auto i = static_cast<size_t>(rendered[static_cast<size_t>(k)]);
     const int r = static_cast<int>(i + 1);
@@ -230,22 +227,7 @@ void SimulatorAgent::PublishTick() {
   }
 }
 
-std::shared_ptr<omniform_msgs::frame_t> SimulatorAgent::FreeFrame(size_t index) {
-  constexpr size_t kFramesPerRobot = 4;
-  std::vector<std::shared_ptr<omniform_msgs::frame_t>>& kept = frames_[index];
-  for (const auto& frame : kept) {
-    // Only this agent holds it: no subscriber can take a new reference. The
-    // fence orders the subscribers' last reads (before their releasing
-    // decrement) before the renderer's writes: use_count() is a relaxed load.
-    if (frame.use_count() == 1) {
-      std::atomic_thread_fence(std::memory_order_acquire);
-      return frame;
-    }
-  }
-  auto frame = std::make_shared<omniform_msgs::frame_t>();
-  if (kept.size() < kFramesPerRobot) kept.push_back(frame);
-  return frame;
-}
+std::shared_ptr<omniform_msgs::frame_t> SimulatorAgent::FreeFrame() { return frame_pool_->Acquire(); }
 
 void SimulatorAgent::PublishRobotTruth(int r, int64_t utime, int8_t frame_corruption) {
   const TruckState truck = world_.Truck(r);

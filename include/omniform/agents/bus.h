@@ -239,13 +239,24 @@ inline void ResetForReuse(omniform_msgs::frame_t* frame) {
   frame->data = std::move(keep);
 }
 
-/// Recycles decoded messages of one type: a camera frame's 614 KB buffer is
-/// reused instead of allocated (and page-faulted) on one thread and freed on
-/// another for every frame. Holds at most kCapacity idle messages.
+}  // namespace internal
+
+/// Recycles messages of one type: a camera frame's 614 KB buffer is reused
+/// instead of allocated (and page-faulted) on one thread and freed on
+/// another for every frame. Holds at most kCapacity idle messages. A
+/// message comes back when its last reference goes; the pool's mutex orders
+/// the last holder's reads before the next Acquire()'s writes. Make it with
+/// std::make_shared (it hands out weak references to itself).
 template <typename Message>
 class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
  public:
   static constexpr size_t kCapacity = 8;
+
+  /// kReset: a returned message is made a fresh one (internal::ResetForReuse,
+  /// what decoding into it needs); kAsIs: left as it is, for a producer that
+  /// overwrites every field (the simulator's frames: no 614 KB zeroing).
+  enum class Reuse { kReset, kAsIs };
+  explicit MessagePool(Reuse reuse = Reuse::kReset) : reuse_(reuse) {}
 
   /// A message to decode into; when the last reference goes it comes back here.
   std::shared_ptr<Message> Acquire() {
@@ -271,14 +282,17 @@ class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
  private:
   void Release(Message* message) {
     std::unique_ptr<Message> owned(message);
-    ResetForReuse(message);
+    if (reuse_ == Reuse::kReset) internal::ResetForReuse(message);
     std::lock_guard lock(mutex_);
     if (idle_.size() < kCapacity) idle_.push_back(std::move(owned));
   }
 
+  const Reuse reuse_;
   std::mutex mutex_;
   std::vector<std::unique_ptr<Message>> idle_;
 };
+
+namespace internal {
 
 /// One pool per message type for in-process publishing: the copy Publish
 /// makes of a camera frame reuses a returned frame's buffer.
@@ -332,7 +346,7 @@ Bus::SubscriptionId Bus::Subscribe(const std::string& channel, std::shared_ptr<M
   subscriber->deliver = [handler = std::move(handler)](const std::shared_ptr<const void>& message) {
     handler(*static_cast<const Message*>(message.get()));
   };
-  auto pool = std::make_shared<internal::MessagePool<Message>>();
+  auto pool = std::make_shared<MessagePool<Message>>();
   auto decode = [pool](const void* data, size_t size,
                        messages::DecodeStatus* status) -> std::shared_ptr<const void> {
     std::shared_ptr<Message> message = pool->Acquire();

@@ -101,10 +101,10 @@ class SimulatorAgent final : public agents::LiveObject {
   void PublishTick();
   void PublishRobotTruth(int robot, int64_t utime, int8_t frame_corruption);
   void PublishObjectTruth(int64_t utime);
-  /// A frame buffer of robot `index` nobody else holds any more (one of a
-  /// few kept per robot, so that a 614 KB frame is neither allocated nor
-  /// copied per tick: subscribers in the process get this very object).
-  std::shared_ptr<omniform_msgs::frame_t> FreeFrame(size_t index);
+  /// A frame buffer nobody else holds any more, from a pool (so that a
+  /// 614 KB frame is neither allocated nor copied per tick: subscribers in
+  /// the process get this very object, and it comes back when they let go).
+  std::shared_ptr<omniform_msgs::frame_t> FreeFrame();
   bool Awaited(int robot) const;
   bool FaultActive(config::FaultType type, int robot, double time_s, const config::FaultConfig** fault = nullptr) const;
   int64_t SimMicros() const { return tick_ * period_us_; }
@@ -113,7 +113,9 @@ class SimulatorAgent final : public agents::LiveObject {
   SimWorld world_;
   FrameRenderer renderer_;
   std::unique_ptr<ParallelFor> render_pool_;
-  std::vector<std::vector<std::shared_ptr<omniform_msgs::frame_t>>> frames_;  // per robot, reused
+  std::shared_ptr<agents::MessagePool<omniform_msgs::frame_t>> frame_pool_ =
+      std::make_shared<agents::MessagePool<omniform_msgs::frame_t>>(
+          agents::MessagePool<omniform_msgs::frame_t>::Reuse::kAsIs);
   std::function<void()> on_finished_;
   int64_t period_us_;
   int64_t tick_ = 0;
