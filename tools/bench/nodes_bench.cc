@@ -11,6 +11,7 @@
 // make the figure meaningless.
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <future>
 #include <memory>
 #include <stdexcept>
@@ -30,6 +31,7 @@ namespace omniform::bench {
 namespace {
 
 constexpr double kSimulatedSeconds = 10.0;
+constexpr int kRuns = 3;
 
 // The repository's configs/ folder: this file is tools/bench/nodes_bench.cc,
 // compiled with its absolute path.
@@ -124,20 +126,31 @@ std::vector<Result> NodesBenchmarks() {
   config::ScenarioConfig scenario = config::LoadScenarioConfig(PaperConfigPath());
   scenario.run.duration = kSimulatedSeconds;
   config::ValidateScenarioConfig(scenario);
-  const RunFigures figures = RunPaperScenario(scenario);
-  const auto expected_ticks = static_cast<int64_t>(std::llround(kSimulatedSeconds / scenario.run.control_period));
-  uint64_t missed = 0;
-  for (uint64_t m : figures.stats.missed_commands) missed += m;
-  if (figures.stats.ticks != expected_ticks || missed != 0 || figures.handler_errors != 0) {
-    throw std::runtime_error("paper scenario: " + std::to_string(figures.stats.ticks) + " of " +
-                             std::to_string(expected_ticks) + " ticks, " + std::to_string(missed) +
-                             " missed commands, " + std::to_string(figures.handler_errors) + " handler errors");
+  // The median of three runs: one run is half a second of wall time, and a
+  // shared machine's hiccups move a single one by ±15 %.
+  std::vector<double> walls;
+  for (int run = 0; run < kRuns; ++run) {
+    const RunFigures figures = RunPaperScenario(scenario);
+    const auto expected_ticks = static_cast<int64_t>(std::llround(kSimulatedSeconds / scenario.run.control_period));
+    uint64_t missed = 0;
+    for (uint64_t m : figures.stats.missed_commands) missed += m;
+    if (figures.stats.ticks != expected_ticks || missed != 0 || figures.handler_errors != 0) {
+      throw std::runtime_error("paper scenario: " + std::to_string(figures.stats.ticks) + " of " +
+                               std::to_string(expected_ticks) + " ticks, " + std::to_string(missed) +
+                               " missed commands, " + std::to_string(figures.handler_errors) + " handler errors");
+    }
+    walls.push_back(figures.wall_seconds);
   }
-  const double ours = figures.wall_seconds * 1e6 / kSimulatedSeconds;
+  std::sort(walls.begin(), walls.end());
+  const double ours = walls[walls.size() / 2] * 1e6 / kSimulatedSeconds;
+  char spread[64];
+  std::snprintf(spread, sizeof(spread), "(fastest %.1fx, slowest %.1fx)", kSimulatedSeconds / walls.front(),
+                kSimulatedSeconds / walls.back());
   return {TickRendering(scenario),
           {"paper_scenario_inproc", ours, 1e6, "real time",
            "wall us per simulated second, configs/paper_switching.yaml, 3 robots rendered, lockstep, one process, " +
-               std::to_string(static_cast<int>(kSimulatedSeconds)) + " s simulated; ratio = real-time factor"}};
+               std::to_string(static_cast<int>(kSimulatedSeconds)) + " s simulated, median of " +
+               std::to_string(kRuns) + " runs " + spread + "; ratio = real-time factor"}};
 }
 
 const Registrar kRegistrar("nodes", NodesBenchmarks);
