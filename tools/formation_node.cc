@@ -119,9 +119,7 @@ int main(int argc, char** argv) {
   if (end_watcher) end_watcher->Stop();
   node->Stop();
   if (recorder) {
-    // Let the dispatch thread hand over what is already published (through
-    // LCM), then write everything queued.
-    if (!bus->direct()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    // Everything already published is written before the log is closed.
     if (!recorder->Drain()) std::fprintf(stderr, "formation_node: --log: the log's last messages could not be written in time\n");
     recorder->Stop();
   }

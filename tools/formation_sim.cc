@@ -241,7 +241,6 @@ int main(int argc, char** argv) {
   uint64_t handler_errors = simulator->handler_errors();
   for (const auto& node : robot_nodes) handler_errors += node->HandlerErrors();
   if (recorder) {
-    if (!bus->direct()) std::this_thread::sleep_for(std::chrono::milliseconds(100));  // LCM's dispatch thread hands over
     if (!recorder->Drain()) std::fprintf(stderr, "formation_sim: --log: the log's last messages could not be written in time\n");
     recorder->Stop();
   }

@@ -185,23 +185,9 @@ void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Cha
     std::lock_guard lock(mutex_);
     snapshot = entry->subscribers;
   }
-  if (!snapshot->raw_subscribers.empty()) {
-    auto raw = std::make_shared<RawMessage>();
-    raw->channel = channel;
-    raw->receive_utime = buffer->recv_utime;
-    const auto* bytes = static_cast<const uint8_t*>(buffer->data);
-    raw->bytes = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + buffer->data_size);
-    const std::shared_ptr<const void> message = raw;
-    for (const auto& subscriber : snapshot->raw_subscribers) Post(subscriber, message);
-  }
-  for (const Decoder& decoder : snapshot->decoders) {
-    if (decoder.subscribers.empty()) continue;
-    messages::DecodeStatus status = messages::DecodeStatus::kOk;
-    const std::shared_ptr<const void> message = decoder.decode(buffer->data, buffer->data_size, &status);
-    decode_counters_.Record(channel, status);
-    if (!message) continue;
-    for (const auto& subscriber : decoder.subscribers) Post(subscriber, message);
-  }
+  std::shared_ptr<const void> raw_message;
+  DeliverTo(*snapshot, channel, static_cast<const uint8_t*>(buffer->data), buffer->data_size, buffer->recv_utime,
+            nullptr, 0, /*immediate=*/false, &raw_message);
   burst_bytes_ += buffer->data_size;
   ++burst_messages_;
   if (burst_bytes_ >= kMaxBurstBytes) NotifyBurst();
@@ -263,32 +249,48 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
   } else {
     shared.lock();
   }
+  const int64_t receive_utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                                    std::chrono::system_clock::now().time_since_epoch())
+                                    .count();
   std::shared_ptr<const void> raw_message;
   for (const auto& snapshot : snapshots) {
-    if (!snapshot->raw_subscribers.empty()) {
-      if (!raw_message) {
-        auto raw = std::make_shared<RawMessage>();
-        raw->channel = channel;
-        raw->receive_utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                                 std::chrono::system_clock::now().time_since_epoch())
-                                 .count();
-        raw->bytes = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + size);
-        raw_message = std::move(raw);
-      }
-      for (const auto& subscriber : snapshot->raw_subscribers) PostNow(subscriber, raw_message);
-    }
-    for (const Decoder& decoder : snapshot->decoders) {
-      if (decoder.subscribers.empty()) continue;
-      messages::DecodeStatus status = messages::DecodeStatus::kOk;
-      std::shared_ptr<const void> message =
-          typed && decoder.hash == hash ? typed : decoder.decode(bytes, size, &status);
-      decode_counters_.Record(channel, status);
-      if (!message) continue;
-      for (const auto& subscriber : decoder.subscribers) PostNow(subscriber, message);
-    }
+    DeliverTo(*snapshot, channel, bytes, size, receive_utime, typed, hash, /*immediate=*/true, &raw_message);
   }
   published_.fetch_add(1, std::memory_order_relaxed);
   return true;
+}
+
+void Bus::DeliverTo(const Subscribers& subscribers, const std::string& channel, const uint8_t* bytes, size_t size,
+                    int64_t receive_utime, const std::shared_ptr<const void>& typed, int64_t hash, bool immediate,
+                    std::shared_ptr<const void>* raw_message) {
+  const auto post = [this, immediate](const std::shared_ptr<Subscriber>& subscriber,
+                                      const std::shared_ptr<const void>& message) {
+    if (immediate) {
+      PostNow(subscriber, message);
+    } else {
+      Post(subscriber, message);
+    }
+  };
+  if (!subscribers.raw_subscribers.empty()) {
+    if (!*raw_message) {  // made once for every channel entry the message matches
+      auto raw = std::make_shared<RawMessage>();
+      raw->channel = channel;
+      raw->receive_utime = receive_utime;
+      raw->bytes = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + size);
+      *raw_message = std::move(raw);
+    }
+    for (const auto& subscriber : subscribers.raw_subscribers) post(subscriber, *raw_message);
+  }
+  for (const Decoder& decoder : subscribers.decoders) {
+    if (decoder.subscribers.empty()) continue;
+    messages::DecodeStatus status = messages::DecodeStatus::kOk;
+    // The publisher's own object for its type; the guarded decode otherwise.
+    const std::shared_ptr<const void> message =
+        typed && decoder.hash == hash ? typed : decoder.decode(bytes, size, &status);
+    decode_counters_.Record(channel, status);
+    if (!message) continue;
+    for (const auto& subscriber : decoder.subscribers) post(subscriber, message);
+  }
 }
 
 void Bus::PostNow(const std::shared_ptr<Subscriber>& subscriber, const std::shared_ptr<const void>& message) {

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <future>
+#include <thread>
 
 namespace omniform::agents {
 
@@ -36,6 +37,9 @@ void LogRecorder::Write(const RawMessage& message) {
 
 bool LogRecorder::Drain(double timeout_s) {
   if (!running()) return false;  // not started, or stopped: nothing would take the marker
+  // Through LCM, what is already published may still be with the dispatch
+  // thread; in-process, it is in the mailbox when Publish returns.
+  if (!bus().direct()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   auto written = std::make_shared<std::promise<void>>();
   std::future<void> done = written->get_future();
   Post([written] { written->set_value(); });  // behind everything queued so far

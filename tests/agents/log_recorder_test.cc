@@ -38,10 +38,6 @@ TEST(LogRecorder, DrainWritesEverythingQueuedBeforeStop) {
       payload[1] = static_cast<uint8_t>(i >> 8);
       ASSERT_TRUE(bus.PublishRaw("R1.IMAGE", payload.data(), payload.size()));
     }
-    if (!direct) {
-      ASSERT_TRUE(omniform::testing::WaitFor([&] { return recorder.written() + recorder.dropped() >= 1; }));
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // LCM's dispatch thread hands over
-    }
     ASSERT_TRUE(recorder.Drain(30.0));
     recorder.Stop();
     bus.Stop();

@@ -24,41 +24,28 @@ using testing::Tally;
 // do not depend on it). Three robots drive circles, an obstacle and the
 // teammates in view; every robot's frame of every tick is judged.
 TEST(CorruptFrameDetector, RejectsCorruptedFramesAndKeepsCleanOnes) {
-  config::ScenarioConfig scenario = Scenario({{0.0, 0.0, 0.0}, {1.2, 0.4, 1.0}, {-0.8, 1.1, -0.5}}, 11);
-  scenario.sensing.corruption_fraction = 0.5;
-  scenario.obstacles.push_back(testing::Box(0.6, -1.4, 0.3, 0.5, 0.5));
-  sim::SimWorld world(scenario);
-  sim::OmniRenderer renderer(scenario);
-  world.SetCommand(1, {0.5, 0.4});
-  world.SetCommand(2, {0.4, -0.5});
-  world.SetCommand(3, {0.6, 0.3});
-  const CorruptFrameDetector detector(scenario.robots[0].camera);
+  const CorruptFrameDetector detector(Scenario({{0.0, 0.0, 0.0}}).robots[0].camera);
   ASSERT_TRUE(detector.HasReference());
   FrameDecoder decoder(640, 480);
-  Tally clean, corrupted, dropped;
-  std::map<sim::Corruption, Tally> by_kind;
-  for (int64_t tick = 0; clean.frames < 200 || corrupted.frames < 200; ++tick) {
-    ASSERT_LT(tick, 400) << "not enough frames of each kind";
-    world.Step(0.05);
-    for (int robot = 1; robot <= 3; ++robot) {
-      omniform_msgs::frame_t frame;
-      const sim::Corruption kind = renderer.Render(robot, world, tick, &frame).corruption;
-      ImageView view;
-      const FrameStatus status = decoder.Decode(frame, &view);
-      if (kind == sim::Corruption::kDropped) {
-        ++dropped.frames;
-        dropped.rejected += status != FrameStatus::kOk;
-        continue;
-      }
-      ASSERT_EQ(status, FrameStatus::kOk);
-      const bool rejected = detector.Check(view).rejected();
-      Tally& tally = kind == sim::Corruption::kNone ? clean : corrupted;
-      ++tally.frames;
-      tally.rejected += rejected;
-      ++by_kind[kind].frames;
-      by_kind[kind].rejected += rejected;
-    }
-  }
+  testing::RejectionTallies tallies;
+  Tally dropped;
+  const bool enough = testing::DriveCorruptFrameScenes(
+      [&](int, const omniform_msgs::frame_t& frame, sim::Corruption kind) {
+        ImageView view;
+        const FrameStatus status = decoder.Decode(frame, &view);
+        if (kind == sim::Corruption::kDropped) {
+          ++dropped.frames;
+          dropped.rejected += status != FrameStatus::kOk;
+          return;
+        }
+        EXPECT_EQ(status, FrameStatus::kOk);
+        if (status == FrameStatus::kOk) tallies.Add(kind, detector.Check(view).rejected());
+      },
+      [&] { return tallies.Enough(200); });
+  ASSERT_TRUE(enough) << "not enough frames of each kind";
+  const Tally& clean = tallies.clean;
+  const Tally& corrupted = tallies.corrupted;
+  const auto& by_kind = tallies.by_kind;
   EXPECT_GE(corrupted.rate(), 0.95);
   EXPECT_LE(clean.rate(), 0.02);
   EXPECT_EQ(dropped.rejected, dropped.frames) << "a dropped frame has no bytes";

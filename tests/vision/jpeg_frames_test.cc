@@ -163,35 +163,22 @@ using testing::Tally;
 // each on >= 200 frames; the same scenes (three robots driving circles, an
 // obstacle in view, corruption_fraction 0.5).
 TEST(JpegFrames, CorruptedFramesAreRejectedAndCleanOnesKept) {
-  config::ScenarioConfig scenario = Scenario({{0.0, 0.0, 0.0}, {1.2, 0.4, 1.0}, {-0.8, 1.1, -0.5}}, 11);
-  scenario.sensing.corruption_fraction = 0.5;
-  scenario.obstacles.push_back(Box(0.6, -1.4, 0.3, 0.5, 0.5));
-  sim::SimWorld world(scenario);
-  sim::OmniRenderer renderer(scenario);
-  world.SetCommand(1, {0.5, 0.4});
-  world.SetCommand(2, {0.4, -0.5});
-  world.SetCommand(3, {0.6, 0.3});
-  const CorruptFrameDetector detector(scenario.robots[0].camera);
+  const CorruptFrameDetector detector(Scenario({{0.0, 0.0, 0.0}}).robots[0].camera);
   FrameDecoder decoder(640, 480);
-  Tally clean, corrupted;
-  std::map<sim::Corruption, Tally> by_kind;
-  for (int64_t tick = 0; clean.frames < 200 || corrupted.frames < 200; ++tick) {
-    ASSERT_LT(tick, 400) << "not enough frames of each kind";
-    world.Step(0.05);
-    for (int robot = 1; robot <= 3; ++robot) {
-      omniform_msgs::frame_t frame;
-      const sim::Corruption kind = renderer.Render(robot, world, tick, &frame).corruption;
-      if (kind == sim::Corruption::kDropped) continue;
-      ImageView view;
-      ASSERT_EQ(decoder.Decode(ToJpeg(frame), &view), FrameStatus::kOk);
-      const bool rejected = detector.Check(view).rejected();
-      Tally& tally = kind == sim::Corruption::kNone ? clean : corrupted;
-      ++tally.frames;
-      tally.rejected += rejected;
-      ++by_kind[kind].frames;
-      by_kind[kind].rejected += rejected;
-    }
-  }
+  testing::RejectionTallies tallies;
+  const bool enough = testing::DriveCorruptFrameScenes(
+      [&](int, const omniform_msgs::frame_t& frame, sim::Corruption kind) {
+        if (kind == sim::Corruption::kDropped) return;
+        ImageView view;
+        const FrameStatus status = decoder.Decode(ToJpeg(frame), &view);
+        EXPECT_EQ(status, FrameStatus::kOk);
+        if (status == FrameStatus::kOk) tallies.Add(kind, detector.Check(view).rejected());
+      },
+      [&] { return tallies.Enough(200); });
+  ASSERT_TRUE(enough) << "not enough frames of each kind";
+  const Tally& clean = tallies.clean;
+  const Tally& corrupted = tallies.corrupted;
+  const auto& by_kind = tallies.by_kind;
   EXPECT_GE(corrupted.rate(), 0.95);
   EXPECT_LE(clean.rate(), 0.02);
   std::printf("[ figures  ] JPEG: corrupted rejected %d/%d (%.1f %%), clean rejected %d/%d (%.1f %%)\n",
@@ -295,7 +282,6 @@ TEST(JpegFrames, CollisionFlagOnlyWhenAnObstacleTouchesTheFootprint) {
 // scenario palettes' red, green and blue are all in the first group.)
 TEST(JpegFrames, CollarBearingAndRangeOnJpegFrames) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   config::ScenarioConfig scenario = Scenario(std::vector<config::Pose2>(8));
   scenario.sensing.corruption_fraction = 0.0;
   sim::OmniRenderer renderer(scenario);
@@ -308,14 +294,8 @@ TEST(JpegFrames, CollarBearingAndRangeOnJpegFrames) {
   double yellow_worst_bearing = 0.0, yellow_worst_range = 0.0;
   int detections = 0, expected = 0, yellow_seen = 0;
   for (int scene = 0; scene < 12; ++scene) {
-    const config::Pose2 me{unit(rng) - 0.5, unit(rng) - 0.5, 2 * kPi * unit(rng)};
-    std::vector<config::Pose2> poses{me};
-    const double offset = 2 * kPi * unit(rng);
-    for (int j = 0; j < 7; ++j) {
-      const double bearing = offset + j * 2 * kPi / 7 + 0.2 * (unit(rng) - 0.5);
-      const double range = 0.6 + 1.4 * unit(rng);
-      poses.push_back({me.x + range * std::cos(bearing), me.y + range * std::sin(bearing), 2 * kPi * unit(rng)});
-    }
+    const std::vector<config::Pose2> poses = testing::RingOfSevenTeammates(rng);
+    const config::Pose2& me = poses[0];
     config::ScenarioConfig placed = scenario;
     for (std::size_t i = 0; i < poses.size(); ++i) placed.robots[i].start = poses[i];
     sim::SimWorld world(placed);

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <map>
+#include <random>
 #include <vector>
 
 #include <Eigen/Core>
@@ -89,5 +92,63 @@ struct Tally {
   int frames = 0, rejected = 0;
   double rate() const { return frames > 0 ? static_cast<double>(rejected) / frames : 0.0; }
 };
+
+/// Rejections by what the link did to the frames.
+struct RejectionTallies {
+  Tally clean, corrupted;
+  std::map<sim::Corruption, Tally> by_kind;
+  void Add(sim::Corruption kind, bool rejected) {
+    Tally& tally = kind == sim::Corruption::kNone ? clean : corrupted;
+    ++tally.frames;
+    tally.rejected += rejected;
+    ++by_kind[kind].frames;
+    by_kind[kind].rejected += rejected;
+  }
+  bool Enough(int frames) const { return clean.frames >= frames && corrupted.frames >= frames; }
+};
+
+/// Robot 1 near the origin and seven teammates round it, 0.6–2.0 m away at
+/// roughly even bearings (±0.1 rad), headings random: one scene of the
+/// collar-accuracy tests (raw and JPEG), drawn from `rng`.
+inline std::vector<config::Pose2> RingOfSevenTeammates(std::mt19937& rng) {
+  constexpr double kTwoPi = 6.28318530717958647692;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const config::Pose2 me{unit(rng) - 0.5, unit(rng) - 0.5, kTwoPi * unit(rng)};
+  std::vector<config::Pose2> poses{me};
+  const double offset = kTwoPi * unit(rng);
+  for (int j = 0; j < 7; ++j) {
+    const double bearing = offset + j * kTwoPi / 7 + 0.2 * (unit(rng) - 0.5);
+    const double range = 0.6 + 1.4 * unit(rng);
+    poses.push_back({me.x + range * std::cos(bearing), me.y + range * std::sin(bearing), kTwoPi * unit(rng)});
+  }
+  return poses;
+}
+
+/// The corrupt-frame scenes (raw and JPEG): three robots driving circles,
+/// an obstacle in view, half the frames corrupted; every robot's frame of
+/// every tick goes to `judge` (robot, frame, what the link did to it) until
+/// `done()` says enough, at most `max_ticks` ticks. False if that was not
+/// enough.
+inline bool DriveCorruptFrameScenes(const std::function<void(int, const omniform_msgs::frame_t&, sim::Corruption)>& judge,
+                                    const std::function<bool()>& done, int64_t max_ticks = 400) {
+  config::ScenarioConfig scenario = Scenario({{0.0, 0.0, 0.0}, {1.2, 0.4, 1.0}, {-0.8, 1.1, -0.5}}, 11);
+  scenario.sensing.corruption_fraction = 0.5;
+  scenario.obstacles.push_back(Box(0.6, -1.4, 0.3, 0.5, 0.5));
+  sim::SimWorld world(scenario);
+  sim::OmniRenderer renderer(scenario);
+  world.SetCommand(1, {0.5, 0.4});
+  world.SetCommand(2, {0.4, -0.5});
+  world.SetCommand(3, {0.6, 0.3});
+  for (int64_t tick = 0; !done(); ++tick) {
+    if (tick >= max_ticks) return false;
+    world.Step(0.05);
+    for (int robot = 1; robot <= 3; ++robot) {
+      omniform_msgs::frame_t frame;
+      const sim::Corruption kind = renderer.Render(robot, world, tick, &frame).corruption;
+      judge(robot, frame, kind);
+    }
+  }
+  return true;
+}
 
 }  // namespace omniform::vision::testing

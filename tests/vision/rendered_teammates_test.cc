@@ -24,7 +24,6 @@ constexpr double kPi = 3.14159265358979323846;
 // 45° apart so that no collar hides another; 12 scenes.
 TEST(RenderedTeammates, BearingAndRangeAgreeWithTheRenderersGeometry) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   // One renderer and one detector for every scene (the renderer takes the
   // robots' poses from each scene's world).
   const config::ScenarioConfig scenario = Scenario(std::vector<config::Pose2>(8));
@@ -33,14 +32,8 @@ TEST(RenderedTeammates, BearingAndRangeAgreeWithTheRenderersGeometry) {
   double bearing_squared = 0.0, range_squared = 0.0;
   int detections = 0, expected = 0;
   for (int scene = 0; scene < 12; ++scene) {
-    const config::Pose2 me{unit(rng) - 0.5, unit(rng) - 0.5, 2 * kPi * unit(rng)};
-    std::vector<config::Pose2> poses{me};
-    const double offset = 2 * kPi * unit(rng);
-    for (int j = 0; j < 7; ++j) {
-      const double bearing = offset + j * 2 * kPi / 7 + 0.2 * (unit(rng) - 0.5);
-      const double range = 0.6 + 1.4 * unit(rng);
-      poses.push_back({me.x + range * std::cos(bearing), me.y + range * std::sin(bearing), 2 * kPi * unit(rng)});
-    }
+    const std::vector<config::Pose2> poses = testing::RingOfSevenTeammates(rng);
+    const config::Pose2& me = poses[0];
     config::ScenarioConfig placed = scenario;
     for (std::size_t i = 0; i < poses.size(); ++i) placed.robots[i].start = poses[i];
     sim::SimWorld world(placed);

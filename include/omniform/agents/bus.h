@@ -169,6 +169,14 @@ class Bus {
   bool DeliverDirect(const std::string& channel, int64_t hash, const std::shared_ptr<const void>& typed,
                      const uint8_t* bytes, size_t size, const Encoder& encode);
   void AdvanceClock(const void* data, size_t size, const std::string& channel);
+  // Posts one message to one channel entry's subscribers: raw ones get
+  // *raw_message (made from `bytes` if still null), each decoder's get
+  // `typed` if it is of their type, else the guarded decode of `bytes`.
+  // `immediate`: wake each consumer now (in-process) rather than at the end
+  // of the dispatch thread's burst.
+  void DeliverTo(const Subscribers& subscribers, const std::string& channel, const uint8_t* bytes, size_t size,
+                 int64_t receive_utime, const std::shared_ptr<const void>& typed, int64_t hash, bool immediate,
+                 std::shared_ptr<const void>* raw_message);
 
   SubscriptionId AddSubscriber(const std::string& channel, int64_t hash,
                                std::function<std::shared_ptr<const void>(const void*, size_t,

@@ -40,7 +40,8 @@ class LogRecorder final : public LiveObject {
   /// Messages the bus dropped for this recorder because it fell behind.
   uint64_t dropped() const;
   const std::string& path() const { return path_; }
-  /// Waits until every message queued before the call is written, for at
+  /// Waits until every message published before the call is written (over
+  /// LCM, after 100 ms for the dispatch thread to hand them over), for at
   /// most `timeout_s` of wall time; false if that was not enough (or the
   /// recorder is not running).
   bool Drain(double timeout_s = 60.0);
