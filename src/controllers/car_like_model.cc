@@ -50,16 +50,28 @@ double CarLikeTruck::CurvatureForCommand(const VelocityCommand& command, const T
 
 double CarLikeTruck::steering_angle() const { return std::atan(limits_.wheelbase * curvature_); }
 
+VelocityCommand DriveStep::MeanVelocity(double dt) const {
+  if (!(dt > 0.0)) return {};
+  return {distance / dt, curvature * distance / dt};
+}
+
+DriveStep CarLikeTruck::Drive(double speed, const VelocityCommand& command, const TruckLimits& limits, double dt) {
+  if (!(dt >= 0.0) || !std::isfinite(dt)) {
+    throw std::invalid_argument("CarLikeTruck::Drive: dt must be finite and >= 0, got " + std::to_string(dt));
+  }
+  const bool finite = std::isfinite(command.v) && std::isfinite(command.omega);
+  const double target = finite ? std::clamp(command.v, -limits.max_speed, limits.max_speed) : 0.0;
+  const SpeedProfile profile = IntegrateSpeed(speed, target, limits.velocity_time_constant, limits.max_acceleration, dt);
+  return {profile.speed, profile.distance, CurvatureForCommand(command, limits)};
+}
+
 void CarLikeTruck::Step(const VelocityCommand& command, double dt) {
   if (!(dt >= 0.0)) throw std::invalid_argument("CarLikeTruck::Step: dt must be >= 0, got " + std::to_string(dt));
-  const bool finite = std::isfinite(command.v) && std::isfinite(command.omega);
-  const double target = finite ? std::clamp(command.v, -limits_.max_speed, limits_.max_speed) : 0.0;
-  curvature_ = CurvatureForCommand(command, limits_);
-  const SpeedProfile profile =
-      IntegrateSpeed(speed_, target, limits_.velocity_time_constant, limits_.max_acceleration, dt);
+  const DriveStep step = Drive(speed_, command, limits_, dt);
+  curvature_ = step.curvature;
   // Constant κ: the pose moves along the arc of length s and turn κ s.
-  pose_ = StepUnicycle(pose_, {profile.distance, curvature_ * profile.distance}, 1.0);
-  speed_ = profile.speed;
+  pose_ = StepUnicycle(pose_, {step.distance, step.curvature * step.distance}, 1.0);
+  speed_ = step.speed;
 }
 
 }  // namespace omniform::controllers

@@ -6,6 +6,7 @@
 omniform_library(estimators
   SOURCES
     leader_ekf.cc
+    follower_motion_model.cc
     rotation_from_vectors.cc
     team_observations.cc
     triangle_solver.cc
@@ -13,4 +14,4 @@ omniform_library(estimators
     leader_observer.cc
     team_localizer_agent.cc
     estimator_config_adapters.cc
-  DEPS Eigen3::Eigen omniform::hybrid omniform::agents omniform::messages omniform::config)
+  DEPS Eigen3::Eigen omniform::hybrid omniform::agents omniform::messages omniform::config omniform::controllers)

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "omniform/controllers/config_adapters.h"
+
 namespace omniform::estimators {
 
 LeaderEkfParams LeaderEkfParamsFromConfig(const config::LeaderObserverConfig& observer) {
@@ -54,6 +56,19 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   params.ekf = LeaderEkfParamsFromConfig(scenario.estimators.leader_observer);
   params.stale_input_age = scenario.estimators.stale_input_age;
   params.stall_period = scenario.run.control_period;
+  // The follower's own truck drives the EKF's input (leader_observer.h); the
+  // leaders' trucks bound what the EKF may believe of them (leader_ekf.h):
+  // the fastest and most agile of them, when several.
+  params.follower_truck = controllers::TruckLimitsFromConfig(scenario.Robot(follower).truck);
+  double max_speed = 0.0, max_curvature = 0.0;
+  for (int leader : params.leaders) {
+    const controllers::TruckLimits limits = controllers::TruckLimitsFromConfig(scenario.Robot(leader).truck);
+    max_speed = std::max(max_speed, limits.max_speed);
+    max_curvature = std::max(max_curvature, limits.MaxCurvature());
+  }
+  params.ekf.max_leader_speed = max_speed;
+  params.ekf.max_leader_curvature = max_curvature;
+  params.ekf.max_leader_turn_rate = max_speed * max_curvature + params.ekf.turn_rate_margin;
   return params;
 }
 

@@ -21,6 +21,8 @@ void Require(bool ok, const char* field, double value, const char* expected) {
 
 bool Finite(double x) { return std::isfinite(x); }
 
+constexpr double kPiForMirror = 3.14159265358979323846;
+
 // One robot's arc over T at held (v, ω), in its own frame at the start:
 // d = v·(c(ω), s(ω)), c = sin(ωT)/ω, s = (1 − cos ωT)/ω, with dc/dω, ds/dω.
 struct Arc {
@@ -81,6 +83,15 @@ void LeaderEkfParams::Validate() const {
           "a finite value > 0 [m/s]");
   Require(Finite(max_leader_turn_rate) && max_leader_turn_rate > 0, "max_leader_turn_rate", max_leader_turn_rate,
           "a finite value > 0 [rad/s]");
+  Require(Finite(min_leader_speed) && min_leader_speed >= -max_leader_speed && min_leader_speed < max_leader_speed,
+          "min_leader_speed", min_leader_speed, "a finite value in [-max_leader_speed, max_leader_speed) [m/s]");
+  Require(Finite(max_leader_curvature) && max_leader_curvature > 0, "max_leader_curvature", max_leader_curvature,
+          "a finite value > 0 [1/m]");
+  Require(Finite(turn_rate_margin) && turn_rate_margin >= 0, "turn_rate_margin", turn_rate_margin,
+          "a finite value >= 0 [rad/s]");
+  Require(Finite(mirror_sigmas) && mirror_sigmas > 0, "mirror_sigmas", mirror_sigmas, "a finite value > 0");
+  Require(Finite(mirror_min_speed) && mirror_min_speed >= 0, "mirror_min_speed", mirror_min_speed,
+          "a finite value >= 0 [m/s]");
 }
 
 LeaderEkf::LeaderEkf(const LeaderEkfParams& params) : params_(params) { params_.Validate(); }
@@ -263,7 +274,7 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
   *chi_square = innovation.dot(S_inverse * innovation);
   if (!(*chi_square <= params_.gate_chi_square)) {
     if (++consecutive_rejections_ >= params_.max_consecutive_rejections) {
-      InitializeFrom(measurement, true);
+      InitializeFrom(measurement, false);
       return MeasurementOutcome::kReinitialized;
     }
     return MeasurementOutcome::kGated;
@@ -285,6 +296,33 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
 bool LeaderEkf::Lost() const {
   // The tolerance absorbs the rounding of summed steps (20 × 0.05 s is not 1 s).
   return seconds_since_measurement_ > params_.lost_after + 1e-9;
+}
+
+bool LeaderEkf::ApplyLeaderConstraints() {
+  if (track_ == LeaderTrack::kUninitialized && !mean_.allFinite()) return false;
+  bool mirrored = false;
+  double& v = mean_(kLeaderSpeed);
+  const bool constrained = params_.min_leader_speed > -params_.max_leader_speed;
+  if (constrained && v < params_.min_leader_speed) {
+    const double sigma_v = std::sqrt(std::max(covariance_(kLeaderSpeed, kLeaderSpeed), 0.0));
+    const double below = params_.min_leader_speed - v;
+    if (below > params_.mirror_sigmas * sigma_v && below > params_.mirror_min_speed) {
+      // The mirror branch: the same ρ, β history with the leader facing the
+      // other way and reversing. J P Jᵀ with J = diag(1, 1, 1, −1, 1) negates
+      // v_i's row and column (its variance stays).
+      v = -v;
+      mean_(kRelativeHeading) = WrapAngle(mean_(kRelativeHeading) + kPiForMirror);
+      covariance_.row(kLeaderSpeed) *= -1.0;
+      covariance_.col(kLeaderSpeed) *= -1.0;
+      mirrored = true;
+    }
+    v = std::max(v, params_.min_leader_speed);
+  }
+  v = std::clamp(v, -params_.max_leader_speed, params_.max_leader_speed);
+  const double turn_limit =
+      std::min(params_.max_leader_turn_rate, params_.max_leader_curvature * std::abs(v) + params_.turn_rate_margin);
+  mean_(kLeaderTurnRate) = std::clamp(mean_(kLeaderTurnRate), -turn_limit, turn_limit);
+  return mirrored;
 }
 
 bool LeaderEkf::Guard() {
@@ -321,6 +359,10 @@ LeaderEkfStep LeaderEkf::Step(double dt, const FollowerCommand& command, const R
   if (measurement != nullptr) {
     report.measurement = Update(*measurement, &report.innovation_chi_square);
     if (!Guard()) report.reset_by_guard = true;
+  }
+  if (!report.reset_by_guard && track_ != LeaderTrack::kUninitialized) report.mirrored = ApplyLeaderConstraints();
+  if (!report.reset_by_guard && report.measurement == MeasurementOutcome::kInitialized) {
+    report.mirrored = ApplyLeaderConstraints();
   }
   const bool accepted = report.measurement == MeasurementOutcome::kAccepted ||
                         report.measurement == MeasurementOutcome::kInitialized ||

@@ -7,6 +7,7 @@
 #include <string>
 #include <utility>
 
+
 namespace omniform::estimators {
 namespace {
 
@@ -47,6 +48,7 @@ void LeaderObserverParams::Validate() const {
           "stale_input_age = " + std::to_string(stale_input_age) + ": expected a finite value > 0 [s]");
   Require(std::isfinite(stall_period) && stall_period > 0,
           "stall_period = " + std::to_string(stall_period) + ": expected a finite value > 0 [s]");
+  if (follower_truck) controllers::ValidateTruckLimits(*follower_truck);
   ekf.Validate();
 }
 
@@ -56,6 +58,7 @@ LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObs
   estimate_channel_ = messages::RobotChannel(params_.follower, messages::kLeaderEstimate);
   stale_age_us_ = Micros(params_.stale_input_age);
   filters_.assign(params_.leaders.size(), LeaderEkf(params_.ekf));
+  if (params_.follower_truck) motion_.emplace(*params_.follower_truck);
   Subscribe<omniform_msgs::detections_t>(
       messages::RobotChannel(params_.follower, messages::kDetections),
       [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
@@ -166,6 +169,9 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
   }
   has_time_ = true;
   filter_utime_ = utime;
+  if (motion_) {
+    for (auto& [duration, command] : pieces) command = motion_->Executed(command, duration);
+  }
   for (size_t i = 0; i < filters_.size(); ++i) {
     LeaderEkf& filter = filters_[i];
     RangeBearing measurement;

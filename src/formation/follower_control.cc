@@ -1,5 +1,7 @@
 #include "omniform/formation/follower_control.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "omniform/controllers/autonomous_navigation.h"
@@ -18,6 +20,7 @@ namespace {
 
 struct Context {
   ControllerChoice proposed;
+  double contact_bearing = 0.0;  ///< the collision detector's contact, latched on entering recovery
   bool current_leader_lost = false;  ///< a leader the active formation mode uses is not usable
   bool recovery_done = false;
   double lyapunov = std::numeric_limits<double>::quiet_NaN();
@@ -46,6 +49,7 @@ struct FollowerControl::Machine {
   using Automaton = hybrid::HybridAutomaton<Context, ControllerChoice>;
   ControllerChoice current;
   double entered_at = 0.0;
+  double contact_bearing = 0.0;  ///< of the contact that started the collision recovery
   std::optional<Automaton> automaton;
 };
 
@@ -71,6 +75,7 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
   const auto enter = [machine](double time_s, const Context& context) {
     machine->current = context.proposed;
     machine->entered_at = time_s;
+    if (context.proposed.mode == FollowerMode::kCollisionRecovery) machine->contact_bearing = context.contact_bearing;
   };
   const auto proposes = [](FollowerMode mode) {
     return [mode](const Context& context) { return context.proposed.mode == mode; };
@@ -199,19 +204,68 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
       reading.valid = inputs.obstacle.valid;
       reading.nearest = {inputs.obstacle.distance * std::cos(inputs.obstacle.direction),
                          inputs.obstacle.distance * std::sin(inputs.obstacle.direction)};
+      controllers::AutonomousNavigationParams navigation;
+      std::optional<controllers::BodyPoint> goal;
+      if (goal_) {
+        goal = goal_->point;
+        navigation.pursuit.standoff = goal_->standoff;
+        navigation.pursuit.max_speed = std::min(navigation.pursuit.max_speed, limits_.max_speed);
+      }
       controllers::ControlOutput out;
-      out.command = controllers::NavigateAutonomously(std::nullopt, reading, {});
+      out.command = controllers::NavigateAutonomously(goal, reading, navigation);
       return out;
     }
     case FollowerMode::kCollisionRecovery: {
       controllers::ControlOutput out;
-      out.command = controllers::RecoverFromCollision(inputs.time_s - machine_->entered_at, inputs.obstacle.direction,
+      out.command = controllers::RecoverFromCollision(inputs.time_s - machine_->entered_at, machine_->contact_bearing,
                                                       recovery_)
                         .command;
       return out;
     }
   }
   return stop;
+}
+
+void FollowerControl::UpdateGoal(const FollowerInputs& inputs, const ControllerChoice& preferred) {
+  const double dt = std::isfinite(previous_time_) ? std::clamp(inputs.time_s - previous_time_, 0.0, 1.0) : 0.0;
+  // The leader to head for: H's, else the nearest with a usable estimate.
+  const LeaderView* chosen = nullptr;
+  for (const LeaderView& view : inputs.leaders) {
+    if (!view.usable || !std::isfinite(view.range) || !std::isfinite(view.bearing)) continue;
+    const bool preferred_leader = view.leader == preferred.leader || view.leader == preferred.second_leader;
+    const bool chosen_preferred =
+        chosen != nullptr && (chosen->leader == preferred.leader || chosen->leader == preferred.second_leader);
+    if (chosen == nullptr || (preferred_leader && !chosen_preferred) ||
+        (preferred_leader == chosen_preferred && view.range < chosen->range)) {
+      chosen = &view;
+    }
+  }
+  if (chosen != nullptr) {
+    LeaderGoal goal;
+    goal.point = {chosen->range * std::cos(chosen->bearing), chosen->range * std::sin(chosen->bearing)};
+    goal.relative_heading = std::isfinite(chosen->relative_heading) ? chosen->relative_heading : 0.0;
+    if (chosen->velocity_valid) goal.velocity = {chosen->v, chosen->omega};
+    const std::optional<SeparationBearing> edge = formation_.Target(chosen->leader, robot_);
+    goal.standoff = edge ? edge->separation : formation_.Desired(chosen->leader, robot_).separation;
+    goal_ = goal;
+    return;
+  }
+  if (!goal_) return;
+  goal_->age += dt;
+  if (goal_->age > kGoalLifetime) {
+    goal_.reset();
+    return;
+  }
+  // Dead reckoning over dt (first order): the leader moves along its heading
+  // at its last estimated speed, the follower by the command it gave last.
+  LeaderGoal& g = *goal_;
+  const double leader_dx = g.velocity.v * dt * std::cos(g.relative_heading);
+  const double leader_dy = g.velocity.v * dt * std::sin(g.relative_heading);
+  const double x = g.point.x + leader_dx - previous_command_.v * dt;
+  const double y = g.point.y + leader_dy;
+  const double turn = -previous_command_.omega * dt;
+  g.point = {std::cos(turn) * x - std::sin(turn) * y, std::sin(turn) * x + std::cos(turn) * y};
+  g.relative_heading = controllers::WrapAngle(g.relative_heading + (g.velocity.omega - previous_command_.omega) * dt);
 }
 
 FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
@@ -221,6 +275,7 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   const ControllerChoice preferred = robot_ <= graph.robot_count() && !graph.Leaders(robot_).empty()
                                          ? ChoiceFromEdges(robot_, graph.ControllerOf(robot_), graph.Leaders(robot_))
                                          : ControllerChoice{FollowerMode::kAutonomousNavigation, 0, 0, robot_};
+  UpdateGoal(inputs, preferred);
   FollowerObservation observation;
   for (const LeaderView& view : inputs.leaders) {
     observation.leaders.push_back({view.leader, view.usable, view.range, view.bearing});
@@ -231,6 +286,7 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
 
   Context context;
   context.proposed = decision.choice;
+  context.contact_bearing = inputs.obstacle.direction;
   const auto usable = [&](int leader) {
     for (const LeaderView& view : inputs.leaders) {
       if (view.leader == leader) return view.usable;
@@ -258,6 +314,8 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   step.saturation = controllers::SaturateCommand(law.command, limits_, previous_v_, control_period_);
   step.command = step.saturation.command;
   previous_v_ = step.command.v;
+  previous_command_ = step.command;
+  previous_time_ = inputs.time_s;
   return step;
 }
 

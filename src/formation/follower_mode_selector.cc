@@ -33,7 +33,8 @@ FollowerModeSelector::FollowerModeSelector(int follower, const config::Switching
       obstacle_near_(params.delta_safe, params.delta_safe + margin_, hybrid::HysteresisSense::kOnBelowLow),
       // On (collinear) below sin 10°, off above sin 12°: two degrees of band.
       thin_triangle_(std::sin(kCollinearAngle), std::sin(kCollinearAngle + 2.0 * kPi / 180.0),
-                     hybrid::HysteresisSense::kOnBelowLow) {
+                     hybrid::HysteresisSense::kOnBelowLow),
+      obstacle_ahead_(kObstacleAheadAngle, kObstacleBehindAngle, hybrid::HysteresisSense::kOnBelowLow) {
   last_.choice = Single(FollowerMode::kAutonomousNavigation, 0);
   last_.guard = "initial";
 }
@@ -86,9 +87,14 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
   const ObstacleObservation& obstacle = observation.obstacle;
   if (obstacle.valid && std::isfinite(obstacle.distance)) {
     obstacle_near_.Update(obstacle.distance);
+    obstacle_ahead_.Update(std::isfinite(obstacle.direction) ? std::abs(std::remainder(obstacle.direction, 2.0 * kPi))
+                                                             : kPi);
   } else {
     obstacle_near_.Reset(false);
+    obstacle_ahead_.Reset(false);
   }
+  const bool collision_onset = obstacle.collision && !collision_flag_;
+  collision_flag_ = obstacle.collision;
   const auto within = [&](int robot, bool r1) {
     const auto it = triggers_.find(robot);
     return seen.count(robot) != 0 && it != triggers_.end() &&
@@ -105,7 +111,7 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
   }
 
   ModeDecision decision;
-  if (obstacle.collision) {
+  if (collision_onset) {
     decision = {Single(FollowerMode::kCollisionRecovery, 0), "collision detected"};
   } else if (nearest == 0) {
     decision = {Single(FollowerMode::kAutonomousNavigation, 0), "no leader within r2"};
@@ -126,7 +132,7 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
         obstacle.valid && ObstacleLeaderAngle(seen.at(single)->bearing, obstacle.direction) < kPi;
     const bool staying_in_sdoc = last_.choice.mode == FollowerMode::kSeparationObstacle &&
                                  last_.choice.leader == single;
-    if (obstacle_near_.IsOn() && (obstacle_side || staying_in_sdoc)) {
+    if (obstacle_near_.IsOn() && obstacle_ahead_.IsOn() && (obstacle_side || staying_in_sdoc)) {
       decision = {Single(FollowerMode::kSeparationObstacle, single),
                   Fixed("delta < delta_safe, beta_", single, follower_) + "o < pi, l" +
                       std::to_string(single) + std::to_string(follower_) + " < r2"};

@@ -183,6 +183,16 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
       Eigen::Vector2d contact;
       const bool hidden = run_start == ray.begin;
       if (hidden) {
+        // The floor is hidden from the first sample on. Where that sample
+        // would see the floor lies in a seen teammate's image (a truck right
+        // ahead hides the floor up to the own bumper's view), it is the
+        // teammate, as for any other run.
+        const Sample& first = samples_[ray.begin];
+        if (near_teammate(Eigen::Vector2d(static_cast<double>(first.x), static_cast<double>(first.y)))) {
+          in_teammate = true;
+          run = 0;
+          continue;
+        }
         contact = ray.footprint_range * Eigen::Vector2d(std::cos(ray.azimuth), std::sin(ray.azimuth));
       } else {
         const Sample& before = samples_[run_start - 1];

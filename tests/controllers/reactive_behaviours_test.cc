@@ -75,6 +75,26 @@ TEST(CollisionRecovery, BacksOffThenTurnsAwayThenIsDone) {
   EXPECT_LT(pose.theta, -0.4);
 }
 
+TEST(CollisionRecovery, MovesAwayFromAContactBehindInsteadOfReversingIntoIt) {
+  const CollisionRecoveryParams params;
+  // Contact behind on the left (β = 150°): forwards, and the rear swings
+  // right, away from it (a truck backing into it stays pinned there).
+  const double behind_left = 150.0 * 3.14159265358979323846 / 180.0;
+  EXPECT_GT(RecoverFromCollision(0.5, behind_left, params).command.v, 0.0);
+  EXPECT_GT(RecoverFromCollision(1.5, behind_left, params).command.v, 0.0);
+  EXPECT_GT(RecoverFromCollision(1.5, behind_left, params).command.omega, 0.0);
+  EXPECT_LT(RecoverFromCollision(1.5, -behind_left, params).command.omega, 0.0);
+  // Integrated: the truck's centre ends farther from the contact point than it started.
+  const double contact_x = 0.3 * std::cos(behind_left), contact_y = 0.3 * std::sin(behind_left);
+  Pose pose{0, 0, 0};
+  for (double t = 0; t < 2.5; t += 0.01) {
+    pose = StepUnicycle(pose, RecoverFromCollision(t, behind_left, params).command, 0.01);
+  }
+  EXPECT_GT(std::hypot(pose.x - contact_x, pose.y - contact_y), 0.3 + 0.4);
+  // Ahead (|β| ≤ 90°) it still reverses.
+  EXPECT_LT(RecoverFromCollision(0.5, 1.5, params).command.v, 0.0);
+}
+
 TEST(TargetPursuit, ReachesTheStandoffFromAnyDirection) {
   const TargetPursuitParams params;  // standoff 0.5 m
   for (double bearing : {0.0, 1.0, -2.0, 3.0}) {

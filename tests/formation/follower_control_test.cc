@@ -229,13 +229,15 @@ TEST(FollowerControl, SwitchesToAutonNavigAndBackAndRecordsTheGuard) {
   ASSERT_FALSE(step.transitions.empty());
   EXPECT_EQ("to_SBC", step.transitions.back().guard);
   // The leader vanishes: autonomous navigation at once (no dwell on the
-  // composite's safety transition), and the truck stops.
+  // composite's safety transition); the truck heads, slowly, for where the
+  // leader should be (it was at its standoff: 1 m, behind-left).
   LeaderView gone = near;
   gone.usable = false;
   step = two.Step({0.05, {gone}, {}});
   EXPECT_EQ("AutonNavig", step.mode);
   EXPECT_EQ("to_AutonNavig", step.transitions.back().guard);
-  EXPECT_EQ(0.0, step.command.v);
+  EXPECT_GE(step.command.v, 0.0);
+  EXPECT_LT(step.command.v, 0.05);
   step = two.Step({0.10, {near}, {}});
   EXPECT_EQ("SB12C", step.mode);
 }
@@ -256,6 +258,84 @@ TEST(FollowerControl, ObstacleWithinDeltaSafeSwitchesToSdoc) {
   EXPECT_EQ("CollisionRecovery", two.Step({0.5, {leader}, {}}).mode);
   EXPECT_LT(two.Step({0.55, {leader}, {}}).command.v, 0.0);  // backing off
   EXPECT_EQ("SB12C", two.Step({4.0, {leader}, {}}).mode);
+}
+
+TEST(FollowerControl, RecoveryEndsWhileItsTriggerPersistsAndTheFollowerReacquires) {
+  // The collision flag stays set for the whole run (a detector that keeps
+  // seeing a contact): the recovery is a bounded manoeuvre, then the robot
+  // keeps its leader again, moving, and does not re-enter recovery.
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  FollowerControl two(2, scenario, triangle);
+  const LeaderView leader{1, true, 1.6, 0.6, 0.0, 0.3, 0.0, true};
+  const ObstacleObservation stuck{true, 0.1, 0.0, true};
+  EXPECT_EQ("CollisionRecovery", two.Step({0.0, {leader}, stuck}).mode);
+  double recovery_end = -1;
+  bool moving_after = false;
+  for (int k = 1; k <= 200; ++k) {
+    const FollowerStep step = two.Step({0.05 * k, {leader}, stuck});
+    if (step.mode != "CollisionRecovery" && recovery_end < 0) recovery_end = 0.05 * k;
+    if (recovery_end >= 0) {
+      EXPECT_NE("CollisionRecovery", step.mode) << "re-entered at t = " << 0.05 * k;
+      moving_after = moving_after || std::abs(step.command.v) > 0.05;
+    }
+  }
+  ASSERT_GT(recovery_end, 0) << "still in CollisionRecovery after 10 s";
+  EXPECT_LE(recovery_end, 3.0);  // back_time + turn_time (2.5 s) and one step
+  EXPECT_TRUE(moving_after);
+}
+
+TEST(FollowerControl, AutonomousNavigationHeadsForALeaderBeyondR2AndRejoins) {
+  // R1 tracked 3.5 m ahead (beyond r2 = 3 m): not a formation leader, but the
+  // robot drives towards it — on a car-like truck with the truck's lag —
+  // and is back in SB12C once within r2 (it used to stop for good).
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  FollowerControl two(2, scenario, triangle);
+  controllers::CarLikeTruck follower(controllers::TruckLimitsFromConfig(scenario.Robot(2).truck), {0, 0, 0});
+  const controllers::Pose leader{3.5, 0.5, 0.0};  // standing
+  bool was_autonomous = false, rejoined = false;
+  for (int k = 0; k < 400 && !rejoined; ++k) {
+    const controllers::Pose& p = follower.pose();
+    const double dx = leader.x - p.x, dy = leader.y - p.y;
+    const LeaderView view{1, true, std::hypot(dx, dy), controllers::WrapAngle(std::atan2(dy, dx) - p.theta),
+                          controllers::WrapAngle(leader.theta - p.theta), 0.0, 0.0, true};
+    const FollowerStep step = two.Step({0.05 * k, {view}, {}});
+    was_autonomous = was_autonomous || step.mode == "AutonNavig";
+    if (was_autonomous && step.mode == "SB12C") rejoined = true;
+    if (step.mode == "AutonNavig" && k > 10) {
+      EXPECT_GT(step.command.v, 0.0) << "t = " << 0.05 * k;
+    }
+    follower.Step(step.command, 0.05);
+  }
+  EXPECT_TRUE(was_autonomous);
+  EXPECT_TRUE(rejoined) << "never back within r2 of the leader";
+}
+
+TEST(FollowerControl, AutonomousNavigationDeadReckonsALeaderOutOfSight) {
+  // The leader is seen 2 m ahead moving at 0.3 m/s, then lost: the robot
+  // heads for where it should be now, not where it was, and not nowhere.
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  FollowerControl two(2, scenario, triangle);
+  const LeaderView seen{1, true, 2.0, 0.0, 0.0, 0.3, 0.0, true};
+  two.Step({0.0, {seen}, {}});
+  LeaderView gone = seen;
+  gone.usable = false;
+  gone.velocity_valid = false;
+  double travelled = 0;
+  for (int k = 1; k <= 60; ++k) {
+    const FollowerStep step = two.Step({0.05 * k, {gone}, {}});
+    EXPECT_EQ("AutonNavig", step.mode);
+    travelled += step.command.v * 0.05;
+  }
+  EXPECT_GT(travelled, 0.3);  // it moved towards the leader's dead-reckoned place
+  // After kGoalLifetime without any estimate it stops.
+  FollowerStep late;
+  for (int k = 61; k <= 60 + static_cast<int>(FollowerControl::kGoalLifetime / 0.05) + 5; ++k) {
+    late = two.Step({0.05 * k, {gone}, {}});
+  }
+  EXPECT_EQ(0.0, late.command.v);
 }
 
 TEST(FollowerControl, SaturatesToTheTruckAndSaysSo) {

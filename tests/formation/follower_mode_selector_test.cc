@@ -91,6 +91,38 @@ TEST(FollowerModeSelector, ObstacleOnTheOtherSideOfTheLeaderLineIsNotSdoc) {
   EXPECT_EQ("SB12C", ToString(selector.Decide(o, kSb12).choice));
 }
 
+TEST(FollowerModeSelector, APersistingCollisionFlagProposesRecoveryOnceAndANewContactAgain) {
+  FollowerModeSelector selector(2, Params());
+  FollowerObservation o;
+  o.leaders = {{1, true, 1.0, kPi / 2}};
+  o.obstacle = {true, 0.9, 0.0, true};  // beyond δ_safe: SB12C once not recovering
+  EXPECT_EQ("CollisionRecovery", ToString(selector.Decide(o, kSb12).choice));
+  // The flag stays set (a stuck contact, or a detector that keeps seeing
+  // one): no new proposal, the robot goes back to its leader.
+  for (int k = 0; k < 100; ++k) EXPECT_EQ("SB12C", ToString(selector.Decide(o, kSb12).choice)) << k;
+  // The flag clears, then rises: a new contact.
+  o.obstacle.collision = false;
+  selector.Decide(o, kSb12);
+  o.obstacle.collision = true;
+  EXPECT_EQ("CollisionRecovery", ToString(selector.Decide(o, kSb12).choice));
+}
+
+TEST(FollowerModeSelector, SdocEndsOnceTheObstacleIsBehind) {
+  FollowerModeSelector selector(2, Params());
+  FollowerObservation o;
+  o.leaders = {{1, true, 1.0, kPi / 2}};  // R1 on the left
+  o.obstacle = {true, 0.6, -0.3, false};  // ahead on the right, within δ_safe (0.8)
+  EXPECT_EQ("SD12oC", ToString(selector.Decide(o, kSb12).choice));
+  o.obstacle.direction = -1.9;  // abreast-behind (109°): still in the band, stays
+  EXPECT_EQ("SD12oC", ToString(selector.Decide(o, kSb12).choice));
+  o.obstacle.direction = -2.3;  // 132° off the heading: passed, though still within δ_safe
+  EXPECT_EQ("SB12C", ToString(selector.Decide(o, kSb12).choice));
+  // Not entered for an obstacle behind at all.
+  FollowerModeSelector fresh(2, Params());
+  o.obstacle.direction = -2.0;
+  EXPECT_EQ("SB12C", ToString(fresh.Decide(o, kSb12).choice));
+}
+
 TEST(FollowerModeSelector, CollisionAndLostLeaders) {
   FollowerModeSelector selector(3, Params());
   FollowerObservation o = SeesBoth(1.0, 1.2);

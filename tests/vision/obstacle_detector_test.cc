@@ -180,6 +180,42 @@ TEST(ObstacleDetector, TeammateIsNoObstacleWhenItsCollarIsSeen) {
   EXPECT_LT((unmasked.nearest - Eigen::Vector2d(1.1, 0.3)).norm(), 0.35) << "the nearer truck's chassis";
 }
 
+// The paper's leader-following start (Figs. 16–17): the leader's truck 0.6 m
+// ahead, 0.10 m between the bumpers, so that its chassis hides the floor
+// from the follower's very first visible sample on; and a teammate 0.6 m
+// beside. Neither is an obstacle or a collision once their collars are
+// seen, over several noise draws (the JPEG path is in jpeg_frames_test).
+TEST(ObstacleDetector, TeammateRightAheadOrBesideIsNeitherObstacleNorCollision) {
+  for (const config::Pose2& teammate : {config::Pose2{0.6, 0.0, 0.0}, config::Pose2{0.0, 0.6, 0.0},
+                                        config::Pose2{0.0, -0.6, 0.3}, config::Pose2{0.55, 0.2, -0.4}}) {
+    config::ScenarioConfig scenario = Scenario({{0.0, 0.0, 0.0}, teammate});
+    sim::SimWorld world(scenario);
+    ObstacleDetector detector(scenario.robots[0]);
+    TeammateDetector teammates(scenario.robots[0].camera, scenario.colors, TeammatesOf(scenario, 1));
+    for (int64_t tick = 1; tick <= 5; ++tick) {
+      const omniform_msgs::frame_t frame = NoisyFrame(scenario, world, tick);
+      std::vector<Detection> detections;
+      ASSERT_EQ(teammates.Detect(testing::View(frame), &detections), ImageStatus::kOk);
+      ASSERT_EQ(detections.size(), 1u) << "teammate at " << teammate.x << ", " << teammate.y;
+      const std::vector<Eigen::Vector2d> axes{
+          {detections[0].range * std::cos(detections[0].bearing), detections[0].range * std::sin(detections[0].bearing)}};
+      ObstacleReading reading;
+      ASSERT_EQ(detector.Detect(testing::View(frame), axes, &reading), FrameStatus::kOk);
+      EXPECT_FALSE(reading.collision) << "teammate at " << teammate.x << ", " << teammate.y << " tick " << tick;
+      EXPECT_FALSE(reading.valid) << "teammate at " << teammate.x << ", " << teammate.y << ": obstacle at "
+                                  << reading.nearest.transpose();
+    }
+    // Positive control: without the teammate's axis its chassis is an
+    // obstacle, and right ahead a collision (its base hides the floor at the bumper).
+    ObstacleReading unmasked;
+    ASSERT_EQ(detector.Detect(testing::View(NoisyFrame(scenario, world, 1)), {}, &unmasked), FrameStatus::kOk);
+    EXPECT_TRUE(unmasked.valid);
+    if (teammate.x == 0.6) {
+      EXPECT_TRUE(unmasked.collision);
+    }
+  }
+}
+
 // Angular support: a streak one pixel wide along one ray (what a JPEG
 // artefact that passes the run test looks like) is no obstacle; the same
 // streak 7 px wide, seen by several neighbouring rays, is one, at its start.

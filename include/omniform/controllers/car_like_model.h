@@ -22,8 +22,25 @@
 
 namespace omniform::controllers {
 
+/// One held command's effect on the truck (CarLikeTruck::Drive).
+struct DriveStep {
+  double speed = 0.0;      ///< [m/s] v at the end of the step
+  double distance = 0.0;   ///< [m] ∫v over the step (signed)
+  double curvature = 0.0;  ///< [1/m] κ steered for the command
+  /// The (v, ω) that, held over the step, move a unicycle along the same arc:
+  /// (distance / dt, κ · distance / dt). What an observer of the truck's own
+  /// motion uses as its executed input (estimators/leader_observer.h).
+  VelocityCommand MeanVelocity(double dt) const;
+};
+
 class CarLikeTruck {
  public:
+  /// What holding `command` for `dt` ≥ 0 seconds does to a truck moving at
+  /// `speed`: the closed-form speed profile and the steered curvature above.
+  /// A non-finite command is a stop (0, 0). Throws std::invalid_argument for a
+  /// negative or non-finite dt.
+  static DriveStep Drive(double speed, const VelocityCommand& command, const TruckLimits& limits, double dt);
+
   /// Throws std::invalid_argument on bad limits or |initial_speed| > max_speed.
   CarLikeTruck(const TruckLimits& limits, const Pose& start, double initial_speed = 0.0);
 

@@ -4,15 +4,20 @@
 // collision-recovery submode of Fig. 1: back off, then turn away.
 //
 // A pure function of the time since the collision detector fired and of the
-// bearing of the contact in the body frame:
-//   [0, back_time)                     v = −back_speed, ω = 0           back off straight;
-//   [back_time, back_time + turn_time) v = −back_speed, ω = −s · turn_rate
+// bearing β of the contact in the body frame, latched when it fired. The
+// truck moves away from the contact: in reverse (m = −1) when the contact is
+// ahead (|β| ≤ π/2), forwards (m = +1) when it is behind — backing into a
+// contact behind the truck pushes it further in, and a truck pinned that way
+// never gets out:
+//   [0, back_time)                     v = m · back_speed, ω = 0           straight away;
+//   [back_time, back_time + turn_time) v = m · back_speed, ω = m · s · turn_rate
 //                                      (s = +1 for a contact on the left, β ≥ 0):
-//                                      the heading swings away from the contact
-//                                      while still reversing — a car cannot turn
-//                                      in place, and reversing keeps it clear;
+//                                      the end of the truck nearest the contact
+//                                      swings away from it while the truck still
+//                                      moves away — a car cannot turn in place;
 //   after                              v = ω = 0, done (the hybrid controller
-//                                      leaves the mode).
+//                                      leaves the mode, whatever the detector
+//                                      still says: the manoeuvre is bounded).
 // turn_rate must respect the truck: turn_rate ≤ back_speed / R_min, or the
 // saturation of truck_limits.h clips it.
 //

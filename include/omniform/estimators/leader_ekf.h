@@ -48,12 +48,31 @@
 // and the follower's executed velocities differ from the commanded ones by
 // held white errors (σ_vj, σ_ωj): Q += G_u diag(σ_vj², σ_ωj²) G_uᵀ, G_u = ∂F/∂u.
 //
+// The leader is a car-like truck (DESIGN.md "Simulator"; the paper's
+// Clodbusters), which the measurements alone do not say: (v_i, φ, ω_i) and
+// (−v_i, φ + π, ω_i) predict exactly the same ρ and β for ever — the leader
+// driving forward, or reversing while facing the other way. The paper is
+// silent on it; a filter left free drifts to the mirror as readily as to the
+// truth, and its ψ (computed from φ) is then wrong by up to π. What resolves
+// it is what the leader can do (estimate projection onto the feasible set,
+// after every predict and update):
+//   v_i ≥ min_leader_speed (0: a formation leader drives forward). A mean
+//     that crosses below it by more than mirror_sigmas standard deviations
+//     (and mirror_min_speed) is the mirror: the state is flipped,
+//     (v_i, φ) → (−v_i, φ + π), with P ← J P Jᵀ, J = diag(1, 1, 1, −1, 1);
+//     a smaller crossing is clamped (a leader at rest looks like either).
+//   |v_i| ≤ max_leader_speed; |ω_i| ≤ max_leader_curvature · |v_i| +
+//     turn_rate_margin (Ackermann steering: no turning on the spot).
+//
 // Run-time outcomes are status values, never exceptions: a missing frame
 // predicts only (covariance grows); an innovation whose squared Mahalanobis
 // distance exceeds the gate (χ²₂ quantile, 13.82 = 99.9 % by default) is
-// rejected and reported; several rejections in a row, or a measurement after
-// more than `lost_after` seconds without one, re-initialize the filter from
-// the measurement; a non-finite measurement or command is rejected; a
+// rejected and reported; several rejections in a row mean the state no
+// longer explains what is seen, so the filter re-initializes from the
+// measurement with φ, v_i, ω_i back at their prior (keeping them would keep
+// the error that caused the rejections); a measurement after more than
+// `lost_after` seconds without one re-initializes ρ, β and keeps the
+// velocities; a non-finite measurement or command is rejected; a
 // non-finite or non-positive covariance (never expected) resets the filter.
 // Only bad parameters throw (std::invalid_argument naming the field).
 
@@ -80,6 +99,13 @@ struct LeaderEkfParams {
   double min_range = 0.05;                          ///< m; ρ is kept above (β is singular at 0)
   double max_leader_speed = 5.0;                    ///< m/s; |v_i| is clamped (guard, not a model)
   double max_leader_turn_rate = 10.0;               ///< rad/s; |ω_i| is clamped
+  /// m/s; v_i is kept at or above it (header comment). −max_leader_speed:
+  /// the leader may reverse (no constraint, no mirror resolution).
+  double min_leader_speed = 0.0;
+  double max_leader_curvature = 1.75;               ///< 1/m, tan φ_max / L of the leader's truck (> 0)
+  double turn_rate_margin = 0.1;                    ///< rad/s, added to κ_max |v_i| (≥ 0)
+  double mirror_sigmas = 2.0;                       ///< v_i below min by this many σ_v: the mirror (> 0)
+  double mirror_min_speed = 0.05;                   ///< m/s, and by at least this much (≥ 0)
 
   /// Throws std::invalid_argument naming the first field out of range.
   void Validate() const;
@@ -125,6 +151,7 @@ struct LeaderEkfStep {
   bool command_invalid = false;      ///< non-finite command: the last valid one was used
   bool dt_invalid = false;           ///< non-finite or negative dt: no prediction
   bool reset_by_guard = false;       ///< the state became non-finite and was cleared
+  bool mirrored = false;             ///< the state was flipped to the forward-driving branch
 };
 
 class LeaderEkf {
@@ -173,8 +200,10 @@ class LeaderEkf {
   void Predict(double dt, const FollowerCommand& command);
   MeasurementOutcome Update(const RangeBearing& measurement, double* chi_square);
   void InitializeFrom(const RangeBearing& measurement, bool keep_velocity);
-  bool Guard();
-  bool Lost() const;  // clamps, wraps, symmetrizes; false if the state was non-finite and got cleared
+  bool Guard();  // clamps, wraps, symmetrizes; false if the state was non-finite and got cleared
+  bool Lost() const;
+  /// The car-like leader's feasible set (header comment); true if it flipped the state.
+  bool ApplyLeaderConstraints();
 
   LeaderEkfParams params_;
   Vector mean_ = Vector::Zero();

@@ -22,9 +22,18 @@
 // prediction over [t_{k−1}, t_k] is split at every command that took effect
 // inside it, so it is exact whatever the order in which CMD and DETECTIONS of
 // one tick arrive. Before the first command, and from stale_input_age after
-// the last one, the follower is taken to stand still (the simulator stops a
+// the last one, the follower is commanded to stand still (the simulator stops a
 // truck whose commands stop, DESIGN.md "Time"). A command with a non-finite
 // v or ω is ignored.
+//
+// Executed motion: the EKF's input is what the follower's truck *did*, not
+// what it was told (follower_motion_model.h: a car-like truck lags its
+// speed command and turns at the commanded curvature times its lagged
+// speed; a filter that takes the command as executed is inconsistent in the
+// closed loop). With `follower_truck` set (the config's truck limits, always
+// in a deployment) each command piece is turned into the truck's arc by a
+// FollowerMotionModel; the EKF's follower σ's then cover only what the model
+// misses. Without it the command is the input, as in the paper's eq. 29.
 //
 // Stale input (all counted in stats()):
 //  - a detections_t not newer than the last one taken (a duplicate or a
@@ -49,9 +58,12 @@
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "omniform/agents/live_object.h"
+#include "omniform/controllers/truck_limits.h"
+#include "omniform/estimators/follower_motion_model.h"
 #include "omniform/estimators/leader_ekf.h"
 #include "omniform/messages/messages.h"
 
@@ -63,6 +75,9 @@ struct LeaderObserverParams {
   LeaderEkfParams ekf;
   double stale_input_age = 0.25;  ///< s (config estimators.stale_input_age_s)
   double stall_period = 0.05;     ///< s, period of the stall timer (the control period ΔT)
+  /// The follower's own truck: when set, the EKF's input is the motion this
+  /// drive model gives for the commands (header comment), else the commands.
+  std::optional<controllers::TruckLimits> follower_truck;
 
   /// Throws std::invalid_argument naming the first field out of range
   /// (including ekf's, through LeaderEkfParams::Validate).
@@ -117,6 +132,7 @@ class LeaderObserver final : public agents::LiveObject {
   int64_t last_frame_utime_ = 0;            // utime of the last detections_t taken, µs
   int64_t last_tick_ = 0;
   int64_t stale_age_us_ = 0;
+  std::optional<FollowerMotionModel> motion_;  // set with params_.follower_truck
 
   mutable std::mutex stats_mutex_;
   Stats stats_;

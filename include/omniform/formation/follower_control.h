@@ -15,9 +15,18 @@
 //  3. the active mode's law gives (v, ω) — SB_ijC (eqs. 2–3) with the
 //     leader's estimated velocity as feed-forward, S_ij S_kj C (eqs. 20–21,
 //     R_j's rows), the dilation bearings (eqs. 15–16, R_j's rows), SD_oC
-//     (eqs. 12–13), autonomous navigation (stop, avoiding), or collision
-//     recovery (back off and turn); a singular law (Remark 2) gives a stop
-//     and the status, and the selector's next decision leaves the mode;
+//     (eqs. 12–13), autonomous navigation, or collision recovery (away
+//     from the contact latched at entry, then turn; bounded); a singular
+//     law (Remark 2) gives a stop and the status, and the selector's next
+//     decision leaves the mode;
+//     autonomous navigation re-acquires: it pursues (target_pursuit.h, with
+//     obstacle avoidance) the leader H names, or the nearest, where its
+//     estimate puts it — a leader beyond r2 is still tracked — and, once no
+//     estimate is usable, where it was last estimated, dead-reckoned with
+//     the leader's estimated (v, ω) and the follower's own commands, for at
+//     most kGoalLifetime; it stops only without any such goal. The standoff
+//     is that leader's desired separation, so the pursuit ends inside r2,
+//     where the switching strategy takes the robot back into formation;
 //  4. the command is saturated to the truck's limits (explicit, reported).
 // Desired values come from the active FormationShape: its edge targets, and
 // for a pair that is not an edge of H (a fallback such as SB13C when H asks
@@ -72,6 +81,10 @@ struct FollowerStep {
 
 class FollowerControl {
  public:
+  /// [s] how long autonomous navigation heads for a leader's dead-reckoned
+  /// position after its last usable estimate.
+  static constexpr double kGoalLifetime = 10.0;
+
   /// Throws std::invalid_argument for a robot that is not a follower of
   /// `scenario`, or bad gains/limits.
   FollowerControl(int robot, const config::ScenarioConfig& scenario, const FormationShape& formation);
@@ -98,8 +111,21 @@ class FollowerControl {
   double delta_o_;
   double control_period_;
   FollowerModeSelector selector_;
+  /// Where autonomous navigation heads (header comment), in the body frame.
+  struct LeaderGoal {
+    controllers::BodyPoint point;
+    double relative_heading = 0.0;  ///< θ_i − θ_j [rad]
+    controllers::VelocityCommand velocity;  ///< the leader's, as last estimated
+    double standoff = 0.5;          ///< [m]
+    double age = 0.0;               ///< [s] since the last usable estimate
+  };
+  void UpdateGoal(const FollowerInputs& inputs, const ControllerChoice& preferred);
+
   std::unique_ptr<Machine> machine_;
   double previous_v_ = 0.0;
+  controllers::VelocityCommand previous_command_;
+  double previous_time_ = std::numeric_limits<double>::quiet_NaN();
+  std::optional<LeaderGoal> goal_;
 };
 
 }  // namespace omniform::formation

@@ -3,13 +3,23 @@
 // R_j, generalized from the paper's three robots to n by visibility and range.
 //
 // In priority order, from what R_j itself measures:
-//  1. the collision detector fired                → CollisionRecovery;
+//  1. the collision detector's flag rose (a contact begins: the flag was
+//     clear at the previous decision)              → CollisionRecovery;
+//     a flag that stays set does not propose it again: the recovery is a
+//     bounded manoeuvre (collision_recovery.h), after which the robot goes
+//     back to its leaders whatever the flag says, and only a new contact
+//     (the flag clearing, then rising) starts another. (The paper gives the
+//     mode, not its exit; a level-triggered recovery never ends while a
+//     detector keeps seeing the contact — or a teammate it mistook for one.)
 //  2. no leader i < j visible within r2           → AutonNavig
 //     (paper: (l13 > r2) & (l23 > r2), (l12 > r2) & (δ > δ_safe));
 //  3. an obstacle nearer than δ_safe on the side β_io < π of the leader
-//     line, the leader within r2                  → SD_ioC
+//     line, not behind the robot, the leader within r2 → SD_ioC
 //     (paper, Fig. 7: (δ < δ_safe) & (β1o < π) & (l12 < r2)); once in it,
-//     it stays until δ > δ_safe (no rule of the paper fires in between);
+//     it stays until δ > δ_safe or the robot has passed the obstacle (its
+//     direction more than kObstacleBehindAngle off the heading: SD_oC's
+//     virtual robot would then pull it backwards to keep δ_o from a point
+//     it has left behind — the paper's obstacles are passed, not orbited);
 //  4. H asks for a two-leader controller (SSC or dilation) and both leaders
 //     are within r1 and not collinear (the triangle inequality holds)
 //                                                → that controller
@@ -66,6 +76,11 @@ class FollowerModeSelector {
   /// which a two-leader controller is used: the paper's 10° of §V-B, below
   /// which the triangle is too thin for SSC (Remark 2).
   static constexpr double kCollinearAngle = 10.0 * 3.14159265358979323846 / 180.0;
+  /// An obstacle whose direction is more than this off the heading is behind
+  /// the robot: SD_oC is not entered for it (entered only below
+  /// kObstacleAheadAngle, the band between is the hysteresis).
+  static constexpr double kObstacleBehindAngle = 120.0 * 3.14159265358979323846 / 180.0;
+  static constexpr double kObstacleAheadAngle = 100.0 * 3.14159265358979323846 / 180.0;
 
   FollowerModeSelector(int follower, const config::SwitchingParams& params);
 
@@ -89,6 +104,8 @@ class FollowerModeSelector {
   std::map<int, LeaderTriggers> triggers_;
   hybrid::Hysteresis obstacle_near_;
   hybrid::Hysteresis thin_triangle_;  // on: the two leaders are (nearly) collinear seen from R_j
+  hybrid::Hysteresis obstacle_ahead_; // on: |direction| below kObstacleAheadAngle, off above kObstacleBehindAngle
+  bool collision_flag_ = false;       // the detector's flag at the previous decision
   ModeDecision last_;
 };
 
