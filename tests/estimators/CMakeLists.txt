@@ -6,3 +6,5 @@ target_compile_definitions(estimator_config_test PRIVATE OMNIFORM_SOURCE_DIR="${
 # The agents' wiring tests run threads over memq://: also under ThreadSanitizer.
 omniform_test(leader_observer_test SOURCES leader_observer_test.cc DEPS omniform::estimators LABELS threaded)
 omniform_test(team_localizer_agent_test SOURCES team_localizer_agent_test.cc DEPS omniform::estimators LABELS threaded)
+# The observer in the closed loop: car-like trucks, SB12C on its own estimate.
+omniform_test(leader_ekf_loop_test SOURCES leader_ekf_loop_test.cc DEPS omniform::estimators omniform::controllers)
