@@ -71,11 +71,14 @@ void TeamLocalizerAgent::OnDetections(int robot, const omniform_msgs::detections
       ++stats_.late_frames;
     }
     if (!latest || frame.utime > latest->utime) latest = frame;
+    std::optional<omniform_msgs::detections_t>& accepted = latest_accepted_[Index(robot)];
+    if (!frame.frame_rejected && (!accepted || frame.utime > accepted->utime)) accepted = frame;
     return;
   }
   if (pending_ && frame.tick > pending_tick_) SolvePending(false);  // a later frame supersedes it
   if (!pending_) StartPending(frame.tick);
   latest = frame;
+  if (!frame.frame_rejected) latest_accepted_[Index(robot)] = frame;
   pending_utime_ = std::max(pending_utime_, frame.utime);
   if (PendingComplete()) SolvePending(true);
 }
@@ -108,12 +111,12 @@ void TeamLocalizerAgent::SolvePending(bool complete) {
   std::array<float, kMaxTeamSize * kMaxTeamSize> best_quality{};
   uint64_t stale_rows = 0, ignored = 0;
   for (int robot = 1; robot <= n; ++robot) {
-    const auto& latest = latest_[Index(robot)];
+    // The last accepted frame stands in for a rejected one (header comment).
+    const auto& latest = latest_accepted_[Index(robot)];
     if (!latest || pending_utime_ - latest->utime > stale_age_us_) {
       ++stale_rows;
       continue;
     }
-    if (latest->frame_rejected) continue;
     for (const omniform_msgs::detection_t& d : latest->detections) {
       if (d.teammate < 1 || d.teammate > n || d.teammate == robot) {
         ++ignored;

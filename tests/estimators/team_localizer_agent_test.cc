@@ -319,14 +319,30 @@ TEST(TeamLocalizerAgent, SurvivesMalformedForeignAndDegenerateInput) {
   for (int robot = 1; robot <= 3; ++robot) run.Publish(See(team, robot, 3, 3 * kPeriodUs));
   const team_pose_t clean = run.PoseOf(3);
   EXPECT_LT(PoseError(clean, team), 1e-9);
-  // A frame vision judged corrupt: nothing is taken from it, though it lists detections.
+  // A frame vision judged corrupt: nothing is taken from it, though it lists
+  // detections (of a team elsewhere); it is no occlusion either: R2's last
+  // accepted frame (tick 3) stands in, and the team is solved exactly.
   PublishClock(run.bus, 4 * kPeriodUs, 4);
-  detections_t rejected = See(team, 2, 4, 4 * kPeriodUs);
+  Team elsewhere = team;
+  elsewhere[1] = {team[1].x + 0.4, team[1].y - 0.3, team[1].theta + 0.5};
+  detections_t rejected = See(elsewhere, 2, 4, 4 * kPeriodUs);
   rejected.frame_rejected = true;
   run.Publish(See(team, 1, 4, 4 * kPeriodUs));
   run.Publish(rejected);
   run.Publish(See(team, 3, 4, 4 * kPeriodUs));
-  ExpectAllVisibleBut(run.PoseOf(4), {{1, 0}, {1, 2}});
+  const team_pose_t through_corruption = run.PoseOf(4);
+  ExpectAllVisibleBut(through_corruption, {});
+  EXPECT_LT(PoseError(through_corruption, team), 1e-9);
+  // Once R2's last accepted frame is older than the stale age, a rejected
+  // frame leaves its row empty.
+  const int64_t late = 4 + 1 + static_cast<int64_t>(TeamLocalizerAgentParams{}.stale_input_age * 1e6 / kPeriodUs);
+  PublishClock(run.bus, late * kPeriodUs, late);
+  rejected = See(team, 2, late, late * kPeriodUs);
+  rejected.frame_rejected = true;
+  run.Publish(See(team, 1, late, late * kPeriodUs));
+  run.Publish(rejected);
+  run.Publish(See(team, 3, late, late * kPeriodUs));
+  ExpectAllVisibleBut(run.PoseOf(late), {{1, 0}, {1, 2}});
   EXPECT_EQ(run.agent->handler_errors(), 0u);
 }
 

@@ -20,11 +20,16 @@
 //
 // Robot r's contribution is its latest detections_t: entry (r, b) of the
 // visibility matrix is its detection of teammate b (the best `quality` if
-// several). Not visible (every entry of row r false):
-//  - a frame_rejected frame;
-//  - stale input: r's latest detections are older than stale_input_age
-//    against the frame being solved (its vision stalled or its link is lost),
-//    or r has sent none yet.
+// several). A frame_rejected frame (the link corrupted it, 15–20 % of the
+// frames in §VI) is not an occlusion: r's last accepted detections stand in
+// for it while they are younger than stale_input_age (one frame is 1.5 cm
+// of travel at the paper's speeds); dropping the row instead would put the
+// team in pair-wise mode, or leave it unsolved, on every corrupted frame and
+// for the localizer's visibility dwell after it. Not visible (every entry
+// of row r false):
+//  - stale input: r's latest accepted detections are older than
+//    stale_input_age against the frame being solved (its vision stalled or
+//    its link is lost), or r has sent none yet.
 // Robot r may still be localized from the others' observations of it, as the
 // core allows (pair-wise needs both directions, so usually it is not). A
 // detection of an unknown teammate or of itself is ignored (counted); a
@@ -89,6 +94,7 @@ class TeamLocalizerAgent final : public agents::LiveObject {
   int64_t wait_us_ = 0;
   int64_t stale_age_us_ = 0;
   std::array<std::optional<omniform_msgs::detections_t>, kMaxTeamSize> latest_{};  // by robot index
+  std::array<std::optional<omniform_msgs::detections_t>, kMaxTeamSize> latest_accepted_{};  // not frame_rejected
   bool pending_ = false;
   int64_t pending_tick_ = 0;
   int64_t pending_utime_ = 0;
