@@ -31,9 +31,14 @@ if(TARGET omniform_report)
     DEPS omniform::report omniform_cli)
 endif()
 
-if(TARGET omniform_nodes AND TARGET omniform_sim)
+if(TARGET omniform_nodes AND TARGET omniform_sim AND TARGET omniform_report)
+  # --metrics computes the report's metrics in the process (src/report).
   omniform_tool(formation_sim SOURCES formation_sim.cc
-    DEPS omniform::nodes omniform::sim omniform::config omniform_cli ${OpenCV_LIBS})
+    DEPS omniform::nodes omniform::sim omniform::config omniform::report omniform_cli ${OpenCV_LIBS})
+  # Runs formation_sim once per seed, several at a time, and summarises the verdicts.
+  omniform_tool(formation_sweep SOURCES formation_sweep.cc
+    DEPS omniform::report omniform::config omniform_cli ${OpenCV_LIBS})
+  add_dependencies(formation_sweep formation_sim)
 endif()
 if(TARGET omniform_sim)
   omniform_tool(formation_render SOURCES formation_render.cc DEPS omniform::sim omniform_cli ${OpenCV_LIBS})

@@ -111,6 +111,19 @@ void PrintSummary(const omniform::report::RunMetrics& metrics, const std::string
                 cell(robot.bearing_tracking_error_mean_deg).c_str(),
                 robot.mode_switches ? std::to_string(*robot.mode_switches).c_str() : "-");
   }
+  // The verdict (run_metrics.h): its figures per follower, then what failed.
+  bool header = false;
+  for (const auto& robot : metrics.robots) {
+    if (!robot.planned_excursion_s) continue;  // not a follower
+    if (!header) {
+      std::printf("%-8s %12s %12s %12s %13s\n", "follower", "held", "planned [s]", "l final [%]", "recovery [s]");
+      header = true;
+    }
+    std::printf("R%-7d %12s %12s %12s %13s\n", robot.id, cell(robot.formation_held_fraction).c_str(),
+                cell(robot.planned_excursion_s).c_str(), cell(robot.final_separation_error_pct).c_str(),
+                cell(robot.longest_recovery_s).c_str());
+  }
+  if (metrics.success) std::printf("verdict: %s\n", metrics.verdict.c_str());
 }
 
 }  // namespace

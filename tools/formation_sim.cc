@@ -4,6 +4,23 @@
 //
 //   formation_sim CONFIG [--inproc] [--log FILE] [--duration S] [--seed N]
 //                 [--realtime] [--lcm-url URL] [--quiet] [--wait-nodes S] [--frames raw|jpeg]
+//                 [--metrics FILE] [--vary-start X_M,Y_M,THETA_DEG]
+//
+// --metrics FILE: the run's metrics JSON (report/run_metrics.h, the same as
+// formation_report --json of its log) without a log: a RunLogCollector keeps
+// what the report needs in memory and the metrics are computed at the end
+// with the scenario's report options (after --duration, --seed, --vary-start).
+//
+// --vary-start X,Y,THETA (the initial conditions of the paper's Remark 6):
+// every robot starts at its config pose plus offsets drawn uniformly in
+// [−X, X) m, [−Y, Y) m and [−THETA, THETA) degrees. The draws come from
+// std::mt19937_64 seeded with (the run's seed) XOR kVaryStartSalt, in the
+// config's robot order, x then y then θ per robot, each as
+// (2 · (g() >> 11) · 2⁻⁵³ − 1) · bound: the same seed gives the same starts on
+// every platform. The drawn starts are printed (unless --quiet) and are the
+// ones the run's SIM.RUN_INFO config_text does not hold (it is the file as
+// given): formation_report on such a log computes an object's path from the
+// file's starts, --metrics from the drawn ones.
 //
 // Exit codes: 0 the run reached its duration (or SIGINT/SIGTERM), 1 an agent
 // failed, 2 bad arguments or config.
@@ -12,10 +29,15 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <memory>
+#include <optional>
+#include <random>
 #include <set>
 #include <string>
 #include <thread>
@@ -29,6 +51,9 @@
 #include "omniform/config/scenario_config.h"
 #include "omniform/nodes/robot_node.h"
 #include "omniform/nodes/run_watchers.h"
+#include "omniform/report/run_log_collector.h"
+#include "omniform/report/run_metrics.h"
+#include "omniform/report/run_series.h"
 #include "omniform/sim/omni_renderer.h"
 #include "omniform/sim/simulator_agent.h"
 
@@ -44,7 +69,53 @@ const char* kKeys =
     "{lcm-url   |        | LCM URL (default memq:// with --inproc, else udpm://239.255.76.67:7667?ttl=0)}"
     "{quiet     | false  | no progress line}"
     "{frames    |        | how R<i>.IMAGE travels: raw (YUYV) or jpeg (default: jpeg over udpm://, raw otherwise)}"
-    "{wait-nodes | 30    | without --inproc: seconds to wait for every robot's formation_node (its heartbeat) before tick 0; 0: do not wait}";
+    "{wait-nodes | 30    | without --inproc: seconds to wait for every robot's formation_node (its heartbeat) before tick 0; 0: do not wait}"
+    "{metrics   |        | write the run's metrics JSON (as formation_report --json) to this file, without a log}"
+    "{vary-start |       | X_M,Y_M,THETA_DEG: draw each robot's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed}";
+
+/// Seeds the start-pose generator of --vary-start apart from the run's other
+/// random sources ("START" in ASCII).
+constexpr uint64_t kVaryStartSalt = 0x5354415254;
+constexpr double kRadiansPerDegree = 3.14159265358979323846 / 180.0;
+
+struct StartBounds {
+  double x = 0.0;      // [m]
+  double y = 0.0;      // [m]
+  double theta = 0.0;  // [rad]
+};
+
+/// "X,Y,THETA_DEG": three finite numbers >= 0, nothing else; empty otherwise.
+std::optional<StartBounds> ParseStartBounds(const std::string& text) {
+  double values[3];
+  const char* at = text.c_str();
+  for (int k = 0; k < 3; ++k) {
+    char* end = nullptr;
+    values[k] = std::strtod(at, &end);
+    if (end == at || !std::isfinite(values[k]) || values[k] < 0) return std::nullopt;
+    at = end;
+    if (k < 2) {
+      if (*at != ',') return std::nullopt;
+      ++at;
+    }
+  }
+  if (*at != '\0') return std::nullopt;
+  return StartBounds{values[0], values[1], values[2] * kRadiansPerDegree};
+}
+
+/// Moves every robot's start within `bounds`, from a generator seeded by `seed`
+/// (see the top of this file).
+void VaryStarts(const StartBounds& bounds, int64_t seed, omniform::config::ScenarioConfig* scenario) {
+  std::mt19937_64 generator(static_cast<uint64_t>(seed) ^ kVaryStartSalt);
+  const auto offset = [&generator](double bound) {
+    const double unit = static_cast<double>(generator() >> 11) * 0x1.0p-53;  // [0, 1)
+    return (2.0 * unit - 1.0) * bound;
+  };
+  for (auto& robot : scenario->robots) {
+    robot.start.x += offset(bounds.x);
+    robot.start.y += offset(bounds.y);
+    robot.start.theta += offset(bounds.theta);
+  }
+}
 
 // Frames over udpm:// travel JPEG-encoded so that one frame fits one datagram (DESIGN.md).
 void EncodeJpeg(omniform_msgs::frame_t* frame) {
@@ -108,6 +179,24 @@ int main(int argc, char** argv) {
     const int seed = command_line.Get<int>("seed");
     if (seed >= 0) scenario.run.seed = seed;
     if (command_line.Get<bool>("realtime")) scenario.run.time_mode = config::TimeMode::kRealtime;
+    if (command_line.Has("vary-start")) {
+      const std::string text = command_line.Get<std::string>("vary-start");
+      const std::optional<StartBounds> bounds = ParseStartBounds(text);
+      if (!bounds) {
+        std::fprintf(stderr, "formation_sim: --vary-start %s: expected X_M,Y_M,THETA_DEG, three numbers >= 0\n",
+                     text.c_str());
+        return cli::kExitBadInput;
+      }
+      VaryStarts(*bounds, scenario.run.seed, &scenario);
+      if (!quiet) {
+        std::fprintf(stderr, "formation_sim: --vary-start %s, seed %d: starts", text.c_str(), scenario.run.seed);
+        for (const auto& robot : scenario.robots) {
+          std::fprintf(stderr, " R%d (%.4f m, %.4f m, %.3f deg)", robot.id, robot.start.x, robot.start.y,
+                       robot.start.theta / kRadiansPerDegree);
+        }
+        std::fprintf(stderr, "\n");
+      }
+    }
     config::ValidateScenarioConfig(scenario);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "%s\n", e.what());
@@ -143,6 +232,18 @@ int main(int argc, char** argv) {
       return cli::kExitBadInput;
     }
   }
+  std::unique_ptr<report::RunLogCollector> collector;
+  const std::string metrics_path = command_line.Has("metrics") ? command_line.Get<std::string>("metrics") : "";
+  if (!metrics_path.empty()) {
+    // Fail now, not after the run, when the file cannot be written.
+    if (!std::ofstream(metrics_path)) {
+      std::fprintf(stderr, "formation_sim: --metrics %s: cannot be written\n", metrics_path.c_str());
+      return cli::kExitBadInput;
+    }
+    std::vector<int> ids;
+    for (const auto& robot : scenario.robots) ids.push_back(robot.id);
+    collector = std::make_unique<report::RunLogCollector>(*bus, wall_clock, ids);
+  }
   std::vector<std::unique_ptr<nodes::RobotNode>> robot_nodes;
   std::unique_ptr<sim::OmniRenderer> renderer;
   std::unique_ptr<sim::SimulatorAgent> simulator;
@@ -176,6 +277,7 @@ int main(int argc, char** argv) {
   nodes::ModeSwitchCounter mode_switches(*bus, wall_clock, static_cast<int>(scenario.robots.size()));
   bus->Start();
   if (recorder) recorder->Start();
+  if (collector) collector->Start();
   if (!inproc && wait_nodes > 0) {
     // Tick 0 goes out when every node listens: a frame published before a
     // node subscribed would be lost and, in lockstep, cost a deadline.
@@ -194,6 +296,7 @@ int main(int argc, char** argv) {
       if (const auto signal = agents::WaitForExitFor(0.05)) {
         std::fprintf(stderr, "formation_sim: stopped (%s) while waiting for the nodes\n", signal->reason.c_str());
         if (recorder) recorder->Stop();
+        if (collector) collector->Stop();
         bus->Stop();
         return signal->exit_code;
       }
@@ -244,6 +347,11 @@ int main(int argc, char** argv) {
     if (!recorder->Drain()) std::fprintf(stderr, "formation_sim: --log: the log's last messages could not be written in time\n");
     recorder->Stop();
   }
+  bool metrics_complete = true;
+  if (collector) {
+    metrics_complete = collector->Drain();
+    collector->Stop();
+  }
   bus->Stop();
   const sim::SimulatorStats stats = simulator->stats();
   uint64_t missed = 0;
@@ -270,5 +378,19 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "\n");
   }
-  return request.exit_code;
+  int exit_code = request.exit_code;
+  if (collector) {
+    if (!metrics_complete) std::fprintf(stderr, "formation_sim: --metrics: the last messages could not be taken in time\n");
+    const report::ReportOptions options = report::ReportOptionsFromConfig(scenario);
+    const report::RunSeries series = report::BuildRunSeries(collector->log(), options.d);
+    const report::RunMetrics metrics = report::ComputeRunMetrics(collector->log(), series, options);
+    if (!report::WriteMetricsJson(metrics, metrics_path)) {
+      std::fprintf(stderr, "formation_sim: --metrics %s: cannot be written\n", metrics_path.c_str());
+      exit_code = cli::kExitRunFailed;
+    } else if (!quiet) {
+      std::fprintf(stderr, "formation_sim: metrics %s: %s\n", metrics_path.c_str(),
+                   metrics.success ? metrics.verdict.c_str() : "no verdict (no truth)");
+    }
+  }
+  return exit_code;
 }

@@ -1,5 +1,7 @@
 # formation_report's library (DESIGN.md "Contract of the tools"): an LCM log
-# -> time series -> metrics JSON, per-robot CSV, PNG figures and the top-view video.
+# -> time series -> metrics JSON, per-robot CSV, PNG figures and the top-view video;
+# the same RunLog collected in memory from a running bus (formation_sim --metrics);
+# and the files of a seed sweep (formation_sweep).
 omniform_library(report
   SOURCES
     log_event_walker.cc
@@ -15,4 +17,6 @@ omniform_library(report
     frame_image.cc
     video_canvas.cc
     run_video.cc
-  DEPS omniform::messages omniform::controllers omniform::config ${OpenCV_LIBS})
+    run_log_collector.cc
+    sweep_results.cc
+  DEPS omniform::messages omniform::agents omniform::controllers omniform::config ${OpenCV_LIBS})

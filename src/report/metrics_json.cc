@@ -45,6 +45,10 @@ void WriteRobot(cv::FileStorage& fs, const RobotMetrics& robot) {
     for (const auto& [mode, seconds] : robot.time_in_mode_s) fs.write(JsonKey(mode), seconds);
     fs << "}";
   }
+  WriteIf(fs, "formation_held_fraction", robot.formation_held_fraction);
+  WriteIf(fs, "planned_excursion_s", robot.planned_excursion_s);
+  WriteIf(fs, "final_separation_error_pct", robot.final_separation_error_pct);
+  WriteIf(fs, "longest_recovery_s", robot.longest_recovery_s);
   fs << "}";
 }
 
@@ -57,6 +61,10 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
     fs << "scenario" << metrics.scenario;
     fs << "duration_s" << metrics.duration_s;
     WriteIf(fs, "real_time_factor", metrics.real_time_factor);
+    if (metrics.success) {
+      fs << "success" << (*metrics.success ? 1 : 0);  // cv::FileStorage has no boolean
+      fs << "verdict" << metrics.verdict;
+    }
     if (metrics.collisions_robot_robot || metrics.collisions_robot_obstacle) {
       fs << "collisions" << "{";
       WriteIf(fs, "robot_robot", metrics.collisions_robot_robot);

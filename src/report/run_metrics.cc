@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <utility>
 
@@ -34,6 +35,142 @@ class Mean {
   double sum_ = 0.0;
   int count_ = 0;
 };
+
+/// The last '/'-separated component of a mode name ("formation/SBC" -> "SBC").
+std::string Leaf(const std::string& mode) {
+  const size_t slash = mode.rfind('/');
+  return slash == std::string::npos ? mode : mode.substr(slash + 1);
+}
+
+/// [s] the times of the formation changes: every TEAM.FORMATION whose seq or
+/// shape differs from the one before it (in time order; the first is none).
+std::vector<double> FormationChangeTimes(const RunLog& log, int64_t start_utime) {
+  std::vector<const omniform_msgs::formation_t*> sorted;
+  for (const auto& formation : log.formations) sorted.push_back(&formation);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto* a, const auto* b) { return a->utime < b->utime; });
+  std::vector<double> changes;
+  for (size_t k = 1; k < sorted.size(); ++k) {
+    if (sorted[k]->seq != sorted[k - 1]->seq || sorted[k]->shape != sorted[k - 1]->shape) {
+      changes.push_back(1e-6 * static_cast<double>(sorted[k]->utime - start_utime));
+    }
+  }
+  return changes;
+}
+
+/// Whether the edge's controller holds ψ (SB_ijC, eqs. 2–3; the dilation's
+/// SB12B123, eqs. 15–16). SS_ijC (eqs. 20–21) and SD_ijoC (eqs. 12–13) hold
+/// separations only: ψ_ij is then measured in a leader's frame that turns
+/// with that leader, and drifts while the shape, fixed by its separations,
+/// is held. An edge of unknown controller is held to its ψ.
+bool ControlsBearing(const std::optional<int8_t>& controller) {
+  using Edge = omniform_msgs::formation_edge_t;
+  return !controller || (*controller != Edge::CONTROLLER_SSC && *controller != Edge::CONTROLLER_SDOC);
+}
+
+/// The row's relative separation errors |l − l_des| / l_des, one per leader in
+/// force (an edge of the formation then in force, i.e. a desired l); empty
+/// when a leader in force has no truth at the row, or none is in force.
+std::vector<double> SeparationErrors(const RobotRow& row, bool* bearings_held) {
+  std::vector<double> errors;
+  *bearings_held = true;
+  for (const LeaderSample& leader : row.leaders) {
+    if (!leader.separation_desired || !(*leader.separation_desired > 0)) continue;
+    if (!leader.separation) return {};
+    errors.push_back(std::abs(*leader.separation - *leader.separation_desired) / *leader.separation_desired);
+    if (leader.bearing_desired && ControlsBearing(leader.controller) &&
+        (!leader.bearing || std::abs(controllers::WrapAngle(*leader.bearing - *leader.bearing_desired)) > kHeldBearing)) {
+      *bearings_held = false;
+    }
+  }
+  return errors;
+}
+
+/// formation_held_fraction, planned_excursion_s, final_separation_error_pct and
+/// longest_recovery_s of a follower (run_metrics.h).
+void MeasureVerdictOf(const RobotSeries& robot, const std::vector<double>& formation_changes, double settle,
+                      double duration, RobotMetrics* metrics) {
+  double held = 0.0, measured = 0.0, planned = 0.0;
+  Mean final_error;
+  const double final_from = duration - kFinalWindow;
+  for (size_t k = 0; k < robot.rows.size(); ++k) {
+    const RobotRow& row = robot.rows[k];
+    bool bearings_held = true;
+    const std::vector<double> errors = SeparationErrors(row, &bearings_held);
+    if (row.t >= final_from) {
+      for (const double error : errors) final_error.Add(error);
+    }
+    if (row.t < settle) continue;
+    const double next = k + 1 < robot.rows.size() ? robot.rows[k + 1].t : duration;
+    const double weight = std::clamp(next - row.t, 0.0, kMaxSampleAge);
+    const bool after_change = std::any_of(formation_changes.begin(), formation_changes.end(), [&](double change) {
+      return row.t >= change && row.t < change + kFormationChangeGrace;
+    });
+    if (IsObstacleAvoidanceMode(row.mode) || after_change) {
+      planned += weight;
+      continue;
+    }
+    if (errors.empty()) continue;  // not measured
+    measured += weight;
+    const bool separations_held = std::all_of(errors.begin(), errors.end(),
+                                              [](double error) { return error <= kHeldSeparationFraction; });
+    if (separations_held && bearings_held) held += weight;
+  }
+  if (measured > 0) metrics->formation_held_fraction = held / measured;
+  metrics->planned_excursion_s = planned;
+  metrics->final_separation_error_pct = final_error.Get(100.0);
+  if (robot.has_modes) {
+    // Consecutive intervals in either recovery mode are one stretch.
+    double longest = 0.0, stretch_start = 0.0;
+    bool in_stretch = false;
+    for (const ModeInterval& interval : robot.modes) {
+      if (!IsRecoveryMode(interval.mode)) {
+        in_stretch = false;
+        continue;
+      }
+      if (!in_stretch) stretch_start = interval.start;
+      in_stretch = true;
+      longest = std::max(longest, interval.end - stretch_start);
+    }
+    metrics->longest_recovery_s = longest;
+  }
+}
+
+std::string Format(double value) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2f", value);
+  return text;
+}
+
+/// success and verdict (run_metrics.h) from the metrics already computed.
+void JudgeRun(const RunSeries& series, RunMetrics* metrics) {
+  if (series.robots.empty()) return;
+  std::vector<std::string> failures;
+  if (metrics->collisions_robot_robot.value_or(0) > 0) {
+    failures.push_back("collisions robot_robot " + std::to_string(*metrics->collisions_robot_robot));
+  }
+  if (metrics->collisions_robot_obstacle.value_or(0) > 0) {
+    failures.push_back("collisions robot_obstacle " + std::to_string(*metrics->collisions_robot_obstacle));
+  }
+  for (size_t k = 0; k < series.robots.size(); ++k) {
+    if (series.robots[k].leaders.empty()) continue;
+    const RobotMetrics& robot = metrics->robots[k];
+    const std::string name = "R" + std::to_string(robot.id) + " ";
+    if (!robot.final_separation_error_pct) {
+      failures.push_back(name + "final_separation_error_pct unknown (no separation to a leader in force in the last " +
+                         Format(kFinalWindow) + " s)");
+    } else if (*robot.final_separation_error_pct > kSuccessMaxFinalSeparationErrorPct) {
+      failures.push_back(name + "final_separation_error_pct " + Format(*robot.final_separation_error_pct) + " > " +
+                         Format(kSuccessMaxFinalSeparationErrorPct));
+    }
+    if (robot.longest_recovery_s && *robot.longest_recovery_s > kSuccessMaxRecovery) {
+      failures.push_back(name + "longest_recovery_s " + Format(*robot.longest_recovery_s) + " > " +
+                         Format(kSuccessMaxRecovery));
+    }
+  }
+  metrics->success = failures.empty();
+  metrics->verdict = failures.empty() ? "success" : "failed: ";
+  for (size_t k = 0; k < failures.size(); ++k) metrics->verdict += (k > 0 ? "; " : "") + failures[k];
+}
 
 RobotMetrics RobotMetricsOf(const RobotSeries& robot, double settle, double duration) {
   RobotMetrics metrics;
@@ -177,6 +314,16 @@ void MeasureObjects(const RunLog& log, const RunSeries& series, const ReportOpti
 
 }  // namespace
 
+bool IsObstacleAvoidanceMode(const std::string& mode) {
+  const std::string leaf = Leaf(mode);
+  return leaf.size() >= 4 && leaf.compare(0, 2, "SD") == 0 && leaf.compare(leaf.size() - 2, 2, "oC") == 0;
+}
+
+bool IsRecoveryMode(const std::string& mode) {
+  const std::string leaf = Leaf(mode);
+  return leaf == "CollisionRecovery" || leaf == "AutonNavig";
+}
+
 ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario) {
   ReportOptions options;
   options.scenario = scenario.name;
@@ -210,9 +357,14 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
   CountCollisions(log, options, &metrics);
   CountFrames(log, &metrics);
   MeasureObjects(log, series, options, &metrics);
+  const std::vector<double> formation_changes = FormationChangeTimes(log, series.start_utime);
   for (const RobotSeries& robot : series.robots) {
     metrics.robots.push_back(RobotMetricsOf(robot, options.settle, series.duration));
+    if (!robot.leaders.empty()) {
+      MeasureVerdictOf(robot, formation_changes, options.settle, series.duration, &metrics.robots.back());
+    }
   }
+  JudgeRun(series, &metrics);
   metrics.triangulation =
       LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_TRIANGULATION, options.settle);
   metrics.pairwise = LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_PAIRWISE, options.settle);

@@ -93,6 +93,7 @@ LeaderSample SampleLeader(const Index& index, const pose_truth_t& follower, int 
       if (edge.from_robot == leader && edge.to_robot == robot) {
         sample.separation_desired = edge.desired_l;
         sample.bearing_desired = controllers::WrapAngle(edge.desired_psi);
+        sample.controller = edge.controller;
       }
     }
   }

@@ -50,6 +50,20 @@ class TestLogWriter {
   int64_t eventnum_ = 0;
 };
 
+/// R2 in `mode` during [start, end) s of a CircleRun (SB12C otherwise).
+struct ModeEpisode {
+  std::string mode;
+  double start = 0.0;
+  double end = 0.0;
+};
+
+/// R2 at separation `l` (truth) during [start, end) s of a CircleRun.
+struct SeparationEpisode {
+  double l = 0.6;
+  double start = 0.0;
+  double end = 0.0;
+};
+
 /// The paper's leader-following experiment (§VI-B.2, Figs. 16–17), made by
 /// hand: R1 on a circle (0.4 m/s, radius 1.05 m), R2 placed by
 /// FollowerPoseFromSeparationBearing at exactly (follower_l, follower_psi)
@@ -66,7 +80,14 @@ struct CircleRunSpec {
   double omega_estimate_scale = 0.90;
   double d = 0.1;
   int rejected_every = 5;          ///< every n-th R2.DETECTIONS has frame_rejected
-  bool modes = true;               ///< R2: SB12C, CollisionRecovery in [8, 10) s, SB12C
+  bool modes = true;               ///< R2: SB12C, but for `episodes`
+  std::vector<ModeEpisode> episodes = {{"CollisionRecovery", 8.0, 10.0}};
+  std::vector<SeparationEpisode> separation_episodes;  ///< override follower_l (later ones win)
+  /// TEAM.FORMATION again at these times [s], the same edges with seq + 1 each
+  /// (a formation change), or with the same seq when `repeat_formation_seq`.
+  std::vector<double> formation_changes;
+  bool repeat_formation_seq = false;
+  int8_t edge_controller = omniform_msgs::formation_edge_t::CONTROLLER_SBC;  ///< of the edge 1 → 2
   bool team_pose = true;           ///< triangulation (2 % long) before 10 s, pair-wise (4 %) after
 };
 
@@ -81,8 +102,10 @@ inline controllers::Pose LeaderPoseAt(double t) {
 inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = {}) {
   TestLogWriter log(path);
   const double omega = kLeaderSpeed / kLeaderRadius;
-  {
+  const auto formation_at = [&](int64_t utime, int seq) {
     omniform_msgs::formation_t formation{};
+    formation.utime = utime;
+    formation.seq = seq;
     formation.shape = "column";
     formation.num_robots = 2;
     formation.shape_x = {0.0, -0.7};
@@ -93,14 +116,26 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
     formation.edges[0].to_robot = 2;
     formation.edges[0].desired_l = spec.desired_l;
     formation.edges[0].desired_psi = spec.desired_psi;
+    formation.edges[0].controller = spec.edge_controller;
     formation.scale = 1.0;
     log.Add(messages::kTeamFormationChannel, formation);
-  }
+  };
+  formation_at(0, 1);
+  int formation_seq = 1;
+  size_t next_change = 0;
   const int ticks = static_cast<int>(std::lround(spec.duration / kTick));
   std::string r2_mode;
   for (int k = 0; k < ticks; ++k) {
     const double t = k * kTick;
     const int64_t utime = static_cast<int64_t>(std::llround(t * 1e6));
+    if (next_change < spec.formation_changes.size() && t >= spec.formation_changes[next_change] - 1e-9) {
+      formation_at(utime, spec.repeat_formation_seq ? formation_seq : ++formation_seq);
+      ++next_change;
+    }
+    double follower_l = t < 5.0 ? spec.early_follower_l : spec.follower_l;
+    for (const SeparationEpisode& episode : spec.separation_episodes) {
+      if (t >= episode.start - 1e-9 && t < episode.end - 1e-9) follower_l = episode.l;
+    }
     omniform_msgs::sim_clock_t clock{};
     clock.utime = utime;
     clock.tick = k;
@@ -110,7 +145,7 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
     const controllers::Pose leader = LeaderPoseAt(t);
     const controllers::Pose follower =
         controllers::FollowerPoseFromSeparationBearing(
-            leader, {t < 5.0 ? spec.early_follower_l : spec.follower_l, spec.follower_psi, 0.0}, spec.d);
+            leader, {follower_l, spec.follower_psi, 0.0}, spec.d);
     for (int robot = 1; robot <= 2; ++robot) {
       const controllers::Pose& pose = robot == 1 ? leader : follower;
       omniform_msgs::pose_truth_t truth{};
@@ -167,7 +202,10 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
     estimate.state_size = 0;
     log.Add(messages::RobotChannel(2, messages::kLeaderEstimate), estimate);
     if (spec.modes) {
-      const std::string mode = (t >= 8.0 && t < 10.0) ? "CollisionRecovery" : "SB12C";
+      std::string mode = "SB12C";
+      for (const ModeEpisode& episode : spec.episodes) {
+        if (t >= episode.start - 1e-9 && t < episode.end - 1e-9) mode = episode.mode;
+      }
       if (mode != r2_mode || k % 40 == 0) {  // repeats of the same mode are no switch
         omniform_msgs::mode_t m{};
         m.utime = utime;

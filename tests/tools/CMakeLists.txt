@@ -33,3 +33,12 @@ if(TARGET formation_sim AND TARGET formation_report)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(demo_test formation_sim formation_report)
 endif()
+if(TARGET formation_sweep AND TARGET formation_report)
+  # The seed sweep, and formation_sim's --metrics and --vary-start it runs on.
+  omniform_test(formation_sweep_test SOURCES formation_sweep_test.cc
+                DEPS omniform::report omniform::messages omniform::controllers ${OpenCV_LIBS}
+                LABELS threaded TIMEOUT 600)
+  target_compile_definitions(formation_sweep_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(formation_sweep_test formation_sweep formation_sim formation_report)
+endif()

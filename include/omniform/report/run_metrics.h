@@ -36,6 +36,39 @@
 //                                       centre from the path it should follow: g(t) carrying the object's
 //                                       initial offset from robot 1 (object_path.h). Needs the config
 //                                       (objects and a leader of mode path); omitted otherwise
+//
+// The verdict of a run (the closed loop's robustness, paper Remark 6), per
+// follower (a robot with a leader in RobotSeries::leaders):
+//   formation_held_fraction             of the time t ≥ settle that is measured and not planned (below), the
+//                                       fraction in which, for every leader of the formation then in force
+//                                       (a TEAM.FORMATION edge into the robot), |l − l_des| ≤ 10 % of l_des
+//                                       and, on an edge whose controller holds ψ (SBC, eqs. 2–3; dilation,
+//                                       eqs. 15–16 — not SSC, eqs. 20–21, whose ψ turns with the leader
+//                                       while its separations fix the shape), |wrap(ψ − ψ_des)| ≤ 10°
+//                                       (kHeldSeparationFraction, kHeldBearing). Each row weighs the time to the next row (at most
+//                                       kMaxSampleAge), as time_in_mode_s does. A row is measured when it has
+//                                       a leader in force and the truth of every such leader. Omitted when no
+//                                       time is measured and not planned
+//   planned_excursion_s                 the time t ≥ settle the switching strategy left the formation on
+//                                       purpose, excluded from formation_held_fraction: the robot's mode is
+//                                       a separation–distance-to-obstacle one (eqs. 12–13; a mode whose last
+//                                       path component starts "SD" and ends "oC": "SDoC", "SD23oC"), or
+//                                       it is within kFormationChangeGrace after a formation change (a
+//                                       TEAM.FORMATION whose seq or shape differs from the one before it)
+//   final_separation_error_pct          100 · |l − l_des| / l_des averaged over the rows of the last
+//                                       kFinalWindow of the run (the whole run when shorter) and the leaders
+//                                       in force
+//   longest_recovery_s                  the longest continuous stretch of the whole run in CollisionRecovery
+//                                       or AutonNavig (consecutive intervals of either are one stretch), 0
+//                                       when none; only for a follower with R<i>.MODE
+// and per run:
+//   success                             1 when no collision (robot_robot and robot_obstacle 0 where known),
+//                                       every follower's final_separation_error_pct ≤
+//                                       kSuccessMaxFinalSeparationErrorPct (a follower without one fails) and
+//                                       no follower's longest_recovery_s > kSuccessMaxRecovery; else 0.
+//                                       Omitted for a run without truth
+//   verdict                             "success", or "failed: " and every failed criterion, "; "-separated
+//                                       (e.g. "failed: R2 final_separation_error_pct 7.2 > 5")
 // Units in the names: s, m, pct (per cent), deg; a fraction is in [0, 1].
 #include <map>
 #include <optional>
@@ -49,6 +82,23 @@
 #include "omniform/report/run_series.h"
 
 namespace omniform::report {
+
+/// The verdict's thresholds (above).
+inline constexpr double kHeldSeparationFraction = 0.10;        ///< |l − l_des| / l_des
+inline constexpr double kHeldBearing = 10.0 * 3.14159265358979323846 / 180.0;  ///< [rad]
+/// [s] after a formation change: at the controllers' gains k = 1/s the error
+/// of the closed loop ż = k (z_d − z) (eqs. 4–5) falls to e⁻³ ≈ 5 % in 3 s.
+inline constexpr double kFormationChangeGrace = 3.0;
+inline constexpr double kFinalWindow = 5.0;                     ///< [s]
+inline constexpr double kSuccessMaxFinalSeparationErrorPct = 5.0;
+inline constexpr double kSuccessMaxRecovery = 3.0;              ///< [s]
+
+/// Whether `mode` is one the switching strategy chooses to leave the formation
+/// for an obstacle (SDoC, eqs. 12–13): its last '/'-separated component starts
+/// with "SD" and ends with "oC".
+bool IsObstacleAvoidanceMode(const std::string& mode);
+/// Whether `mode` is CollisionRecovery or AutonNavig (last component).
+bool IsRecoveryMode(const std::string& mode);
 
 /// What the report needs beyond the log; defaults when there is no config.
 struct ReportOptions {
@@ -78,6 +128,11 @@ struct RobotMetrics {
   std::optional<double> bearing_tracking_error_mean_deg;
   std::optional<int> mode_switches;              ///< only for a robot with R<i>.MODE
   std::map<std::string, double> time_in_mode_s;  ///< empty without R<i>.MODE
+  // The verdict's, for a follower only (above).
+  std::optional<double> formation_held_fraction;
+  std::optional<double> planned_excursion_s;
+  std::optional<double> final_separation_error_pct;
+  std::optional<double> longest_recovery_s;
 };
 
 struct LocalizerModeMetrics {
@@ -108,6 +163,8 @@ struct RunMetrics {
   std::optional<LocalizerModeMetrics> triangulation;
   std::optional<LocalizerModeMetrics> pairwise;
   std::vector<LeaderVelocityMetrics> leader_velocity;
+  std::optional<bool> success;  ///< the verdict (above); empty without truth
+  std::string verdict;          ///< "success" or "failed: …"; empty with `success`
 };
 
 /// Throws std::invalid_argument for settle < 0 or d ≤ 0.

@@ -42,6 +42,9 @@ struct LeaderSample {
   std::optional<double> bearing_estimate;     ///< [rad]
   std::optional<double> separation_desired;   ///< [m]
   std::optional<double> bearing_desired;      ///< [rad]
+  /// The edge's formation_edge_t CONTROLLER_* (with the desired values): whether
+  /// the controller of the edge controls ψ (SBC, dilation) or only l (SSC, SDoC).
+  std::optional<int8_t> controller;
 };
 
 struct RobotRow {
