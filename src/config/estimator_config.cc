@@ -20,6 +20,7 @@ LeaderObserverConfig ReadLeaderObserverConfig(const ConfigNode& n) {
   c.max_consecutive_rejections =
       n.Int("max_consecutive_rejections", c.max_consecutive_rejections, Range::AtLeast(1));
   c.lost_after = n.Double("lost_after_s", c.lost_after, Range::Positive());
+  c.use_leader_detections = n.Bool("use_leader_detections", c.use_leader_detections);
   return c;
 }
 

@@ -56,6 +56,7 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   params.ekf = LeaderEkfParamsFromConfig(scenario.estimators.leader_observer);
   params.stale_input_age = scenario.estimators.stale_input_age;
   params.stall_period = scenario.run.control_period;
+  params.use_leader_detections = scenario.estimators.leader_observer.use_leader_detections;
   // The follower's own truck drives the EKF's input (leader_observer.h); the
   // leaders' trucks bound what the EKF may believe of them (leader_ekf.h):
   // the fastest and most agile of them, when several.

@@ -92,6 +92,8 @@ void LeaderEkfParams::Validate() const {
   Require(Finite(mirror_sigmas) && mirror_sigmas > 0, "mirror_sigmas", mirror_sigmas, "a finite value > 0");
   Require(Finite(mirror_min_speed) && mirror_min_speed >= 0, "mirror_min_speed", mirror_min_speed,
           "a finite value >= 0 [m/s]");
+  Require(Finite(heading_gate_chi_square) && heading_gate_chi_square > 0, "heading_gate_chi_square",
+          heading_gate_chi_square, "a finite value > 0 (a chi-square quantile with 1 degree of freedom)");
 }
 
 LeaderEkf::LeaderEkf(const LeaderEkfParams& params) : params_(params) { params_.Validate(); }
@@ -181,6 +183,8 @@ void LeaderEkf::Clear() {
   track_ = LeaderTrack::kUninitialized;
   seconds_since_measurement_ = 0;
   consecutive_rejections_ = 0;
+  consecutive_heading_rejections_ = 0;
+  seconds_since_heading_ = 1e9;
 }
 
 void LeaderEkf::Reset(const Vector& mean, const Matrix& covariance) {
@@ -246,6 +250,7 @@ void LeaderEkf::InitializeFrom(const RangeBearing& measurement, bool keep_veloci
       params_.initial_leader_turn_rate_sigma * params_.initial_leader_turn_rate_sigma;
   seconds_since_measurement_ = 0;
   consecutive_rejections_ = 0;
+  consecutive_heading_rejections_ = 0;
   Guard();
 }
 
@@ -293,6 +298,45 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
   return MeasurementOutcome::kAccepted;
 }
 
+MeasurementOutcome LeaderEkf::UpdateHeading(const HeadingMeasurement& heading, bool just_initialized) {
+  if (!Finite(heading.relative_heading) || !Finite(heading.sigma) || !(heading.sigma > 0)) {
+    return MeasurementOutcome::kInvalid;
+  }
+  const double variance = heading.sigma * heading.sigma;
+  const auto restart_heading = [&] {
+    // φ from the measurement alone: its correlations with the rest are gone.
+    mean_(kRelativeHeading) = WrapAngle(heading.relative_heading);
+    covariance_.row(kRelativeHeading).setZero();
+    covariance_.col(kRelativeHeading).setZero();
+    covariance_(kRelativeHeading, kRelativeHeading) = variance;
+    consecutive_heading_rejections_ = 0;
+  };
+  if (just_initialized) {
+    restart_heading();
+    return MeasurementOutcome::kInitialized;
+  }
+  const double innovation = WrapAngle(heading.relative_heading - mean_(kRelativeHeading));
+  const double S = covariance_(kRelativeHeading, kRelativeHeading) + variance;
+  if (!(S > 0) || !Finite(S)) return MeasurementOutcome::kInvalid;
+  if (!(innovation * innovation / S <= params_.heading_gate_chi_square)) {
+    if (++consecutive_heading_rejections_ >= params_.max_consecutive_rejections) {
+      restart_heading();
+      return MeasurementOutcome::kReinitialized;
+    }
+    return MeasurementOutcome::kGated;
+  }
+  // Scalar update, H = e_φ; Joseph form as for (ρ, β).
+  const Vector gain = covariance_.col(kRelativeHeading) / S;
+  mean_ += gain * innovation;
+  Matrix I_KH = Matrix::Identity();
+  I_KH.col(kRelativeHeading) -= gain;
+  Matrix next = I_KH * covariance_ * I_KH.transpose();
+  next.noalias() += gain * (variance * gain.transpose());
+  covariance_ = next;
+  consecutive_heading_rejections_ = 0;
+  return MeasurementOutcome::kAccepted;
+}
+
 bool LeaderEkf::Lost() const {
   // The tolerance absorbs the rounding of summed steps (20 × 0.05 s is not 1 s).
   return seconds_since_measurement_ > params_.lost_after + 1e-9;
@@ -306,7 +350,8 @@ bool LeaderEkf::ApplyLeaderConstraints() {
   if (constrained && v < params_.min_leader_speed) {
     const double sigma_v = std::sqrt(std::max(covariance_(kLeaderSpeed, kLeaderSpeed), 0.0));
     const double below = params_.min_leader_speed - v;
-    if (below > params_.mirror_sigmas * sigma_v && below > params_.mirror_min_speed) {
+    const bool heading_measured = seconds_since_heading_ <= params_.lost_after;
+    if (!heading_measured && below > params_.mirror_sigmas * sigma_v && below > params_.mirror_min_speed) {
       // The mirror branch: the same ρ, β history with the leader facing the
       // other way and reversing. J P Jᵀ with J = diag(1, 1, 1, −1, 1) negates
       // v_i's row and column (its variance stays).
@@ -338,7 +383,8 @@ bool LeaderEkf::Guard() {
   return ok;
 }
 
-LeaderEkfStep LeaderEkf::Step(double dt, const FollowerCommand& command, const RangeBearing* measurement) {
+LeaderEkfStep LeaderEkf::Step(double dt, const FollowerCommand& command, const RangeBearing* measurement,
+                             const HeadingMeasurement* heading) {
   LeaderEkfStep report;
   FollowerCommand used = command;
   if (!Finite(command.v) || !Finite(command.omega)) {
@@ -359,6 +405,20 @@ LeaderEkfStep LeaderEkf::Step(double dt, const FollowerCommand& command, const R
   if (measurement != nullptr) {
     report.measurement = Update(*measurement, &report.innovation_chi_square);
     if (!Guard()) report.reset_by_guard = true;
+  }
+  const bool initialized_now = report.measurement == MeasurementOutcome::kInitialized ||
+                               report.measurement == MeasurementOutcome::kReinitialized;
+  if (heading != nullptr && !report.reset_by_guard && (track_ != LeaderTrack::kUninitialized || initialized_now)) {
+    report.heading = UpdateHeading(*heading, initialized_now);
+    if (!Guard()) report.reset_by_guard = true;
+  }
+  const bool heading_taken = report.heading == MeasurementOutcome::kAccepted ||
+                             report.heading == MeasurementOutcome::kInitialized ||
+                             report.heading == MeasurementOutcome::kReinitialized;
+  if (heading_taken) {
+    seconds_since_heading_ = 0;
+  } else if (Finite(dt) && dt > 0) {
+    seconds_since_heading_ += dt;
   }
   if (!report.reset_by_guard && track_ != LeaderTrack::kUninitialized) report.mirrored = ApplyLeaderConstraints();
   if (!report.reset_by_guard && report.measurement == MeasurementOutcome::kInitialized) {

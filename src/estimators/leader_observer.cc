@@ -1,5 +1,7 @@
 #include "omniform/estimators/leader_observer.h"
 
+#include "omniform/estimators/angles.h"
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -53,7 +55,9 @@ void LeaderObserverParams::Validate() const {
 }
 
 LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObserverParams params)
-    : LiveObject("leader_observer", bus, clock), params_(std::move(params)) {
+    : LiveObject("leader_observer", bus, clock),
+      params_(std::move(params)),
+      liveness_({std::llround(params_.teammate_lost_after * 1e6), /*lost_if_never_heard=*/true}) {
   params_.Validate();
   estimate_channel_ = messages::RobotChannel(params_.follower, messages::kLeaderEstimate);
   stale_age_us_ = Micros(params_.stale_input_age);
@@ -65,6 +69,71 @@ LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObs
   Subscribe<omniform_msgs::command_t>(messages::RobotChannel(params_.follower, messages::kCommand),
                                       [this](const omniform_msgs::command_t& c) { OnCommand(c); });
   AddTimer(std::max<int64_t>(1, Micros(params_.stall_period)), [this] { OnStallTimer(); });
+  if (params_.use_leader_detections) {
+    for (int leader : params_.leaders) {
+      Subscribe<omniform_msgs::detections_t>(
+          messages::RobotChannel(leader, messages::kDetections),
+          [this, leader](const omniform_msgs::detections_t& d) { OnLeaderDetections(leader, d); });
+      if (params_.wall_clock != nullptr && params_.teammate_lost_after > 0) {
+        Subscribe<omniform_msgs::heartbeat_t>(
+            messages::RobotChannel(leader, messages::kHeartbeat), [this, leader](const omniform_msgs::heartbeat_t& h) {
+              liveness_.Heard(leader, params_.wall_clock->NowMicros(),
+                              h.state == omniform_msgs::heartbeat_t::STATE_STOPPING);
+            });
+      }
+    }
+  }
+}
+
+void LeaderObserver::OnStart() {
+  if (params_.wall_clock != nullptr) liveness_.Start(params_.wall_clock->NowMicros());
+}
+
+bool LeaderObserver::LeaderLost(int leader) const {
+  if (params_.wall_clock == nullptr || !(params_.teammate_lost_after > 0)) return false;
+  return liveness_.Lost(leader, params_.wall_clock->NowMicros());
+}
+
+void LeaderObserver::OnLeaderDetections(int leader, const omniform_msgs::detections_t& frame) {
+  if (frame.robot != leader) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.foreign_messages;
+    return;
+  }
+  if (frame.tick <= fused_tick_) return;  // its frame of ours was fused without it
+  leader_frames_[frame.tick][leader] = frame;
+  // Leaders' frames of ticks we shall never see: bounded by the newest ones.
+  while (leader_frames_.size() > kMaxCommands) leader_frames_.erase(leader_frames_.begin());
+  FusePending(false);
+}
+
+void LeaderObserver::FusePending(bool force) {
+  while (!pending_own_.empty()) {
+    const auto own = pending_own_.begin();
+    const int64_t tick = own->first;
+    const bool superseded = pending_own_.size() > 1;
+    const auto leaders_in = leader_frames_.find(tick);
+    bool complete = true, all_in = true;
+    for (int leader : params_.leaders) {
+      const bool in = leaders_in != leader_frames_.end() && leaders_in->second.count(leader) != 0;
+      all_in = all_in && in;
+      if (!in && !LeaderLost(leader)) complete = false;
+    }
+    if (!complete && !superseded && !force) return;
+    if (!all_in) {
+      std::lock_guard lock(stats_mutex_);
+      ++stats_.leader_frames_missing;
+    }
+    const omniform_msgs::detections_t frame = own->second;
+    pending_own_.erase(own);
+    std::map<int, omniform_msgs::detections_t> leaders;
+    if (leaders_in != leader_frames_.end()) leaders = leaders_in->second;
+    leader_frames_.erase(leader_frames_.begin(), leader_frames_.upper_bound(tick));
+    fused_tick_ = tick;
+    last_frame_utime_ = frame.utime;
+    last_tick_ = frame.tick;
+    StepTo(frame.utime, frame.tick, frame.frame_rejected ? nullptr : &frame, &leaders);
+  }
 }
 
 LeaderObserver::~LeaderObserver() { Stop(); }
@@ -112,6 +181,11 @@ void LeaderObserver::OnDetections(const omniform_msgs::detections_t& frame) {
     ++stats_.frames;
     if (frame.frame_rejected) ++stats_.frames_rejected;
   }
+  if (params_.use_leader_detections) {
+    pending_own_[frame.tick] = frame;
+    FusePending(false);
+    return;
+  }
   last_frame_utime_ = frame.utime;
   last_tick_ = frame.tick;
   StepTo(frame.utime, frame.tick, frame.frame_rejected ? nullptr : &frame);
@@ -119,6 +193,9 @@ void LeaderObserver::OnDetections(const omniform_msgs::detections_t& frame) {
 
 void LeaderObserver::OnStallTimer() {
   const int64_t now = NowMicros();
+  // A frame still waiting for a leader's once the run's clock has moved a
+  // stale age past it: fused without it (the leader is late or gone).
+  if (!pending_own_.empty() && now - pending_own_.begin()->second.utime >= stale_age_us_) FusePending(true);
   if (!has_time_ || now - last_frame_utime_ < stale_age_us_ || now <= filter_utime_) return;
   {
     std::lock_guard lock(stats_mutex_);
@@ -160,7 +237,8 @@ std::vector<std::pair<double, FollowerCommand>> LeaderObserver::CommandPieces(in
   return pieces;
 }
 
-void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* frame) {
+void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* frame,
+                            const std::map<int, omniform_msgs::detections_t>* leader_frames) {
   std::vector<std::pair<double, FollowerCommand>> pieces;
   if (has_time_ && utime > filter_utime_) {
     pieces = CommandPieces(filter_utime_, utime);
@@ -180,9 +258,28 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
     if (detection != nullptr) {
       measurement = {detection->range, detection->bearing, detection->range_sigma, detection->bearing_sigma};
     }
+    // The leader's bearing of us in the same tick: φ = β_ij − β_ji + π.
+    std::optional<HeadingMeasurement> heading;
+    if (detection != nullptr && leader_frames != nullptr) {
+      const auto leader_frame = leader_frames->find(params_.leaders[i]);
+      if (leader_frame != leader_frames->end() && !leader_frame->second.frame_rejected) {
+        const omniform_msgs::detection_t* of_us = DetectionOf(leader_frame->second, params_.follower);
+        if (of_us != nullptr) {
+          HeadingMeasurement measured;
+          measured.relative_heading = WrapAngle(detection->bearing - of_us->bearing + kPi);
+          measured.sigma = std::hypot(detection->bearing_sigma, of_us->bearing_sigma);
+          heading = measured;
+        }
+      }
+    }
+    if (heading) {
+      std::lock_guard lock(stats_mutex_);
+      ++stats_.headings;
+    }
     for (size_t k = 0; k < pieces.size(); ++k) {
       const bool last = k + 1 == pieces.size();
-      filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr);
+      filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr,
+                  last && heading ? &*heading : nullptr);
     }
     PublishEstimate(static_cast<int>(i), utime, tick);
   }

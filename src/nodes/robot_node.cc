@@ -45,8 +45,13 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     const std::vector<int> leaders = estimators::LeadersOf(scenario, robot);
     agents_.push_back(std::make_unique<formation::FollowerController>(
         bus, run_clock, scenario, robot, std::set<int>(leaders.begin(), leaders.end()), control));
-    agents_.push_back(std::make_unique<estimators::LeaderObserver>(
-        bus, run_clock, estimators::LeaderObserverParamsFromConfig(scenario, robot)));
+    estimators::LeaderObserverParams observer = estimators::LeaderObserverParamsFromConfig(scenario, robot);
+    if (options.watch_teammates) {
+      // A leader's process lost is not waited for (its detections never come).
+      observer.wall_clock = &wall_clock;
+      observer.teammate_lost_after = scenario.run.teammate_lost_after;
+    }
+    agents_.push_back(std::make_unique<estimators::LeaderObserver>(bus, run_clock, std::move(observer)));
   }
   // The extractor perceives each frame once (decode, corruption check,
   // segmentation) and shares it with the obstacle detector.

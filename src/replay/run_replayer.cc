@@ -111,11 +111,12 @@ ReplayResult ReplayRun(const LoggedRun& log, const config::ScenarioConfig& scena
     for (auto& r : replayed) {
       agents::Bus& bus = *r->bus;
       bus.PublishRaw(messages::kSimClockChannel, tick.clock_bytes.data(), tick.clock_bytes.size());
-      if (r->robot == 1) {
-        for (const auto& [other, bytes] : tick.detections_bytes) {
-          if (other == 1 || other > robot_count) continue;
-          bus.PublishRaw(messages::RobotChannel(other, messages::kDetections), bytes.data(), bytes.size());
-        }
+      // The other robots' logged detections: robot 1's team localizer uses
+      // them all, a follower's leader observer its leaders' (the relative
+      // heading from their bearings of it, leader_observer.h).
+      for (const auto& [other, bytes] : tick.detections_bytes) {
+        if (other == r->robot || other < 1 || other > robot_count) continue;
+        bus.PublishRaw(messages::RobotChannel(other, messages::kDetections), bytes.data(), bytes.size());
       }
       PublishHeartbeats(*r, tick, robot_count);
       const auto image = tick.image_offsets.find(r->robot);

@@ -282,6 +282,10 @@ TEST(LeaderEkf, IsConsistentOverFiftySeededRuns) {
   LeaderEkfParams params;
   params.follower_speed_sigma = 0.05;
   params.follower_turn_rate_sigma = 0.1;
+  // The truth is the filter's random-walk model, not a car: no car-like
+  // feasible set (the loop test, leader_ekf_loop_test.cc, has the trucks).
+  params.min_leader_speed = -params.max_leader_speed;
+  params.max_leader_curvature = 1e3;
   constexpr int kRuns = 50, kSteps = 300;
   std::vector<double> nees_sum(kSteps, 0.0);
   int gated = 0;
@@ -333,6 +337,47 @@ TEST(LeaderEkf, IsConsistentOverFiftySeededRuns) {
   EXPECT_GE(fraction, 0.90);
   EXPECT_GT(mean_nees, low);
   EXPECT_LT(mean_nees, high);
+}
+
+// ---- the relative heading measured (leader_ekf.h; §V-B pair-wise)
+
+TEST(LeaderEkf, AHeadingMeasurementFixesPhiFromTheFirstFrameAndOutvotesTheMirror) {
+  // The leader stands still: no motion tells its heading. Range-bearing
+  // alone leaves φ at its prior; with the heading it is known at once.
+  const double phi = 2.0;
+  const RangeBearing seen{1.0, 0.3, 0.04, kBearingSigma};
+  const HeadingMeasurement heading{phi, std::sqrt(2.0) * kBearingSigma};
+  LeaderEkf alone, with_heading;
+  for (int k = 0; k < 20; ++k) {
+    alone.Step(k == 0 ? 0.0 : kDt, {}, &seen);
+    const LeaderEkfStep report = with_heading.Step(k == 0 ? 0.0 : kDt, {}, &seen, &heading);
+    EXPECT_EQ(report.heading, k == 0 ? MeasurementOutcome::kInitialized : MeasurementOutcome::kAccepted);
+  }
+  EXPECT_NEAR(alone.mean()(LeaderEkf::kRelativeHeading), LeaderEkfParams{}.initial_relative_heading, 1e-9);
+  EXPECT_NEAR(with_heading.mean()(LeaderEkf::kRelativeHeading), phi, 1e-9);
+  EXPECT_LT(std::sqrt(with_heading.covariance()(LeaderEkf::kRelativeHeading, LeaderEkf::kRelativeHeading)),
+            heading.sigma);
+  // A filter sitting on the mirror (φ + π, −v): the gate refuses the first
+  // headings, then φ restarts from the measurement; no mirror flip fights it.
+  LeaderEkf mirrored;
+  Vector mean;
+  mean << 1.0, 0.3, WrapAngle(phi + kPi), 0.0, 0.0;
+  Matrix P = Matrix::Identity() * 1e-4;
+  mirrored.Reset(mean, P);
+  MeasurementOutcome outcome = MeasurementOutcome::kNone;
+  int steps = 0;
+  for (; steps < 20 && outcome != MeasurementOutcome::kReinitialized; ++steps) {
+    outcome = mirrored.Step(kDt, {}, &seen, &heading).heading;
+    if (outcome != MeasurementOutcome::kReinitialized) {
+      EXPECT_EQ(outcome, MeasurementOutcome::kGated);
+    }
+  }
+  EXPECT_EQ(steps, LeaderEkfParams{}.max_consecutive_rejections);
+  EXPECT_NEAR(WrapAngle(mirrored.mean()(LeaderEkf::kRelativeHeading) - phi), 0.0, 1e-9);
+  // Invalid headings are a status, not a NaN.
+  const HeadingMeasurement bad{std::nan(""), 0.01};
+  EXPECT_EQ(with_heading.Step(kDt, {}, &seen, &bad).heading, MeasurementOutcome::kInvalid);
+  EXPECT_TRUE(with_heading.mean().allFinite());
 }
 
 // ---- unhappy paths

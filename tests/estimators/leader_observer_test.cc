@@ -7,6 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+
+#include <thread>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -460,6 +464,80 @@ TEST(LeaderObserver, ACommandRunsOutAfterTheStaleInputAge) {
   const leader_estimate_t e = run.estimates->Messages().back();
   for (int c = 0; c < 5; ++c) EXPECT_NEAR(e.state[static_cast<size_t>(c)], reference.mean()(c), 1e-12) << c;
   EXPECT_EQ(e.status, kPredicting);
+}
+
+// The leader's own detections (§V-B pair-wise): frame k is fused only once
+// the leader's frame k is in, and the relative heading then comes from the
+// two bearings of each other — right from the first frame, with the leader
+// standing still, where the motion alone tells nothing of it.
+TEST(LeaderObserver, FusesTheLeadersBearingOfTheFollowerAsTheRelativeHeading) {
+  LeaderObserverParams params;
+  params.use_leader_detections = true;
+  ObserverRun run(params);
+  const Pose leader{1.0, 0.4, 2.2};  // standing, facing away at 2.2 rad: φ = 2.2 − 0.3
+  const Pose follower{0.0, 0.0, 0.3};
+  std::mt19937 rng(3);
+  leader_estimate_t last{};
+  for (int64_t tick = 0; tick < 10; ++tick) {
+    PublishClock(run.bus, tick * kPeriodUs, tick);
+    const detections_t own = Frame(2, tick, tick * kPeriodUs, {NoisyDetection(1, follower, leader, rng)});
+    run.bus.Publish(messages::RobotChannel(2, messages::kDetections), own);
+    // Taken, but not fused before the leader's frame of the same tick (the
+    // positive control: it is, once that frame comes).
+    for (int wait = 0; wait < 3000 && run.observer->stats().frames < static_cast<uint64_t>(tick) + 1; ++wait) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(run.estimates->Count(), static_cast<size_t>(tick)) << "tick " << tick;
+    const detections_t leaders = Frame(1, tick, tick * kPeriodUs, {NoisyDetection(2, leader, follower, rng)});
+    run.bus.Publish(messages::RobotChannel(1, messages::kDetections), leaders);
+    ASSERT_TRUE(run.estimates->WaitForCount(static_cast<size_t>(tick) + 1));
+    last = run.estimates->Messages().back();
+    run.Command(2, tick, tick * kPeriodUs, 0.0, 0.0);
+  }
+  // σ of the measured φ: √2 · 0.75°; ten frames of it.
+  EXPECT_NEAR(WrapAngle(last.relative_heading - (2.2 - 0.3)), 0.0, 3 * kBearingSigma);
+  EXPECT_LT(std::sqrt(last.covariance[2][2]), 2 * kBearingSigma);
+  EXPECT_EQ(run.observer->stats().headings, 10u);
+  EXPECT_EQ(run.observer->stats().leader_frames_missing, 0u);
+}
+
+TEST(LeaderObserver, DoesNotWaitForALeaderWhoseFrameIsSupersededOrWhoseProcessIsLost) {
+  // Superseded: the follower's frame k + 1 arrives before the leader's frame
+  // k; k is fused without it (predict + range-bearing, no heading).
+  {
+    LeaderObserverParams params;
+    params.use_leader_detections = true;
+    ObserverRun run(params);
+    CircleDrive drive;
+    PublishClock(run.bus, 0, 0);
+    run.bus.Publish(messages::RobotChannel(2, messages::kDetections), drive.NextFrame(true));
+    drive.Answer(run);
+    PublishClock(run.bus, drive.utime(), drive.tick);
+    run.bus.Publish(messages::RobotChannel(2, messages::kDetections), drive.NextFrame(true));
+    ASSERT_TRUE(run.estimates->WaitForCount(1));
+    EXPECT_EQ(run.estimates->Messages().front().tick, 0);
+    EXPECT_EQ(run.observer->stats().leader_frames_missing, 1u);
+  }
+  // Lost: no heartbeat of the leader for teammate_lost_after on the wall
+  // clock (never heard since the start counts): frames go on without it.
+  {
+    agents::WallClock wall;
+    LeaderObserverParams params;
+    params.use_leader_detections = true;
+    params.wall_clock = &wall;
+    params.teammate_lost_after = 0.2;
+    ObserverRun run(params);
+    CircleDrive drive;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    for (int k = 0; k < 5; ++k) {
+      PublishClock(run.bus, drive.utime(), drive.tick);
+      ASSERT_TRUE(run.FrameAndWait(drive.NextFrame(true), static_cast<size_t>(k) + 1)) << "frame " << k;
+      drive.Answer(run);
+    }
+    EXPECT_EQ(run.observer->stats().leader_frames_missing, 5u);
+    EXPECT_EQ(run.observer->stats().headings, 0u);
+  }
 }
 
 TEST(LeaderObserverParams, BadParametersThrowNamingTheField) {

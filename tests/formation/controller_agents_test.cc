@@ -132,10 +132,13 @@ TEST(ControllerAgents, StaleEstimatesAreNotUsed) {
   ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 4; }));
   const auto sent = commands.messages();
   EXPECT_GT(sent[1].v, 0.0);
-  // AutonNavig with nothing in the way: stop, braking at the truck's limit.
-  const double max_decrease = scenario.Robot(2).truck.max_acceleration * scenario.run.control_period;
-  EXPECT_NEAR(std::max(0.0, sent[1].v - max_decrease), sent[2].v, 1e-12);
-  EXPECT_EQ(0.0, sent[2].omega);
+  // AutonNavig: the stale estimate is not used as a formation leader; the
+  // robot heads for where it last put the leader (dead-reckoned, 1 m off at
+  // its standoff: slowly), within the truck's acceleration limit.
+  const double max_change = scenario.Robot(2).truck.max_acceleration * scenario.run.control_period;
+  EXPECT_LE(std::abs(sent[2].v - sent[1].v), max_change + 1e-12);
+  EXPECT_LT(sent[2].v, sent[1].v);
+  EXPECT_TRUE(std::isfinite(sent[2].omega));
   ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 3; }));
   const auto changes = modes.messages();
   EXPECT_EQ("SB12C", changes[0].mode);

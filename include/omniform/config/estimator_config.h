@@ -21,6 +21,9 @@ struct LeaderObserverConfig {
   double gate_chi_square = 13.8155;                 ///< χ²₂ gate on the innovation (99.9 %)
   int max_consecutive_rejections = 5;               ///< gated measurements in a row → re-initialize
   double lost_after = 1.0;                          ///< [s] without a measurement → STATUS_LOST
+  /// Fuse each leader's own bearing of the follower (the relative heading,
+  /// §V-B pair-wise; estimators/leader_observer.h).
+  bool use_leader_detections = true;
 };
 
 /// Mode switching and frame assembly of the centralized localizer.

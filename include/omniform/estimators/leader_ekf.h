@@ -58,11 +58,24 @@
 // after every predict and update):
 //   v_i ≥ min_leader_speed (0: a formation leader drives forward). A mean
 //     that crosses below it by more than mirror_sigmas standard deviations
-//     (and mirror_min_speed) is the mirror: the state is flipped,
+//     (and mirror_min_speed), with no heading measured (below) within
+//     lost_after, is the mirror: the state is flipped,
 //     (v_i, φ) → (−v_i, φ + π), with P ← J P Jᵀ, J = diag(1, 1, 1, −1, 1);
 //     a smaller crossing is clamped (a leader at rest looks like either).
 //   |v_i| ≤ max_leader_speed; |ω_i| ≤ max_leader_curvature · |v_i| +
 //     turn_rate_margin (Ackermann steering: no turning on the spot).
+//
+// The relative heading measured (§V-B's pair-wise localization): when the
+// leader sees the follower too, at bearing β_ji in its own frame, the two
+// lines of sight are one line, θ_j + β_ij = θ_i + β_ji + π, so
+//   z_φ = β_ij − β_ji + π = φ,  H_φ = e_φ,  R_φ = σ²_β,ij + σ²_β,ji
+// (β_ij the follower's own bearing of the leader). Fused after the
+// range-bearing update as a scalar update, gated at χ²₁ (heading_gate_chi_square,
+// 10.83 = 99.9 %); max_consecutive_rejections gated headings in a row reset φ
+// to the measurement (its cross-covariances cleared). At (re-)initialization
+// with a heading at hand, φ starts from it instead of the prior: the leader's
+// heading is then observable from the first frame, not only once both have
+// moved enough to tell it from the motion (and the mirror cannot arise).
 //
 // Run-time outcomes are status values, never exceptions: a missing frame
 // predicts only (covariance grows); an innovation whose squared Mahalanobis
@@ -106,6 +119,7 @@ struct LeaderEkfParams {
   double turn_rate_margin = 0.1;                    ///< rad/s, added to κ_max |v_i| (≥ 0)
   double mirror_sigmas = 2.0;                       ///< v_i below min by this many σ_v: the mirror (> 0)
   double mirror_min_speed = 0.05;                   ///< m/s, and by at least this much (≥ 0)
+  double heading_gate_chi_square = 10.828;          ///< χ²₁ at 99.9 %: larger heading innovations are outliers
 
   /// Throws std::invalid_argument naming the first field out of range.
   void Validate() const;
@@ -117,6 +131,13 @@ struct RangeBearing {
   double bearing = 0;        ///< rad, follower's body frame
   double range_sigma = 0;    ///< m, > 0
   double bearing_sigma = 0;  ///< rad, > 0
+};
+
+/// The relative heading φ = θ_i − θ_j from the two robots' bearings of each
+/// other (header comment).
+struct HeadingMeasurement {
+  double relative_heading = 0;  ///< rad
+  double sigma = 0;             ///< rad, > 0
 };
 
 /// The follower's commanded velocities (command_t.v, command_t.omega).
@@ -152,6 +173,7 @@ struct LeaderEkfStep {
   bool dt_invalid = false;           ///< non-finite or negative dt: no prediction
   bool reset_by_guard = false;       ///< the state became non-finite and was cleared
   bool mirrored = false;             ///< the state was flipped to the forward-driving branch
+  MeasurementOutcome heading = MeasurementOutcome::kNone;  ///< what became of the heading measurement
 };
 
 class LeaderEkf {
@@ -169,7 +191,8 @@ class LeaderEkf {
   /// One filter cycle: predict over dt [s] with the command held since the
   /// previous step, then update with the measurement if one is given
   /// (nullptr: the frame was missing, corrupt, or the leader not seen).
-  LeaderEkfStep Step(double dt, const FollowerCommand& command, const RangeBearing* measurement);
+  LeaderEkfStep Step(double dt, const FollowerCommand& command, const RangeBearing* measurement,
+                     const HeadingMeasurement* heading = nullptr);
 
   /// Forgets everything; the next measurement initializes.
   void Clear();
@@ -199,6 +222,7 @@ class LeaderEkf {
  private:
   void Predict(double dt, const FollowerCommand& command);
   MeasurementOutcome Update(const RangeBearing& measurement, double* chi_square);
+  MeasurementOutcome UpdateHeading(const HeadingMeasurement& heading, bool just_initialized);
   void InitializeFrom(const RangeBearing& measurement, bool keep_velocity);
   bool Guard();  // clamps, wraps, symmetrizes; false if the state was non-finite and got cleared
   bool Lost() const;
@@ -212,6 +236,10 @@ class LeaderEkf {
   FollowerCommand last_valid_command_{};
   double seconds_since_measurement_ = 0;
   int consecutive_rejections_ = 0;
+  int consecutive_heading_rejections_ = 0;
+  /// [s] since a heading measurement was taken; while below lost_after the
+  /// mirror is settled by measurement and v_i is only clamped, never flipped.
+  double seconds_since_heading_ = 1e9;
 };
 
 }  // namespace omniform::estimators

@@ -26,6 +26,19 @@
 // truck whose commands stop, DESIGN.md "Time"). A command with a non-finite
 // v or ω is ignored.
 //
+// The leaders' view of the follower (use_leader_detections; §V-B's
+// pair-wise localization): leader i's own detections of frame k say at which
+// bearing it sees R_j, and with R_j's bearing of R_i that is the relative
+// heading φ (leader_ekf.h, HeadingMeasurement), which the motion alone
+// reveals only slowly and not at all while the leader stands still or the
+// follower's own motion is not what it commanded (a truck held back). Frame
+// k is then fused once R_j's detections of k and every leader's detections
+// of k are in — a deterministic set, so lockstep runs replay bit for bit —
+// or earlier without a leader's when: R_j's frame k + 1 arrives first (the
+// leader's frame k is late: superseded), the leader's process is lost
+// (no R<i>.HEARTBEAT for teammate_lost_after on wall_clock, as for the
+// controllers), or the stall timer fires.
+//
 // Executed motion: the EKF's input is what the follower's truck *did*, not
 // what it was told (follower_motion_model.h: a car-like truck lags its
 // speed command and turns at the commanded curvature times its lagged
@@ -57,11 +70,13 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <vector>
 
 #include "omniform/agents/live_object.h"
+#include "omniform/agents/teammate_liveness.h"
 #include "omniform/controllers/truck_limits.h"
 #include "omniform/estimators/follower_motion_model.h"
 #include "omniform/estimators/leader_ekf.h"
@@ -78,6 +93,13 @@ struct LeaderObserverParams {
   /// The follower's own truck: when set, the EKF's input is the motion this
   /// drive model gives for the commands (header comment), else the commands.
   std::optional<controllers::TruckLimits> follower_truck;
+  /// Fuse each leader's bearing of the follower from its R<i>.DETECTIONS
+  /// (header comment); config estimators.leader_observer.use_leader_detections.
+  bool use_leader_detections = false;
+  /// With use_leader_detections: a leader silent (R<i>.HEARTBEAT) for longer
+  /// than teammate_lost_after [s] on this clock is not waited for. Off when null.
+  const agents::Clock* wall_clock = nullptr;
+  double teammate_lost_after = 0.0;
 
   /// Throws std::invalid_argument naming the first field out of range
   /// (including ekf's, through LeaderEkfParams::Validate).
@@ -95,12 +117,15 @@ class LeaderObserver final : public agents::LiveObject {
     uint64_t invalid_commands = 0;    ///< dropped: non-finite v or ω
     uint64_t stall_predictions = 0;   ///< published by the stall timer
     uint64_t published = 0;           ///< leader_estimate_t sent
+    uint64_t headings = 0;            ///< relative headings from a leader's detections given to a filter
+    uint64_t leader_frames_missing = 0;  ///< frames fused without a leader's detections (late or lost)
   };
 
   /// Subscribes and sets the stall timer; Start() begins. `clock` is the
   /// run's clock (simulated or wall). Throws std::invalid_argument for bad params.
   LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObserverParams params);
   ~LeaderObserver() override;
+  void OnStart() override;
 
   const LeaderObserverParams& params() const { return params_; }
   Stats stats() const;
@@ -112,12 +137,18 @@ class LeaderObserver final : public agents::LiveObject {
   };
 
   void OnDetections(const omniform_msgs::detections_t& detections);
+  void OnLeaderDetections(int leader, const omniform_msgs::detections_t& detections);
+  /// Fuses the pending own frames, in order, whose leaders' frames are in
+  /// (or that cannot wait: `force`, or a newer own frame is pending).
+  void FusePending(bool force);
+  bool LeaderLost(int leader) const;
   void OnCommand(const omniform_msgs::command_t& command);
   void OnStallTimer();
   /// Advances every filter from filter_utime_ to `utime`, the last piece with
   /// each leader's measurement from `detections` (nullptr: predict only), and
   /// publishes one message per leader.
-  void StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* detections);
+  void StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* detections,
+              const std::map<int, omniform_msgs::detections_t>* leader_frames = nullptr);
   /// The command pieces of [from, to]: (duration s, command) in order.
   std::vector<std::pair<double, FollowerCommand>> CommandPieces(int64_t from, int64_t to);
   FollowerCommand CommandAt(int64_t utime) const;
@@ -133,6 +164,12 @@ class LeaderObserver final : public agents::LiveObject {
   int64_t last_tick_ = 0;
   int64_t stale_age_us_ = 0;
   std::optional<FollowerMotionModel> motion_;  // set with params_.follower_truck
+  // use_leader_detections: own frames waiting for their leaders' frames, and
+  // the leaders' frames by tick, then leader.
+  std::map<int64_t, omniform_msgs::detections_t> pending_own_;
+  std::map<int64_t, std::map<int, omniform_msgs::detections_t>> leader_frames_;
+  int64_t fused_tick_ = -1;                 // the last own tick fused
+  agents::TeammateLiveness liveness_;
 
   mutable std::mutex stats_mutex_;
   Stats stats_;
