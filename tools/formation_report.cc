@@ -75,7 +75,7 @@ struct ConfigChoice {
   std::string source;  // "--config FILE", "SIM.RUN_INFO of LOG (...)" or "none (...)"
 };
 
-void PrintSummary(const omniform::report::RunMetrics& metrics, const std::string& config_source) {
+void PrintSummary(const omniform::report::RunMetrics& metrics, const std::string& config_source, bool has_faults) {
   std::printf("config: %s\n", config_source.c_str());
   std::printf("scenario %s: %.1f s", metrics.scenario.c_str(), metrics.duration_s);
   if (metrics.real_time_factor) std::printf(", real-time factor %.2f", *metrics.real_time_factor);
@@ -122,6 +122,18 @@ void PrintSummary(const omniform::report::RunMetrics& metrics, const std::string
     std::printf("R%-7d %12s %12s %12s %13s\n", robot.id, cell(robot.formation_held_fraction).c_str(),
                 cell(robot.planned_excursion_s).c_str(), cell(robot.final_separation_error_pct).c_str(),
                 cell(robot.longest_recovery_s).c_str());
+  }
+  // The config's faults (run_metrics.h): tracking outside them and the recovery from a restraint (Fig. 17).
+  for (const auto& robot : metrics.robots) {
+    if (!has_faults || !robot.planned_excursion_s) continue;
+    std::printf("R%d outside the faults (+%.0f s): l track %s %%, psi track %s deg", robot.id,
+                omniform::report::kFaultRecoveryGrace, cell(robot.separation_tracking_error_nominal_mean_pct).c_str(),
+                cell(robot.bearing_tracking_error_nominal_mean_deg).c_str());
+    if (robot.fault_recovery_s) {
+      std::printf("; %s %.2f s after the restraint", robot.fault_recovered.value_or(false) ? "back in formation" :
+                  "not back in formation by the end of the run,", *robot.fault_recovery_s);
+    }
+    std::printf("\n");
   }
   if (metrics.success) std::printf("verdict: %s\n", metrics.verdict.c_str());
 }
@@ -259,7 +271,7 @@ int main(int argc, char** argv) {
     }
   }
   if (!command_line.Get<bool>("quiet")) {
-    PrintSummary(metrics, config.source);
+    PrintSummary(metrics, config.source, !options.faults.empty());
     if (video_summary) {
       std::printf("video %s: %d frames at %.2f fps; %d insets with a camera frame, %d without (%d undecodable)\n",
                   video.path.c_str(), video_summary->frames_written, video_summary->fps, video_summary->insets_shown,

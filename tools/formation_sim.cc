@@ -4,7 +4,7 @@
 //
 //   formation_sim CONFIG [--inproc] [--log FILE] [--duration S] [--seed N]
 //                 [--realtime] [--lcm-url URL] [--quiet] [--wait-nodes S] [--frames raw|jpeg]
-//                 [--metrics FILE] [--vary-start X_M,Y_M,THETA_DEG]
+//                 [--metrics FILE] [--vary-start X_M,Y_M,THETA_DEG] [--corruption F]
 //
 // --metrics FILE: the run's metrics JSON (report/run_metrics.h, the same as
 // formation_report --json of its log) without a log: a RunLogCollector keeps
@@ -21,6 +21,11 @@
 // ones the run's SIM.RUN_INFO config_text does not hold (it is the file as
 // given): formation_report on such a log computes an object's path from the
 // file's starts, --metrics from the drawn ones.
+//
+// --corruption F (F in [0, 1]) replaces the config's sensing.corruption_fraction
+// for this run: the share of frames the simulated analog link corrupts (§VI:
+// 15–20 % in the paper's runs). Like the drawn starts, it is not in the
+// logged config text; the frame counts of the metrics come from the truth.
 //
 // Exit codes: 0 the run reached its duration (or SIGINT/SIGTERM), 1 an agent
 // failed, 2 bad arguments or config.
@@ -71,7 +76,8 @@ const char* kKeys =
     "{frames    |        | how R<i>.IMAGE travels: raw (YUYV) or jpeg (default: jpeg over udpm://, raw otherwise)}"
     "{wait-nodes | 30    | without --inproc: seconds to wait for every robot's formation_node (its heartbeat) before tick 0; 0: do not wait}"
     "{metrics   |        | write the run's metrics JSON (as formation_report --json) to this file, without a log}"
-    "{vary-start |       | X_M,Y_M,THETA_DEG: draw each robot's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed}";
+    "{vary-start |       | X_M,Y_M,THETA_DEG: draw each robot's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed}"
+    "{corruption |       | F in [0, 1]: the fraction of corrupted frames (default: the config's sensing.corruption_fraction)}";
 
 /// Seeds the start-pose generator of --vary-start apart from the run's other
 /// random sources ("START" in ASCII).
@@ -100,6 +106,14 @@ std::optional<StartBounds> ParseStartBounds(const std::string& text) {
   }
   if (*at != '\0') return std::nullopt;
   return StartBounds{values[0], values[1], values[2] * kRadiansPerDegree};
+}
+
+/// A fraction in [0, 1] written in full ("0.4", not "0.4x", "nan" or "2"); empty otherwise.
+std::optional<double> ParseFraction(const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || *end != '\0' || !(value >= 0.0 && value <= 1.0)) return std::nullopt;
+  return value;
 }
 
 /// Moves every robot's start within `bounds`, from a generator seeded by `seed`
@@ -179,6 +193,20 @@ int main(int argc, char** argv) {
     const int seed = command_line.Get<int>("seed");
     if (seed >= 0) scenario.run.seed = seed;
     if (command_line.Get<bool>("realtime")) scenario.run.time_mode = config::TimeMode::kRealtime;
+    if (command_line.Has("corruption")) {
+      const std::string text = command_line.Get<std::string>("corruption");
+      const std::optional<double> fraction = ParseFraction(text);
+      if (!fraction) {
+        std::fprintf(stderr, "formation_sim: --corruption %s: expected a fraction in [0, 1]\n", text.c_str());
+        return cli::kExitBadInput;
+      }
+      if (!quiet) {
+        std::fprintf(stderr,
+                     "formation_sim: --corruption %s: sensing.corruption_fraction %g instead of the config's %g\n",
+                     text.c_str(), *fraction, scenario.sensing.corruption_fraction);
+      }
+      scenario.sensing.corruption_fraction = *fraction;
+    }
     if (command_line.Has("vary-start")) {
       const std::string text = command_line.Get<std::string>("vary-start");
       const std::optional<StartBounds> bounds = ParseStartBounds(text);

@@ -4,13 +4,15 @@
 // with --vary-start, the initial conditions of the paper's Remark 6.
 //
 //   formation_sweep CONFIG --seeds N [--first-seed K] [--jobs J] [--duration S]
-//                   [--vary-start X_M,Y_M,THETA_DEG] [--out DIR] [--frames raw|jpeg]
-//                   [--keep-logs] [--timeout S]
+//                   [--vary-start X_M,Y_M,THETA_DEG] [--corruption F] [--out DIR]
+//                   [--frames raw|jpeg] [--keep-logs] [--timeout S]
 //
 // Each seed S in K … K+N−1 is one child process, the formation_sim next to
 // this binary: `formation_sim CONFIG --inproc --quiet --seed S --metrics
 // DIR/runs/seed_S.json` (in-process over memq://, lockstep), plus --duration,
-// --vary-start, --frames as given and `--log DIR/runs/seed_S.lcm` with
+// --vary-start, --corruption (the fraction of corrupted frames, in [0, 1]:
+// formation_sim's, recorded as sweep.json's "corruption"), --frames as given
+// and `--log DIR/runs/seed_S.lcm` with
 // --keep-logs. J children run at once (default: the number of cores). A
 // child that outlives --timeout (default 10 × duration / 20 + 60 s, the
 // nominal real-time factor 20 with a tenfold margin) is killed and counted as
@@ -65,6 +67,7 @@ const char* kKeys =
     "{jobs       |       | runs at once, J >= 1 (default: the number of cores)}"
     "{duration   |       | simulated seconds of each run (default: the config's run.duration_s)}"
     "{vary-start |       | X_M,Y_M,THETA_DEG: each run's starts drawn within +-X m, +-Y m, +-THETA deg (formation_sim)}"
+    "{corruption |       | F in [0, 1]: each run's fraction of corrupted frames (default: the config's sensing.corruption_fraction)}"
     "{out        |       | output directory (default out/sweep/<scenario name>)}"
     "{frames     |       | how R<i>.IMAGE travels in each run: raw or jpeg (formation_sim's default: raw)}"
     "{keep-logs  | false | also record each run's LCM log as runs/seed_<S>.lcm}"
@@ -72,8 +75,8 @@ const char* kKeys =
 
 constexpr const char* kProgram = "formation_sweep";
 // Options that take a value, for counting the positional arguments.
-constexpr const char* kValued[] = {"seeds", "first-seed", "jobs", "duration", "vary-start",
-                                   "out",   "frames",     "timeout"};
+constexpr const char* kValued[] = {"seeds", "first-seed", "jobs",   "duration", "vary-start",
+                                   "corruption", "out", "frames", "timeout"};
 
 std::atomic<int> stop_signal{0};
 extern "C" void OnStopSignal(int signal_number) { stop_signal.store(signal_number); }
@@ -104,6 +107,17 @@ bool ParseSeconds(const std::string& option, const std::string& text, double* va
   const double parsed = std::strtod(text.c_str(), &end);
   if (text.empty() || end == text.c_str() || *end != '\0' || !std::isfinite(parsed) || !(parsed > 0)) {
     return BadArgument(option, text, "seconds > 0");
+  }
+  *value = parsed;
+  return true;
+}
+
+/// A fraction in [0, 1], written in full (formation_sim parses it again, the same way).
+bool ParseFraction(const std::string& option, const std::string& text, double* value) {
+  char* end = nullptr;
+  const double parsed = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == text.c_str() || *end != '\0' || !(parsed >= 0.0 && parsed <= 1.0)) {
+    return BadArgument(option, text, "a fraction in [0, 1]");
   }
   *value = parsed;
   return true;
@@ -160,6 +174,7 @@ struct Settings {
   std::optional<double> duration;
   double simulated = 0.0;  // [s] each run's duration
   std::string vary_start;
+  std::optional<double> corruption;  // sensing.corruption_fraction of every run
   std::string out;
   std::string frames;
   bool keep_logs = false;
@@ -186,6 +201,11 @@ std::vector<std::string> ChildArguments(const Settings& settings, const std::str
     args.insert(args.end(), {"--duration", text});
   }
   if (!settings.vary_start.empty()) args.insert(args.end(), {"--vary-start", settings.vary_start});
+  if (settings.corruption) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.17g", *settings.corruption);
+    args.insert(args.end(), {"--corruption", text});
+  }
   if (!settings.frames.empty()) args.insert(args.end(), {"--frames", settings.frames});
   if (settings.keep_logs) args.insert(args.end(), {"--log", log_path});
   return args;
@@ -268,8 +288,8 @@ std::optional<int> ParseSettings(int argc, char** argv, Settings* settings) {
   omniform::cli::CommandLine command_line(
       argc, argv, kKeys,
       "formation_sweep: run a scenario once per seed and summarise the verdicts (omniform). Usage: formation_sweep "
-      "CONFIG --seeds N [--first-seed K] [--jobs J] [--duration S] [--vary-start X,Y,THETA] [--out DIR] "
-      "[--frames raw|jpeg] [--keep-logs] [--timeout S]");
+      "CONFIG --seeds N [--first-seed K] [--jobs J] [--duration S] [--vary-start X,Y,THETA] [--corruption F] "
+      "[--out DIR] [--frames raw|jpeg] [--keep-logs] [--timeout S]");
   if (!command_line.Ok()) return command_line.ExitCode();
   settings->config_path = command_line.Positional(0);
   if (settings->config_path.empty()) {
@@ -313,6 +333,11 @@ std::optional<int> ParseSettings(int argc, char** argv, Settings* settings) {
       BadArgument("vary-start", settings->vary_start, "X_M,Y_M,THETA_DEG, three numbers >= 0");
       return kExitBadInput;
     }
+  }
+  if (command_line.Has("corruption")) {
+    double corruption = 0.0;
+    if (!ParseFraction("corruption", command_line.Get<std::string>("corruption"), &corruption)) return kExitBadInput;
+    settings->corruption = corruption;
   }
   if (command_line.Has("frames")) {
     settings->frames = command_line.Get<std::string>("frames");
@@ -371,6 +396,7 @@ int main(int argc, char** argv) {
   results.scenario = settings.scenario;
   results.config = settings.config_path;
   results.first_seed = settings.first_seed;
+  results.corruption = settings.corruption;
   for (int k = 0; k < settings.seeds; ++k) results.runs.push_back({});
   for (int k = 0; k < settings.seeds; ++k) results.runs[static_cast<size_t>(k)].seed = settings.first_seed + k;
 

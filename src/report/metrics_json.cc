@@ -39,6 +39,8 @@ void WriteRobot(cv::FileStorage& fs, const RobotMetrics& robot) {
   WriteIf(fs, "separation_tracking_error_mean_pct", robot.separation_tracking_error_mean_pct);
   WriteIf(fs, "separation_estimate_error_mean_pct", robot.separation_estimate_error_mean_pct);
   WriteIf(fs, "bearing_tracking_error_mean_deg", robot.bearing_tracking_error_mean_deg);
+  WriteIf(fs, "separation_tracking_error_nominal_mean_pct", robot.separation_tracking_error_nominal_mean_pct);
+  WriteIf(fs, "bearing_tracking_error_nominal_mean_deg", robot.bearing_tracking_error_nominal_mean_deg);
   WriteIf(fs, "mode_switches", robot.mode_switches);
   if (!robot.time_in_mode_s.empty()) {
     fs << "time_in_mode_s" << "{";
@@ -49,6 +51,8 @@ void WriteRobot(cv::FileStorage& fs, const RobotMetrics& robot) {
   WriteIf(fs, "planned_excursion_s", robot.planned_excursion_s);
   WriteIf(fs, "final_separation_error_pct", robot.final_separation_error_pct);
   WriteIf(fs, "longest_recovery_s", robot.longest_recovery_s);
+  WriteIf(fs, "fault_recovery_s", robot.fault_recovery_s);
+  if (robot.fault_recovered) fs << "fault_recovered" << (*robot.fault_recovered ? 1 : 0);
   fs << "}";
 }
 
@@ -98,6 +102,8 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
         fs << "follower" << entry.follower;
         WriteIf(fs, "v_error_mean_pct", entry.v_error_mean_pct);
         WriteIf(fs, "omega_error_mean_pct", entry.omega_error_mean_pct);
+        WriteIf(fs, "v_error_nominal_mean_pct", entry.v_error_nominal_mean_pct);
+        WriteIf(fs, "omega_error_nominal_mean_pct", entry.omega_error_nominal_mean_pct);
         fs << "}";
       }
       fs << "]";

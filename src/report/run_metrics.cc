@@ -16,6 +16,8 @@ namespace {
 
 constexpr double kRadiansToDegrees = 57.29577951308232;
 constexpr double kMinMeanMagnitude = 1e-3;  // m/s or rad/s: below it a relative error is meaningless
+// [s] round-off of a row's time against a fault's bounds: utimes are whole µs.
+constexpr double kTimeTolerance = 1e-7;
 
 /// A running mean that stays empty until it has a sample.
 class Mean {
@@ -40,6 +42,15 @@ class Mean {
 std::string Leaf(const std::string& mode) {
   const size_t slash = mode.rfind('/');
   return slash == std::string::npos ? mode : mode.substr(slash + 1);
+}
+
+/// Whether `t` [s] is nominal (run_metrics.h): at or after `settle` and
+/// outside [start, end + kFaultRecoveryGrace) of every fault.
+bool IsNominal(double t, double settle, const std::vector<config::FaultConfig>& faults) {
+  if (t < settle) return false;
+  return std::none_of(faults.begin(), faults.end(), [t](const config::FaultConfig& fault) {
+    return t >= fault.start - kTimeTolerance && t < fault.end + kFaultRecoveryGrace - kTimeTolerance;
+  });
 }
 
 /// [s] the times of the formation changes: every TEAM.FORMATION whose seq or
@@ -135,6 +146,53 @@ void MeasureVerdictOf(const RobotSeries& robot, const std::vector<double>& forma
   }
 }
 
+/// The first row t_r ≥ `end` from which the follower stays within
+/// kHeldSeparationFraction of every desired separation for kRecoveryHold
+/// (run_metrics.h, fault_recovery_s); empty when there is none in the run.
+std::optional<double> RecoveredAt(const RobotSeries& robot, double end) {
+  std::optional<double> streak_start;
+  double previous = -1.0;
+  for (const RobotRow& row : robot.rows) {
+    if (row.t < end - kTimeTolerance) continue;
+    bool bearings_held = true;  // unused: recovery is judged on the separations (Fig. 17's l)
+    const std::vector<double> errors = SeparationErrors(row, &bearings_held);
+    const bool within = !errors.empty() && std::all_of(errors.begin(), errors.end(), [](double error) {
+      return error <= kHeldSeparationFraction;
+    });
+    // A gap in the truth breaks the streak: the follower was not seen to stay.
+    if (!within || (streak_start && row.t - previous > kMaxSampleAge)) streak_start.reset();
+    previous = row.t;
+    if (!within) continue;
+    if (!streak_start) streak_start = row.t;
+    if (row.t - *streak_start >= kRecoveryHold - kTimeTolerance) return streak_start;
+  }
+  return std::nullopt;
+}
+
+/// fault_recovery_s and fault_recovered of a follower (run_metrics.h). Returns
+/// the ends [s] of the restraints it did not come back from that the verdict
+/// judges: those that ended kFaultRecoveryGrace + kRecoveryHold or more before
+/// the end of the run.
+std::vector<double> MeasureFaultRecoveryOf(const RobotSeries& robot, const std::vector<config::FaultConfig>& faults,
+                                           double duration, RobotMetrics* metrics) {
+  std::vector<double> judged_unrecovered;
+  for (const config::FaultConfig& fault : faults) {
+    const auto& leaders = robot.leaders;
+    const bool of_robot_or_leader =
+        fault.robot == robot.id || std::find(leaders.begin(), leaders.end(), fault.robot) != leaders.end();
+    if (fault.type != config::FaultType::kRestrain || !of_robot_or_leader) continue;
+    if (fault.end > duration + kTimeTolerance) continue;  // not over within the run
+    const std::optional<double> recovered_at = RecoveredAt(robot, fault.end);
+    const double recovery = std::max(0.0, recovered_at.value_or(duration) - fault.end);
+    metrics->fault_recovery_s = std::max(metrics->fault_recovery_s.value_or(0.0), recovery);
+    metrics->fault_recovered = metrics->fault_recovered.value_or(true) && recovered_at.has_value();
+    if (!recovered_at && duration - fault.end >= kFaultRecoveryGrace + kRecoveryHold - kTimeTolerance) {
+      judged_unrecovered.push_back(fault.end);
+    }
+  }
+  return judged_unrecovered;
+}
+
 std::string Format(double value) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.2f", value);
@@ -142,7 +200,8 @@ std::string Format(double value) {
 }
 
 /// success and verdict (run_metrics.h) from the metrics already computed.
-void JudgeRun(const RunSeries& series, RunMetrics* metrics) {
+void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>& unrecovered_faults,
+              RunMetrics* metrics) {
   if (series.robots.empty()) return;
   std::vector<std::string> failures;
   if (metrics->collisions_robot_robot.value_or(0) > 0) {
@@ -166,24 +225,35 @@ void JudgeRun(const RunSeries& series, RunMetrics* metrics) {
       failures.push_back(name + "longest_recovery_s " + Format(*robot.longest_recovery_s) + " > " +
                          Format(kSuccessMaxRecovery));
     }
+    const auto unrecovered = unrecovered_faults.find(robot.id);
+    if (unrecovered == unrecovered_faults.end()) continue;
+    for (const double end : unrecovered->second) {
+      failures.push_back(name + "not back in formation after the restraint that ended at " + Format(end) + " s");
+    }
   }
   metrics->success = failures.empty();
   metrics->verdict = failures.empty() ? "success" : "failed: ";
   for (size_t k = 0; k < failures.size(); ++k) metrics->verdict += (k > 0 ? "; " : "") + failures[k];
 }
 
-RobotMetrics RobotMetricsOf(const RobotSeries& robot, double settle, double duration) {
+RobotMetrics RobotMetricsOf(const RobotSeries& robot, const ReportOptions& options, double duration) {
+  const double settle = options.settle;
   RobotMetrics metrics;
   metrics.id = robot.id;
-  Mean tracking, estimate, bearing;
+  Mean tracking, estimate, bearing, nominal_tracking, nominal_bearing;
   for (const RobotRow& row : robot.rows) {
     if (row.t < settle) continue;
+    const bool nominal = IsNominal(row.t, settle, options.faults);
     for (const LeaderSample& leader : row.leaders) {
       if (leader.separation && leader.separation_desired && *leader.separation_desired > 0) {
-        tracking.Add(std::abs(*leader.separation - *leader.separation_desired) / *leader.separation_desired);
+        const double error = std::abs(*leader.separation - *leader.separation_desired) / *leader.separation_desired;
+        tracking.Add(error);
+        if (nominal) nominal_tracking.Add(error);
       }
       if (leader.bearing && leader.bearing_desired) {
-        bearing.Add(std::abs(controllers::WrapAngle(*leader.bearing - *leader.bearing_desired)));
+        const double error = std::abs(controllers::WrapAngle(*leader.bearing - *leader.bearing_desired));
+        bearing.Add(error);
+        if (nominal) nominal_bearing.Add(error);
       }
       if (leader.separation && leader.separation_estimate && *leader.separation > 0) {
         estimate.Add(std::abs(*leader.separation_estimate - *leader.separation) / *leader.separation);
@@ -193,6 +263,8 @@ RobotMetrics RobotMetricsOf(const RobotSeries& robot, double settle, double dura
   metrics.separation_tracking_error_mean_pct = tracking.Get(100.0);
   metrics.separation_estimate_error_mean_pct = estimate.Get(100.0);
   metrics.bearing_tracking_error_mean_deg = bearing.Get(kRadiansToDegrees);
+  metrics.separation_tracking_error_nominal_mean_pct = nominal_tracking.Get(100.0);
+  metrics.bearing_tracking_error_nominal_mean_deg = nominal_bearing.Get(kRadiansToDegrees);
   if (robot.has_modes) {
     metrics.mode_switches = robot.mode_switches;
     for (const ModeInterval& interval : robot.modes) {
@@ -204,25 +276,43 @@ RobotMetrics RobotMetricsOf(const RobotSeries& robot, double settle, double dura
   return metrics;
 }
 
+/// 100 · mean|estimate − truth| / mean|truth| of one of v, ω (a ratio of means).
+class RelativeError {
+ public:
+  void Add(double estimate, double truth) {
+    error_.Add(std::abs(estimate - truth));
+    truth_.Add(std::abs(truth));
+  }
+  /// Empty without samples or when mean|truth| < kMinMeanMagnitude.
+  std::optional<double> GetPct() const {
+    if (truth_.Count() == 0 || *truth_.Get() < kMinMeanMagnitude) return std::nullopt;
+    return 100.0 * error_.Sum() / truth_.Sum();
+  }
+
+ private:
+  Mean error_, truth_;
+};
+
 LeaderVelocityMetrics LeaderVelocityMetricsOf(int follower, const std::vector<LeaderVelocitySeries>& all,
-                                              double settle) {
-  Mean v_error, v_true, omega_error, omega_true;
+                                              const ReportOptions& options) {
+  RelativeError v, omega, nominal_v, nominal_omega;
   for (const LeaderVelocitySeries& series : all) {
     if (series.follower != follower) continue;
     for (const LeaderVelocitySample& s : series.samples) {
-      if (s.t < settle) continue;
-      v_error.Add(std::abs(s.v_estimate - s.v_true));
-      v_true.Add(std::abs(s.v_true));
-      omega_error.Add(std::abs(s.omega_estimate - s.omega_true));
-      omega_true.Add(std::abs(s.omega_true));
+      if (s.t < options.settle) continue;
+      v.Add(s.v_estimate, s.v_true);
+      omega.Add(s.omega_estimate, s.omega_true);
+      if (!IsNominal(s.t, options.settle, options.faults)) continue;
+      nominal_v.Add(s.v_estimate, s.v_true);
+      nominal_omega.Add(s.omega_estimate, s.omega_true);
     }
   }
   LeaderVelocityMetrics metrics;
   metrics.follower = follower;
-  if (v_true.Count() > 0 && *v_true.Get() >= kMinMeanMagnitude) metrics.v_error_mean_pct = 100.0 * v_error.Sum() / v_true.Sum();
-  if (omega_true.Count() > 0 && *omega_true.Get() >= kMinMeanMagnitude) {
-    metrics.omega_error_mean_pct = 100.0 * omega_error.Sum() / omega_true.Sum();
-  }
+  metrics.v_error_mean_pct = v.GetPct();
+  metrics.omega_error_mean_pct = omega.GetPct();
+  metrics.v_error_nominal_mean_pct = nominal_v.GetPct();
+  metrics.omega_error_nominal_mean_pct = nominal_omega.GetPct();
   return metrics;
 }
 
@@ -333,6 +423,7 @@ ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario) {
   options.obstacles = scenario.obstacles;
   options.obstacles_known = true;
   options.objects = scenario.objects;
+  options.faults = scenario.faults;
   if (scenario.leader.mode == config::LeaderMode::kPath && !scenario.robots.empty()) {
     const controllers::Pose start = controllers::PoseFromConfig(scenario.robots.front().start);
     options.leader_path = SampleLeaderReference(controllers::LeaderReferenceFromConfig(scenario.leader, start));
@@ -350,6 +441,13 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
   if (!(options.d > 0.0) || !std::isfinite(options.d)) {
     throw std::invalid_argument("report d must be > 0 m, got " + std::to_string(options.d));
   }
+  for (const config::FaultConfig& fault : options.faults) {
+    if (!std::isfinite(fault.start) || !std::isfinite(fault.end) || !(fault.end > fault.start)) {
+      throw std::invalid_argument("report fault of robot " + std::to_string(fault.robot) +
+                                  " must have finite start < end, got [" + std::to_string(fault.start) + ", " +
+                                  std::to_string(fault.end) + ") s");
+    }
+  }
   RunMetrics metrics;
   metrics.scenario = options.scenario;
   metrics.duration_s = series.duration;
@@ -358,13 +456,17 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
   CountFrames(log, &metrics);
   MeasureObjects(log, series, options, &metrics);
   const std::vector<double> formation_changes = FormationChangeTimes(log, series.start_utime);
+  std::map<int, std::vector<double>> unrecovered_faults;  // by follower id
   for (const RobotSeries& robot : series.robots) {
-    metrics.robots.push_back(RobotMetricsOf(robot, options.settle, series.duration));
+    metrics.robots.push_back(RobotMetricsOf(robot, options, series.duration));
     if (!robot.leaders.empty()) {
       MeasureVerdictOf(robot, formation_changes, options.settle, series.duration, &metrics.robots.back());
+      std::vector<double> unrecovered =
+          MeasureFaultRecoveryOf(robot, options.faults, series.duration, &metrics.robots.back());
+      if (!unrecovered.empty()) unrecovered_faults[robot.id] = std::move(unrecovered);
     }
   }
-  JudgeRun(series, &metrics);
+  JudgeRun(series, unrecovered_faults, &metrics);
   metrics.triangulation =
       LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_TRIANGULATION, options.settle);
   metrics.pairwise = LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_PAIRWISE, options.settle);
@@ -373,7 +475,7 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
     if (followers.empty() || followers.back() != s.follower) followers.push_back(s.follower);
   }
   for (const int follower : followers) {
-    metrics.leader_velocity.push_back(LeaderVelocityMetricsOf(follower, series.leader_velocity, options.settle));
+    metrics.leader_velocity.push_back(LeaderVelocityMetricsOf(follower, series.leader_velocity, options));
   }
   return metrics;
 }

@@ -21,11 +21,23 @@ struct SummaryMetric {
   bool higher_is_worse;
 };
 constexpr SummaryMetric kSummaryMetrics[] = {
-    {"final_separation_error_pct", true},         {"formation_held_fraction", false},
-    {"longest_recovery_s", true},                 {"planned_excursion_s", true},
-    {"separation_tracking_error_mean_pct", true}, {"bearing_tracking_error_mean_deg", true},
+    {"final_separation_error_pct", true},
+    {"formation_held_fraction", false},
+    {"longest_recovery_s", true},
+    {"planned_excursion_s", true},
+    {"separation_tracking_error_mean_pct", true},
+    {"separation_tracking_error_nominal_mean_pct", true},
+    {"bearing_tracking_error_mean_deg", true},
+    {"bearing_tracking_error_nominal_mean_deg", true},
     {"separation_estimate_error_mean_pct", true},
+    {"fault_recovery_s", true},
+    {"fault_recovered", false},
+    {"leader_velocity_v_error_mean_pct", true},
+    {"leader_velocity_v_error_nominal_mean_pct", true},
+    {"leader_velocity_omega_error_mean_pct", true},
+    {"leader_velocity_omega_error_nominal_mean_pct", true},
 };
+constexpr const char* kLeaderVelocityPrefix = "leader_velocity_";
 
 std::string Join(const std::string& prefix, const std::string& name) {
   return prefix.empty() ? name : prefix + "_" + name;
@@ -167,6 +179,17 @@ bool ReadRunMetrics(const std::string& path, SweepRun* run, std::string* error) 
         if (key.isReal() || key.isInt()) metrics[key.name()] = static_cast<double>(key);
       }
     }
+    // A follower's estimates of its leaders' velocities (Fig. 16) are its own figures too.
+    for (const cv::FileNode entry : root["leader_velocity"]) {
+      if (!entry["follower"].isInt()) continue;
+      const auto follower = run->followers.find(static_cast<int>(entry["follower"]));
+      if (follower == run->followers.end()) continue;
+      for (const cv::FileNode key : entry) {
+        if ((key.isReal() || key.isInt()) && key.name() != "follower") {
+          follower->second[kLeaderVelocityPrefix + key.name()] = static_cast<double>(key);
+        }
+      }
+    }
     return true;
   } catch (const cv::Exception& e) {
     *error = path + ": " + e.what();
@@ -181,6 +204,7 @@ bool WriteSweepJson(const SweepResults& results, const std::string& path) {
     fs << "scenario" << results.scenario;
     fs << "config" << results.config;
     fs << "first_seed" << results.first_seed;
+    if (results.corruption) fs << "corruption" << *results.corruption;
     fs << "seeds" << "[";
     for (const SweepRun& run : results.runs) fs << run.seed;
     fs << "]";
@@ -292,7 +316,7 @@ bool WriteSweepFigure(const SweepResults& results, const std::string& path) {
 std::string SweepSummary(const SweepResults& results) {
   std::string text;
   char line[256];
-  std::snprintf(line, sizeof(line), "%-8s %-36s %10s %10s %6s\n", "follower", "metric", "median", "worst", "runs");
+  std::snprintf(line, sizeof(line), "%-8s %-44s %10s %10s %6s\n", "follower", "metric", "median", "worst", "runs");
   text += line;
   for (const int id : FollowerIds(results)) {
     for (const SummaryMetric& metric : kSummaryMetrics) {
@@ -301,21 +325,23 @@ std::string SweepSummary(const SweepResults& results) {
       if (values.empty()) continue;
       const double worst = metric.higher_is_worse ? *std::max_element(values.begin(), values.end())
                                                   : *std::min_element(values.begin(), values.end());
-      std::snprintf(line, sizeof(line), "R%-7d %-36s %10.3f %10.3f %6zu\n", id, metric.key, Median(values), worst,
+      std::snprintf(line, sizeof(line), "R%-7d %-44s %10.3f %10.3f %6zu\n", id, metric.key, Median(values), worst,
                     values.size());
       text += line;
     }
   }
+  std::snprintf(line, sizeof(line), "%-8s %-7s %s\n", "seed", "success", "verdict");
+  text += line;
+  for (const SweepRun& run : results.runs) {
+    const char* success = !run.ran || !run.success ? "-" : (*run.success ? "1" : "0");
+    const std::string verdict = !run.ran ? "did not run: " + run.error
+                                         : (run.verdict.empty() ? std::string("no verdict") : run.verdict);
+    std::snprintf(line, sizeof(line), "%-8d %-7s ", run.seed, success);
+    text += line + verdict + "\n";
+  }
   std::snprintf(line, sizeof(line), "%s: %s, %d failed to run\n", results.scenario.c_str(), SuccessText(results).c_str(),
                 results.FailedToRun());
   text += line;
-  for (const SweepRun& run : results.runs) {
-    if (!run.ran) {
-      text += "  seed " + std::to_string(run.seed) + ": did not run: " + run.error + "\n";
-    } else if (!run.success.value_or(false)) {
-      text += "  seed " + std::to_string(run.seed) + ": " + (run.verdict.empty() ? "no verdict" : run.verdict) + "\n";
-    }
-  }
   return text;
 }
 

@@ -64,6 +64,13 @@ struct SeparationEpisode {
   double end = 0.0;
 };
 
+/// R2 at bearing `psi` [rad] (truth) during [start, end) s of a CircleRun.
+struct BearingEpisode {
+  double psi = kPi;
+  double start = 0.0;
+  double end = 0.0;
+};
+
 /// The paper's leader-following experiment (§VI-B.2, Figs. 16–17), made by
 /// hand: R1 on a circle (0.4 m/s, radius 1.05 m), R2 placed by
 /// FollowerPoseFromSeparationBearing at exactly (follower_l, follower_psi)
@@ -83,6 +90,7 @@ struct CircleRunSpec {
   bool modes = true;               ///< R2: SB12C, but for `episodes`
   std::vector<ModeEpisode> episodes = {{"CollisionRecovery", 8.0, 10.0}};
   std::vector<SeparationEpisode> separation_episodes;  ///< override follower_l (later ones win)
+  std::vector<BearingEpisode> bearing_episodes;        ///< override follower_psi (later ones win)
   /// TEAM.FORMATION again at these times [s], the same edges with seq + 1 each
   /// (a formation change), or with the same seq when `repeat_formation_seq`.
   std::vector<double> formation_changes;
@@ -133,8 +141,12 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
       ++next_change;
     }
     double follower_l = t < 5.0 ? spec.early_follower_l : spec.follower_l;
+    double follower_psi = spec.follower_psi;
     for (const SeparationEpisode& episode : spec.separation_episodes) {
       if (t >= episode.start - 1e-9 && t < episode.end - 1e-9) follower_l = episode.l;
+    }
+    for (const BearingEpisode& episode : spec.bearing_episodes) {
+      if (t >= episode.start - 1e-9 && t < episode.end - 1e-9) follower_psi = episode.psi;
     }
     omniform_msgs::sim_clock_t clock{};
     clock.utime = utime;
@@ -145,7 +157,7 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
     const controllers::Pose leader = LeaderPoseAt(t);
     const controllers::Pose follower =
         controllers::FollowerPoseFromSeparationBearing(
-            leader, {follower_l, spec.follower_psi, 0.0}, spec.d);
+            leader, {follower_l, follower_psi, 0.0}, spec.d);
     for (int robot = 1; robot <= 2; ++robot) {
       const controllers::Pose& pose = robot == 1 ? leader : follower;
       omniform_msgs::pose_truth_t truth{};

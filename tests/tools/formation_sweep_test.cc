@@ -1,5 +1,5 @@
-// formation_sweep and the two formation_sim options it stands on (--metrics,
-// --vary-start), on short runs of the paper's leader-following scenario.
+// formation_sweep and the formation_sim options it stands on (--metrics,
+// --vary-start, --corruption), on short runs of the paper's scenarios.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/core/persistence.hpp>
@@ -159,6 +159,50 @@ TEST(FormationSweep, VaryStartDrawsStartsWithinTheBoundsFromTheSeed) {
   std::filesystem::remove_all(dir);
 }
 
+/// frames_corrupted / frames_rendered of a run's metrics JSON; -1 without frames.
+double CorruptedShare(const std::string& path) {
+  report::SweepRun run;
+  std::string error;
+  EXPECT_TRUE(report::ReadRunMetrics(path, &run, &error)) << error;
+  double rendered = 0.0, corrupted = -1.0;
+  for (const auto& [key, value] : run.values) {
+    if (key == "frames_rendered") rendered = value.number;
+    if (key == "frames_corrupted") corrupted = value.number;
+  }
+  return rendered > 0 && corrupted >= 0 ? corrupted / rendered : -1.0;
+}
+
+TEST(FormationSweep, CorruptionOverridesTheConfigsFractionOfCorruptedFrames) {
+  const std::string dir = MakeTempDir();
+  // 3 robots for 6 s: 360 frames, of which 40 % ± 4 standard deviations are corrupted.
+  const std::string switching = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml";
+  const ToolResult sim = RunTool({kSim, switching, "--inproc", "--quiet", "--duration", "6", "--corruption", "0.4",
+                                  "--metrics", dir + "/run.json"},
+                                 -1, 0, 120);
+  ASSERT_EQ(0, sim.exit_code) << sim.stderr_text;
+  const double share = CorruptedShare(dir + "/run.json");
+  EXPECT_GE(share, 0.3);
+  EXPECT_LE(share, 0.5);
+  for (const char* bad : {"1.5", "-0.1", "abc", "0.4x", "nan", "inf"}) {
+    const ToolResult result = RunTool({kSim, switching, "--inproc", "--corruption", bad});
+    EXPECT_EQ(2, result.exit_code) << bad;
+    EXPECT_THAT(result.stderr_text,
+                HasSubstr(std::string("formation_sim: --corruption ") + bad + ": expected a fraction in [0, 1]"));
+  }
+  // formation_sweep hands it to every run: none of the config's 17.5 % is left.
+  const std::string out = dir + "/sweep";
+  const ToolResult sweep =
+      RunTool({kSweep, kConfig, "--seeds", "1", "--duration", "3", "--corruption", "0", "--out", out}, -1, 0, 120);
+  ASSERT_EQ(0, sweep.exit_code) << sweep.stderr_text;
+  EXPECT_DOUBLE_EQ(CorruptedShare(out + "/runs/seed_1.json"), 0.0);
+  cv::FileStorage fs(out + "/sweep.json", cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+  ASSERT_TRUE(fs.isOpened());
+  EXPECT_DOUBLE_EQ(static_cast<double>(fs["corruption"]), 0.0);
+  EXPECT_EQ(static_cast<int>(fs["runs"][0]["frames_corrupted"]), 0);
+  fs.release();
+  std::filesystem::remove_all(dir);
+}
+
 TEST(FormationSweep, BadArgumentsExitTwoWithAMessage) {
   const std::string out = MakeTempDir();
   for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
@@ -172,6 +216,9 @@ TEST(FormationSweep, BadArgumentsExitTwoWithAMessage) {
            {kConfig, "--seeds", "3", "--timeout", "abc"},
            {kConfig, "--seeds", "3", "--frames", "png"},
            {kConfig, "--seeds", "3", "--vary-start", "1,2"},
+           {kConfig, "--seeds", "3", "--corruption", "1.5"},
+           {kConfig, "--seeds", "3", "--corruption", "-0.2"},
+           {kConfig, "--seeds", "3", "--corruption", "0.2x"},
            {kConfig, "extra.yaml", "--seeds", "3"},
            {kConfig},
            {"--seeds", "3"},

@@ -10,6 +10,14 @@
 //   separation_tracking_error_mean_pct  100 · |l − l_des| / l_des          (Figs. 15, 17)
 //   separation_estimate_error_mean_pct  100 · |l_est − l| / l              (paper: 3.2, 5.5 %)
 //   bearing_tracking_error_mean_deg     |wrap(ψ − ψ_des)| in degrees         (Fig. 17)
+//   separation_tracking_error_nominal_mean_pct, bearing_tracking_error_nominal_mean_deg
+//                                       the same two means over the nominal rows only: t ≥ settle and t
+//                                       outside [start, end + kFaultRecoveryGrace) of every fault of the
+//                                       config (ReportOptions::faults; any type, any robot), i.e. the
+//                                       tracking the paper reports apart from the restraint of Fig. 17 and
+//                                       the seconds the closed loop needs to converge after it. Present
+//                                       whenever a nominal row has the sample (equal to the ordinary mean
+//                                       for a run without faults); omitted when no row is nominal
 //   time_in_mode_s                      time in each mode within [settle, end]  (Fig. 12)
 //   mode_switches                       changes of mode over the whole run
 //   localizer time_s                    time in triangulation / pair-wise mode within [settle, end];
@@ -18,6 +26,8 @@
 //                                       estimates of all its leaders (Fig. 16); ω likewise. A ratio of
 //                                       means, because v and ω cross zero; omitted when mean|v| or
 //                                       mean|ω| is below 1e-3 (a straight line has no ω to be wrong about)
+//   leader_velocity v_error_nominal_mean_pct, omega_error_nominal_mean_pct
+//                                       the same ratios of means over the nominal samples only (above)
 //   collisions                          onsets of contact over the whole run (collision_counter.h);
 //                                       robot_obstacle only when the obstacles are known (a config)
 //   frames rendered                     with the simulator's truth: POSE_TRUTH ticks whose frame_corruption is
@@ -61,14 +71,31 @@
 //   longest_recovery_s                  the longest continuous stretch of the whole run in CollisionRecovery
 //                                       or AutonNavig (consecutive intervals of either are one stretch), 0
 //                                       when none; only for a follower with R<i>.MODE
+//   fault_recovery_s                    for each restrain fault of the config on the follower or on one of its
+//                                       leaders that ended within the run (end ≤ duration), the time from the
+//                                       fault's end to the first row t_r ≥ end from which every row of
+//                                       [t_r, t_r + kRecoveryHold] has, for every leader in force,
+//                                       |l − l_des| ≤ 10 % of l_des (kHeldSeparationFraction; the run must
+//                                       reach t_r + kRecoveryHold, the rows must be measured and no more than
+//                                       kMaxSampleAge apart): the follower is back in its formation
+//                                       (Fig. 17: "the controller recovers within a few seconds of removing
+//                                       the restraint"). Of a fault it never comes back from, the time from
+//                                       its end to the end of the run. The maximum over the faults; measured
+//                                       to the row (the control tick). Omitted without such a fault
+//   fault_recovered                     1 when the follower came back from every such fault, else 0; with
+//                                       fault_recovery_s only
 // and per run:
 //   success                             1 when no collision (robot_robot and robot_obstacle 0 where known),
 //                                       every follower's final_separation_error_pct ≤
 //                                       kSuccessMaxFinalSeparationErrorPct (a follower without one fails) and
-//                                       no follower's longest_recovery_s > kSuccessMaxRecovery; else 0.
+//                                       no follower's longest_recovery_s > kSuccessMaxRecovery and no
+//                                       follower failed to come back from a restraint that ended at least
+//                                       kFaultRecoveryGrace + kRecoveryHold before the end of the run (a run
+//                                       that ends sooner is not judged on it); else 0.
 //                                       Omitted for a run without truth
 //   verdict                             "success", or "failed: " and every failed criterion, "; "-separated
-//                                       (e.g. "failed: R2 final_separation_error_pct 7.2 > 5")
+//                                       (e.g. "failed: R2 final_separation_error_pct 7.2 > 5"; "R2 not back
+//                                       in formation after the restraint that ended at 70.00 s")
 // Units in the names: s, m, pct (per cent), deg; a fraction is in [0, 1].
 #include <map>
 #include <optional>
@@ -89,6 +116,12 @@ inline constexpr double kHeldBearing = 10.0 * 3.14159265358979323846 / 180.0;  /
 /// [s] after a formation change: at the controllers' gains k = 1/s the error
 /// of the closed loop ż = k (z_d − z) (eqs. 4–5) falls to e⁻³ ≈ 5 % in 3 s.
 inline constexpr double kFormationChangeGrace = 3.0;
+/// [s] after the end of an injected fault (config `faults`): excluded from the
+/// nominal means, by the same e⁻³ argument as kFormationChangeGrace.
+inline constexpr double kFaultRecoveryGrace = 3.0;
+/// [s] how long the follower must stay within kHeldSeparationFraction of every
+/// desired separation to count as back in formation after a restraint.
+inline constexpr double kRecoveryHold = 1.0;
 inline constexpr double kFinalWindow = 5.0;                     ///< [s]
 inline constexpr double kSuccessMaxFinalSeparationErrorPct = 5.0;
 inline constexpr double kSuccessMaxRecovery = 3.0;              ///< [s]
@@ -113,11 +146,14 @@ struct ReportOptions {
   std::vector<controllers::Pose> leader_path;
   /// By object index: the path it should follow (object_path.h); empty without a reference.
   std::vector<std::vector<controllers::BodyPoint>> object_paths;
+  /// The config's injected faults, times in seconds of the run (t of
+  /// run_series.h); none without a config.
+  std::vector<config::FaultConfig> faults;
 };
 
-/// scenario, report.settle_s, gains.d, each truck's footprint, the obstacles
-/// and objects of the run's config, and g(t) with each object's path when the
-/// leader follows a path. Throws std::invalid_argument for a bad leader
+/// scenario, report.settle_s, gains.d, each truck's footprint, the obstacles,
+/// objects and faults of the run's config, and g(t) with each object's path
+/// when the leader follows a path. Throws std::invalid_argument for a bad leader
 /// segment (a validated config has none).
 ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario);
 
@@ -126,6 +162,8 @@ struct RobotMetrics {
   std::optional<double> separation_tracking_error_mean_pct;
   std::optional<double> separation_estimate_error_mean_pct;
   std::optional<double> bearing_tracking_error_mean_deg;
+  std::optional<double> separation_tracking_error_nominal_mean_pct;
+  std::optional<double> bearing_tracking_error_nominal_mean_deg;
   std::optional<int> mode_switches;              ///< only for a robot with R<i>.MODE
   std::map<std::string, double> time_in_mode_s;  ///< empty without R<i>.MODE
   // The verdict's, for a follower only (above).
@@ -133,6 +171,8 @@ struct RobotMetrics {
   std::optional<double> planned_excursion_s;
   std::optional<double> final_separation_error_pct;
   std::optional<double> longest_recovery_s;
+  std::optional<double> fault_recovery_s;
+  std::optional<bool> fault_recovered;  ///< with fault_recovery_s
 };
 
 struct LocalizerModeMetrics {
@@ -144,6 +184,8 @@ struct LeaderVelocityMetrics {
   int follower = 0;
   std::optional<double> v_error_mean_pct;
   std::optional<double> omega_error_mean_pct;
+  std::optional<double> v_error_nominal_mean_pct;
+  std::optional<double> omega_error_nominal_mean_pct;
 };
 
 struct RunMetrics {
@@ -167,7 +209,8 @@ struct RunMetrics {
   std::string verdict;          ///< "success" or "failed: …"; empty with `success`
 };
 
-/// Throws std::invalid_argument for settle < 0 or d ≤ 0.
+/// Throws std::invalid_argument for settle < 0, d ≤ 0 or a fault without
+/// finite start < end (a validated config has none).
 RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const ReportOptions& options);
 
 /// Writes `metrics` as the contract's JSON with cv::FileStorage. Empty

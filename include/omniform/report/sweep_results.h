@@ -4,6 +4,7 @@
 // (run_metrics.h) read back and flattened, then written as
 //
 //   sweep.json  { "scenario": str, "config": str, "first_seed": int,
+//                 "corruption": num (formation_sweep --corruption only),
 //                 "seeds": [int], "runs_total": int, "successes": int,
 //                 "runs_failed_to_run": int, "success_fraction": num,
 //                 "runs": [ { "seed": int, "ran": 0|1, "wall_s": num,
@@ -48,7 +49,9 @@ struct SweepRun {
   std::optional<bool> success;  ///< the metrics' verdict
   std::string verdict;
   std::vector<std::pair<std::string, SweepValue>> values;  ///< flattened, in the file's order
-  /// The numeric per-robot keys of each follower (a robot with planned_excursion_s), by id.
+  /// The numeric per-robot keys of each follower (a robot with planned_excursion_s), by id,
+  /// and those of its leader_velocity entry prefixed "leader_velocity_"
+  /// ("leader_velocity_v_error_nominal_mean_pct").
   std::map<int, std::map<std::string, double>> followers;
 };
 
@@ -56,6 +59,7 @@ struct SweepResults {
   std::string scenario;
   std::string config;  ///< the CONFIG path as given
   int first_seed = 0;
+  std::optional<double> corruption;  ///< sensing.corruption_fraction of every run, when overridden
   std::vector<SweepRun> runs;  ///< ascending seed
 
   int Successes() const;
@@ -75,7 +79,10 @@ bool WriteSweepCsv(const SweepResults& results, const std::string& path);
 bool WriteSweepFigure(const SweepResults& results, const std::string& path);
 
 /// The end-of-sweep table: per follower the median and the worst over the runs
-/// of the main metrics, then the success fraction and each failed run's verdict.
+/// of the main metrics (the tracking errors, ordinary and nominal, the
+/// recovery from a restraint, the leader-velocity errors), then one line per
+/// run with its success (1, 0, or "-" when it did not run) and verdict, then
+/// the success fraction.
 std::string SweepSummary(const SweepResults& results);
 
 /// The median of `values` (the mean of the two middle ones for an even
