@@ -84,6 +84,79 @@ Outcome RunTriangle(const config::ScenarioConfig& scenario, uint64_t seed) {
   return outcome;
 }
 
+// What follower `me` estimates of `leader` in the loop: the truth with the
+// noise the rendered detector and the EKF leave (range 3 %, bearing 0.5°,
+// relative heading 1.5°, leader v and ω 5 %; leader_ekf_loop_test.cc).
+LeaderView NoisyView(int id, const controllers::CarLikeTruck& leader, const controllers::CarLikeTruck& me,
+                     std::mt19937_64& rng) {
+  std::normal_distribution<double> normal(0.0, 1.0);
+  LeaderView view = ExactView(id, leader, me);
+  view.range *= 1.0 + 0.03 * normal(rng);
+  view.bearing = Wrap(view.bearing + 0.5 * kPi / 180 * normal(rng));
+  view.relative_heading = Wrap(view.relative_heading + 1.5 * kPi / 180 * normal(rng));
+  view.v *= 1.0 + 0.05 * normal(rng);
+  view.omega *= 1.0 + 0.05 * normal(rng);
+  return view;
+}
+
+TEST(FollowerControl, TriangleOnACurvedLeaderPathFromNoisyEstimatesNeitherChattersNorDrifts) {
+  // The paper's triangle behind a leader on an arc (radius 3 m at 0.3 m/s,
+  // then straight, then the other way): car-like trucks with lag, every
+  // controller fed noisy estimates. R2 keeps SB12C and R3 S13S23C the whole
+  // way (the switching strategy's hysteresis holds against the noise), and
+  // the shape is held.
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  for (uint64_t seed : {11u, 12u, 13u}) {
+    std::mt19937_64 rng(seed);
+    std::vector<controllers::CarLikeTruck> trucks;
+    for (int r = 1; r <= 3; ++r) {
+      const Eigen::Vector2d slot = triangle.ShapeVector(r);
+      trucks.emplace_back(controllers::TruckLimitsFromConfig(scenario.Robot(r).truck),
+                          controllers::Pose{slot.x(), slot.y(), 0.0});
+    }
+    FollowerControl two(2, scenario, triangle), three(3, scenario, triangle);
+    const double dt = scenario.run.control_period;
+    int changes2 = 0, changes3 = 0, samples = 0;
+    std::string mode2, mode3;
+    double error12 = 0, error13 = 0, error23 = 0;
+    for (int k = 0; k * dt < 45.0; ++k) {
+      const double t = k * dt;
+      const FollowerStep s2 = two.Step({t, {NoisyView(1, trucks[0], trucks[1], rng)}, {}});
+      const FollowerStep s3 = three.Step(
+          {t, {NoisyView(1, trucks[0], trucks[2], rng), NoisyView(2, trucks[1], trucks[2], rng)}, {}});
+      if (t > 1.0) {
+        changes2 += s2.mode != mode2;
+        changes3 += s3.mode != mode3;
+      }
+      mode2 = s2.mode;
+      mode3 = s3.mode;
+      const double turn = t < 15 ? 0.1 : (t < 25 ? 0.0 : -0.1);  // ω = v / R, R = 3 m
+      trucks[0].Step({0.3, turn}, dt);
+      trucks[1].Step(s2.command, dt);
+      trucks[2].Step(s3.command, dt);
+      if (t >= 10.0) {
+        const auto relative = [&](int i, int j) {
+          const auto state = controllers::SeparationBearingFromPoses(
+              trucks[static_cast<size_t>(i - 1)].pose(), trucks[static_cast<size_t>(j - 1)].pose(), scenario.gains.d);
+          return std::abs(state.separation - triangle.Desired(i, j).separation) / triangle.Desired(i, j).separation;
+        };
+        error12 += relative(1, 2);
+        error13 += relative(1, 3);
+        error23 += relative(2, 3);
+        ++samples;
+      }
+    }
+    EXPECT_EQ(mode2, "SB12C") << "seed " << seed;
+    EXPECT_EQ(mode3, "S13S23C") << "seed " << seed;
+    EXPECT_EQ(changes2, 0) << "seed " << seed;
+    EXPECT_EQ(changes3, 0) << "seed " << seed;
+    EXPECT_LT(error12 / samples, 0.03) << "seed " << seed;
+    EXPECT_LT(error13 / samples, 0.05) << "seed " << seed;
+    EXPECT_LT(error23 / samples, 0.05) << "seed " << seed;
+  }
+}
+
 TEST(FollowerControl, Remark6RandomInitialPosesReachTheTriangle) {
   const config::ScenarioConfig scenario = Paper();
   int reached = 0;
