@@ -1,5 +1,5 @@
 // formation_bridge --robot I CONFIG: drives one real truck (DESIGN.md
-// "Processes and data flow"; issue 7 item 4). Frames from the robot's camera
+// "Processes and data flow"). Frames from the robot's camera
 // go out on R<I>.IMAGE as formation_sim's do; commands on R<I>.CMD go to the
 // truck's radio over a serial port (bridge/truck_protocol.h), stopped by a
 // watchdog when they cease. Run formation_node --robot I --clock wall CONFIG

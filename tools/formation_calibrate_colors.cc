@@ -2,7 +2,7 @@
 // box (a `colors:` entry, or with --floor a `vision.floor_colors:` entry;
 // configs/README.md) from sample frames and the pixels that show it, reports
 // how well the box separates it from the rest of the frames, and writes it
-// into a copy of CONFIG or prints it (issue 5 item 1).
+// into a copy of CONFIG or prints it (docs/DESIGN.md "Vision").
 //
 //   formation_calibrate_colors CONFIG (--color NAME | --floor [--color NAME])
 //       --frames A.png[,B.png...] (--mask M.png[,...] | --region X,Y,W,H | --interactive)

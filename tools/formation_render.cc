@@ -1,7 +1,7 @@
 // formation_render CONFIG: what each robot's omnidirectional camera sees at
 // the start of a scenario, as PNG files — the clean image and one of each
-// analog-link corruption the simulator makes (issue 4: "what a rendered frame
-// looks like, clean and corrupted"). Useful to check a camera calibration or
+// analog-link corruption the simulator makes (docs/DESIGN.md "Simulator"; the
+// paper's §VI). Useful to check a camera calibration or
 // colour thresholds against the renderer.
 //
 //   formation_render CONFIG [--robot I] [--out DIR]

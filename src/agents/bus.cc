@@ -186,8 +186,11 @@ void Bus::Dispatch(const lcm_recv_buf_t* buffer, const std::string& channel, Cha
     snapshot = entry->subscribers;
   }
   std::shared_ptr<const void> raw_message;
+  // The dispatch thread is the one that advances a driven clock (OnClock),
+  // so the time read here is the time at which this message came in.
+  const int64_t run_utime = driven_clock_ != nullptr ? driven_clock_->NowMicros() : buffer->recv_utime;
   DeliverTo(*snapshot, channel, static_cast<const uint8_t*>(buffer->data), buffer->data_size, buffer->recv_utime,
-            nullptr, 0, /*immediate=*/false, &raw_message);
+            run_utime, nullptr, 0, /*immediate=*/false, &raw_message);
   burst_bytes_ += buffer->data_size;
   ++burst_messages_;
   if (burst_bytes_ >= kMaxBurstBytes) NotifyBurst();
@@ -252,16 +255,21 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
   const int64_t receive_utime = std::chrono::duration_cast<std::chrono::microseconds>(
                                     std::chrono::system_clock::now().time_since_epoch())
                                     .count();
+  // Read under delivery_order_: a driven clock cannot move until this
+  // message is posted to every subscriber.
+  const int64_t run_utime = driven_clock_ != nullptr ? driven_clock_->NowMicros() : receive_utime;
   std::shared_ptr<const void> raw_message;
   for (const auto& snapshot : snapshots) {
-    DeliverTo(*snapshot, channel, bytes, size, receive_utime, typed, hash, /*immediate=*/true, &raw_message);
+    DeliverTo(*snapshot, channel, bytes, size, receive_utime, run_utime, typed, hash, /*immediate=*/true,
+              &raw_message);
   }
   published_.fetch_add(1, std::memory_order_relaxed);
   return true;
 }
 
 void Bus::DeliverTo(const Subscribers& subscribers, const std::string& channel, const uint8_t* bytes, size_t size,
-                    int64_t receive_utime, const std::shared_ptr<const void>& typed, int64_t hash, bool immediate,
+                    int64_t receive_utime, int64_t run_utime, const std::shared_ptr<const void>& typed,
+                    int64_t hash, bool immediate,
                     std::shared_ptr<const void>* raw_message) {
   const auto post = [this, immediate](const std::shared_ptr<Subscriber>& subscriber,
                                       const std::shared_ptr<const void>& message) {
@@ -276,6 +284,7 @@ void Bus::DeliverTo(const Subscribers& subscribers, const std::string& channel, 
       auto raw = std::make_shared<RawMessage>();
       raw->channel = channel;
       raw->receive_utime = receive_utime;
+      raw->run_utime = run_utime;
       raw->bytes = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + size);
       *raw_message = std::move(raw);
     }

@@ -24,7 +24,10 @@ uint64_t LogRecorder::dropped() const { return bus().dropped(subscription_); }
 void LogRecorder::Write(const RawMessage& message) {
   lcm::LogEvent event{};
   event.eventnum = static_cast<int64_t>(written_.load());
-  event.timestamp = message.receive_utime;
+  // Non-decreasing (the header says why a later message can carry an
+  // earlier time).
+  if (written_.load() == 0 || message.run_utime > last_timestamp_) last_timestamp_ = message.run_utime;
+  event.timestamp = last_timestamp_;
   event.channel = message.channel;
   event.datalen = static_cast<int32_t>(message.bytes->size());
   event.data = const_cast<uint8_t*>(message.bytes->data());

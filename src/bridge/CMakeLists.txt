@@ -1,4 +1,4 @@
-# formation_bridge's libraries (issue 7 item 4): the serial protocol, the
+# formation_bridge's libraries (docs/DESIGN.md "Processes and data flow"): the serial protocol, the
 # (v, ω) calibration and the watchdog as pure cores; the serial port; the
 # live objects for the command side (TruckLink) and the camera (CameraPublisher).
 omniform_library(bridge

@@ -114,7 +114,12 @@ class Indexer {
         return;
       }
       robots_.insert(robot);
-      if (LoggedTick* tick = Tick(frame_.tick)) tick->image_offsets.emplace(robot, event.offset);
+      LoggedTick* tick = Tick(frame_.tick);
+      if (tick == nullptr || frame_.utime != tick->utime) {
+        run_->refused_frames[robot].push_back(frame_.tick);
+        return;
+      }
+      tick->image_offsets.emplace(robot, event.offset);
       return;
     }
     const int64_t rejected_before = run_->outputs.rejected;

@@ -34,6 +34,11 @@ ReplaySummary Summarize(const LoggedRun& log, const ReplayResult& result, const 
   s.channels = diffs;
   s.log_problems = log.problems;
   if (log.rejected > 0) s.log_problems.push_back(std::to_string(log.rejected) + " messages do not decode");
+  for (const auto& [robot, ticks] : log.refused_frames) {
+    s.log_problems.push_back(Format("R%d: %zu frames damaged (their tick or time is not the log's), not replayed: "
+                                    "first at tick %lld",
+                                    robot, ticks.size(), static_cast<long long>(ticks.front())));
+  }
   if (!log.ended) s.log_problems.push_back("the end of the run (SIM.CLOCK with running = false) is not in the log");
   if (result.frames_unreadable > 0) {
     s.log_problems.push_back(std::to_string(result.frames_unreadable) + " frames could not be read back");

@@ -1,5 +1,5 @@
 # The Box2D world, trucks, renderer, faults and the simulator agent that stand
-# in for the Clodbuster trucks (issue 4).
+# in for the Clodbuster trucks (docs/DESIGN.md "Simulator").
 omniform_library(sim HOT
   SOURCES sim_world.cc truck_drive.cc simulator_agent.cc parallel_for.cc omni_renderer.cc render_scene.cc
   DEPS omniform::agents omniform::config omniform::controllers omniform::vision box2d::box2d ${OpenCV_LIBS})

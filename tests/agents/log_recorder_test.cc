@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "agents/test_util.h"
 #include "omniform/agents/clock.h"
+#include "omniform/messages/guarded_decode.h"
 
 namespace omniform::agents {
 namespace {
@@ -56,6 +59,101 @@ TEST(LogRecorder, DrainWritesEverythingQueuedBeforeStop) {
     EXPECT_EQ(kMessages, read) << (direct ? "direct" : "through LCM");
     std::remove(path.c_str());
   }
+}
+
+// A lockstep run (the Bus drives the SimulatedClock from SIM.CLOCK, as in
+// formation_sim): each event carries the simulated time at which it was
+// delivered, so the log spans the simulated time, however fast the run went,
+// and lcm-logplayer plays it at the run's own pace (log_recorder.h).
+TEST(LogRecorder, ALockstepRunsLogCarriesSimulatedTime) {
+  for (const bool direct : {true, false}) {
+    const std::string path = TempLog();
+    Bus bus("memq://", BusOptions{direct});
+    SimulatedClock sim_clock;
+    bus.DriveClock(&sim_clock);
+    WallClock wall_clock;
+    LogRecorder recorder(bus, wall_clock, path);
+    bus.Start();
+    recorder.Start();
+    constexpr int kTicks = 200;
+    constexpr int64_t kTickUs = 50000;  // ΔT = 50 ms
+    for (int64_t k = 0; k < kTicks; ++k) {
+      omniform_msgs::sim_clock_t clock{};
+      clock.utime = k * kTickUs;
+      clock.tick = k;
+      clock.running = true;
+      ASSERT_TRUE(bus.Publish(messages::kSimClockChannel, clock));
+      // LCM's dispatch thread advances the clock: each tick's answers come
+      // after it did, as in lockstep, where the simulator waits for them.
+      if (!direct) {
+        ASSERT_TRUE(testing::WaitFor([&] { return sim_clock.NowMicros() == k * kTickUs; }));
+      }
+      for (int robot = 1; robot <= 3; ++robot) {
+        ASSERT_TRUE(bus.Publish("R" + std::to_string(robot) + ".CMD", testing::Command(k)));
+      }
+    }
+    ASSERT_TRUE(recorder.Drain(30.0));
+    recorder.Stop();
+    bus.Stop();
+    const char* how = direct ? "direct" : "through LCM";
+    lcm::LogFile log(path, "r");
+    ASSERT_TRUE(log.good());
+    int commands = 0;
+    int64_t previous = 0;
+    int64_t first = -1;
+    while (const lcm::LogEvent* event = log.readNextEvent()) {
+      if (first < 0) first = event->timestamp;
+      EXPECT_GE(event->timestamp, previous) << how;
+      previous = event->timestamp;
+      omniform_msgs::command_t command;
+      if (event->channel == messages::kSimClockChannel) continue;
+      ASSERT_EQ(messages::DecodeStatus::kOk,
+                messages::GuardedDecode(event->data, static_cast<size_t>(event->datalen), &command));
+      EXPECT_EQ(command.seq * kTickUs, event->timestamp) << how << ": tick " << command.seq << " on " << event->channel;
+      ++commands;
+    }
+    EXPECT_EQ(3 * kTicks, commands) << how;
+    EXPECT_EQ(0, first) << how;
+    EXPECT_EQ((kTicks - 1) * kTickUs, previous) << how << ": the log spans the simulated time";
+    std::remove(path.c_str());
+  }
+}
+
+// Without a simulated clock the events carry wall time; publishers on
+// several threads hand messages over in an order that their wall times need
+// not follow, and the log's times still never go back.
+TEST(LogRecorder, EventTimesNeverDecrease) {
+  const std::string path = TempLog();
+  Bus bus("memq://");
+  WallClock clock;
+  LogRecorder recorder(bus, clock, path);
+  bus.Start();
+  recorder.Start();
+  const int64_t start_us = clock.NowMicros();
+  std::vector<std::thread> publishers;
+  for (int robot = 1; robot <= 4; ++robot) {
+    publishers.emplace_back([&bus, robot] {
+      for (int64_t i = 0; i < 1000; ++i) bus.Publish("R" + std::to_string(robot) + ".CMD", testing::Command(i));
+    });
+  }
+  for (std::thread& publisher : publishers) publisher.join();
+  ASSERT_TRUE(recorder.Drain(30.0));
+  recorder.Stop();
+  bus.Stop();
+  lcm::LogFile log(path, "r");
+  ASSERT_TRUE(log.good());
+  int64_t previous = 0;
+  int events = 0;
+  int backwards = 0;
+  while (const lcm::LogEvent* event = log.readNextEvent()) {
+    if (event->timestamp < previous) ++backwards;
+    EXPECT_GE(event->timestamp, start_us);  // wall time, Unix epoch
+    previous = std::max(previous, event->timestamp);
+    ++events;
+  }
+  EXPECT_EQ(0, backwards) << "of " << events << " events";
+  EXPECT_EQ(static_cast<int>(recorder.written()), events);
+  std::remove(path.c_str());
 }
 
 TEST(LogRecorder, DrainOfARecorderThatIsNotRunningTimesOut) {

@@ -1,4 +1,4 @@
-// Which teammates are alive, from heartbeats on wall time (issue 7).
+// Which teammates are alive, from heartbeats on wall time (docs/DESIGN.md "Live objects").
 #include "omniform/agents/teammate_liveness.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-# Kinematic integration with exact state, no Box2D (issue 3, "Tests that must hold").
+# Kinematic integration with exact state, no Box2D (STYLE: the closed loop against z' = k (z_d - z)).
 omniform_test(controllers_test
   SOURCES
     separation_bearing_controller_test.cc

@@ -96,7 +96,7 @@ TEST(ControllerAgents, FollowerAnswersEachCompleteFrameOnce) {
   EXPECT_EQ(1u, commands.messages().size());
 }
 
-// Item 7 of issue 3: an estimate that is only a prediction older than
+// docs/DESIGN.md "Hybrid modes": an estimate that is only a prediction older than
 // stale_input_age is not used as if it were fresh: the leader counts as lost,
 // the follower goes to the defined mode (autonomous navigation: stop), and
 // comes back when fresh estimates return.
@@ -149,7 +149,7 @@ TEST(ControllerAgents, StaleEstimatesAreNotUsed) {
   EXPECT_EQ(4, changes[2].tick);
 }
 
-// Issue 7 item 1: a leader whose process stops beating is dropped — R3 leaves
+// docs/DESIGN.md "Live objects": a leader whose process stops beating is dropped — R3 leaves
 // S13S23C for SB13C (another leader by the control graph), says why in its
 // MODE, and takes R2 back when its heartbeat returns.
 TEST(ControllerAgents, FollowerDropsALeaderWhoseHeartbeatStops) {

@@ -5,6 +5,7 @@
 #include <opencv2/core/persistence.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -40,6 +41,9 @@ struct Summary {
   int log_complete = -1;
   int ticks_replayed = -1;
   int first_open_tick = -2;
+  double wall_s = -1;
+  std::vector<std::string> log_problems;
+  int unanswered = -1;  // robots with an unanswered tick
   std::map<std::string, Channel> channels;
 };
 
@@ -52,6 +56,9 @@ Summary ReadSummary(const std::string& path) {
   s.log_complete = static_cast<int>(fs["log_complete"]);
   s.ticks_replayed = static_cast<int>(fs["ticks_replayed"]);
   s.first_open_tick = static_cast<int>(fs["first_open_tick"]);
+  s.wall_s = static_cast<double>(fs["wall_s"]);
+  for (const cv::FileNode& problem : fs["log_problems"]) s.log_problems.push_back(static_cast<std::string>(problem));
+  s.unanswered = static_cast<int>(fs["unanswered"].size());
   for (const cv::FileNode& node : fs["channels"]) {
     Channel c;
     c.robot = static_cast<int>(node["robot"]);
@@ -197,6 +204,69 @@ TEST_F(FormationReplay, TruncatedLogExitsOneWithWhatWasReplayed) {
   EXPECT_GT(s.ticks_replayed, 20);
   EXPECT_LT(s.ticks_replayed, 50);
   EXPECT_EQ(s.channels.at("R1.CMD").compared, s.ticks_replayed);
+}
+
+// Damaged frame messages cost no waiting: R2's frames of ticks 10..14 decode
+// but carry another time (a node would not answer them), R3's of tick 20 has
+// an array length the guarded decoder refuses. The replay ends in about the
+// time of the clean one — not a --timeout (10 s) per unanswered tick — with
+// exit 1 and the damage named.
+TEST_F(FormationReplay, DamagedFramesCostSimulatedTimeOnly) {
+  const std::string damaged = dir_ + "/damaged_frames.lcm";
+  {
+    lcm::LogFile in(log_, "r");
+    lcm::LogFile out(damaged, "w");
+    ASSERT_TRUE(in.good() && out.good());
+    int retimed = 0;
+    int refused = 0;
+    while (const lcm::LogEvent* event = in.readNextEvent()) {
+      lcm::LogEvent copy = *event;
+      std::vector<uint8_t> data(static_cast<const uint8_t*>(event->data),
+                                static_cast<const uint8_t*>(event->data) + event->datalen);
+      if (event->channel == "R2.IMAGE" || event->channel == "R3.IMAGE") {
+        omniform_msgs::frame_t frame{};
+        ASSERT_EQ(frame.decode(data.data(), 0, static_cast<int>(data.size())), static_cast<int>(data.size()));
+        if (event->channel == "R2.IMAGE" && frame.tick >= 10 && frame.tick < 15) {
+          frame.utime = 0;
+          ASSERT_EQ(frame.encode(data.data(), 0, static_cast<int>(data.size())), static_cast<int>(data.size()));
+          ++retimed;
+        } else if (event->channel == "R3.IMAGE" && frame.tick == 20) {
+          // The big-endian `size` field (after hash, utime, robot, tick,
+          // camera_id, width, height, format): far more bytes than follow.
+          const size_t at = 8 + 8 + 4 + 8 + 4 + 4 + 4 + 1;
+          for (size_t k = 0; k < 4; ++k) data[at + k] = k == 0 ? 0x7f : 0xff;
+          ++refused;
+        }
+      }
+      copy.data = data.data();
+      ASSERT_EQ(out.writeEvent(&copy), 0);
+    }
+    ASSERT_EQ(retimed, 5);
+    ASSERT_EQ(refused, 1);
+  }
+  const std::string clean_json = dir_ + "/damaged_frames_clean.json";
+  const ToolResult clean = RunTool({kReplay, log_, "--json", clean_json, "--quiet"}, -1, 0, kToolTimeoutS);
+  ASSERT_EQ(clean.exit_code, 0) << clean.stderr_text;
+  const Summary c = ReadSummary(clean_json);
+  const std::string json = dir_ + "/damaged_frames.json";
+  const ToolResult replay = RunTool({kReplay, damaged, "--json", json, "--quiet"}, -1, 0, kToolTimeoutS);
+  EXPECT_EQ(replay.exit_code, 1) << replay.stderr_text;
+  const Summary s = ReadSummary(json);
+  ASSERT_TRUE(s.read && c.read);
+  std::printf("replay: clean log %.2f s, damaged frames %.2f s of wall time\n", c.wall_s, s.wall_s);
+  // One unanswered tick would cost 10 s (the default --timeout).
+  EXPECT_LT(s.wall_s, 2.0 * c.wall_s + 3.0) << "clean: " << c.wall_s << " s";
+  EXPECT_EQ(s.unanswered, 0);
+  EXPECT_EQ(s.log_complete, 0);
+  EXPECT_EQ(s.ticks_replayed, c.ticks_replayed);
+  std::string problems;
+  for (const std::string& p : s.log_problems) problems += p + "\n";
+  EXPECT_NE(problems.find("R2: 5 frames damaged"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("first at tick 10"), std::string::npos) << problems;
+  EXPECT_NE(problems.find("1 messages do not decode"), std::string::npos) << problems;
+  // R2's replay lacks those frames: its outputs differ from the log's.
+  EXPECT_EQ(s.identical, 0);
+  EXPECT_EQ(s.channels.at("R2.CMD").compared, 55);
 }
 
 TEST_F(FormationReplay, MissingFileAndBadOptionsExitTwo) {

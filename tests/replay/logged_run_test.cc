@@ -46,6 +46,7 @@ omniform_msgs::sim_clock_t Clock(int64_t tick, bool running = true) {
 
 omniform_msgs::frame_t Frame(int robot, int64_t tick) {
   omniform_msgs::frame_t f{};
+  f.utime = tick * 50000;  // the simulator stamps a frame with its tick's time
   f.robot = robot;
   f.tick = tick;
   f.size = 4;
@@ -133,6 +134,41 @@ TEST(LoggedRun, FormationInForceIsTheLastOneDecidedBeforeTheFrame) {
   EXPECT_EQ(run.formation_in_force.at({2, 2}), 2u);
   EXPECT_EQ(run.outputs.robots.at(2).commands.at(1).v, 0.2);
   EXPECT_EQ(run.outputs.formations.size(), 3u);
+  std::remove(path.c_str());
+}
+
+// A frame that decodes but is damaged — its time is not its tick's, or it
+// names a tick the log does not hold — is refused, per robot and tick, and
+// not indexed for replay (a node would not answer it: the replay would wait
+// for nothing); the log is then not complete.
+TEST(LoggedRun, FramesWhoseTickOrTimeIsNotTheLogsAreRefused) {
+  const std::string path =
+      std::filesystem::temp_directory_path() / ("refused_frames_" + std::to_string(getpid()) + ".lcm");
+  {
+    LogWriter log(path);
+    using namespace messages;
+    omniform_msgs::frame_t late = Frame(2, 1);
+    late.utime = 0;
+    omniform_msgs::frame_t elsewhere = Frame(3, 1);
+    elsewhere.tick = 1001;
+    elsewhere.utime = 1001 * 50000;
+    log.Write(kSimClockChannel, Clock(0));
+    log.Write(RobotChannel(2, kImage), Frame(2, 0));
+    log.Write(RobotChannel(3, kImage), Frame(3, 0));
+    log.Write(kSimClockChannel, Clock(1));
+    log.Write(RobotChannel(2, kImage), late);
+    log.Write(RobotChannel(3, kImage), elsewhere);
+    log.Write(kSimClockChannel, Clock(2, false));
+  }
+  const LoggedRun run = ReadLoggedRun(path);
+  EXPECT_FALSE(run.Complete());
+  EXPECT_EQ(0, run.rejected);  // they do decode
+  ASSERT_EQ(run.ticks.size(), 3u);
+  EXPECT_EQ(run.ticks[0].image_offsets.size(), 2u);
+  EXPECT_TRUE(run.ticks[1].image_offsets.empty());
+  ASSERT_EQ(run.refused_frames.size(), 2u);
+  EXPECT_EQ(run.refused_frames.at(2), std::vector<int64_t>{1});
+  EXPECT_EQ(run.refused_frames.at(3), std::vector<int64_t>{1001});
   std::remove(path.c_str());
 }
 

@@ -1,5 +1,5 @@
 // The Box2D world's trucks against the kinematic truck model and the
-// physical properties issue 4 asks for.
+// physical properties of docs/DESIGN.md "Simulator".
 #include "omniform/sim/sim_world.h"
 
 #include <gtest/gtest.h>

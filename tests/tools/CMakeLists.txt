@@ -1,3 +1,7 @@
+# The sources stand on their own: docs/DESIGN.md is the design, nothing points
+# outside the repository or cites an issue number.
+omniform_test(source_hygiene_test SOURCES source_hygiene_test.cc)
+target_compile_definitions(source_hygiene_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET formation_node)
   omniform_test(formation_node_test SOURCES formation_node_test.cc DEPS omniform::messages
                 LABELS threaded)
@@ -25,6 +29,10 @@ if(TARGET formation_sim AND TARGET formation_node)
   target_compile_definitions(multiprocess_test PRIVATE
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(multiprocess_test formation_sim formation_node)
+  # Without unshare -n the test skips (GTEST_SKIP, kNoNetworkNamespace): ctest
+  # says "Skipped", and .ci/run fails where unshare -n works.
+  set_tests_properties(multiprocess_test PROPERTIES
+    SKIP_REGULAR_EXPRESSION "multiprocess_test: unshare -n is not permitted here")
 endif()
 if(TARGET formation_sim AND TARGET formation_report)
   # tools/demo itself on a 4 s run, with this build tree.
@@ -41,4 +49,12 @@ if(TARGET formation_sweep AND TARGET formation_report)
   target_compile_definitions(formation_sweep_test PRIVATE
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(formation_sweep_test formation_sweep formation_sim formation_report)
+endif()
+# The closed loop over ten untuned seeds of each paper scenario (reduced durations).
+if(TARGET formation_sweep)
+  omniform_test(closed_loop_sweep_test SOURCES closed_loop_sweep_test.cc DEPS ${OpenCV_LIBS}
+                LABELS threaded TIMEOUT 1200)
+  target_compile_definitions(closed_loop_sweep_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(closed_loop_sweep_test formation_sweep formation_sim)
 endif()

@@ -1,5 +1,6 @@
 // What the tool tests read back from a run's LCM log: truth per tick, modes,
-// commands, and the event times (the recorder's wall clock).
+// commands, and the event times (the run's clock when the recorder got the
+// message: simulated time in formation_sim's logs; log_recorder.h).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -18,7 +19,7 @@
 namespace omniform::testing {
 
 struct LoggedMode {
-  int64_t event_us = 0;  // when the recorder got it (wall)
+  int64_t event_us = 0;  // when the recorder got it (the run's clock)
   omniform_msgs::mode_t mode;
 };
 

@@ -1,4 +1,4 @@
-// The distributed deployment (issue 7 item 3): formation_sim and one
+// The distributed deployment (docs/DESIGN.md "Processes and data flow"): formation_sim and one
 // formation_node per robot as separate processes over udpm://, inside a
 // private network namespace that the test makes (unshare -n; multicast only
 // on its own loopback, never on the host's network). Same scenario and the
@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "tools/logged_run.h"
 #include "tools/tool_runner.h"
@@ -25,14 +28,66 @@ const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
 // The namespace's loopback, up, with multicast routed on it.
 const char* kNetwork = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && ";
 
+// Why a test is skipped without a network namespace. tests/tools/CMakeLists.txt
+// gives this text to ctest as SKIP_REGULAR_EXPRESSION, so that a skipped run
+// reads "Skipped", not "Passed"; .ci/run fails when it is skipped on a machine
+// where `unshare -n` works.
+const char* kNoNetworkNamespace = "multiprocess_test: unshare -n is not permitted here: no private network namespace";
+
 bool CanMakeNetworkNamespace() {
   return std::system("unshare -n sh -c 'ip link set lo up' >/dev/null 2>&1") == 0;
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// What a sanitizer build writes when it finds something (AddressSanitizer,
+// ThreadSanitizer, UndefinedBehaviorSanitizer): a process whose stderr holds
+// one of these did not run clean, whatever its exit code says.
+void ExpectNoSanitizerReport(const std::string& who, const std::string& stderr_text) {
+  for (const char* report : {"ERROR: AddressSanitizer", "WARNING: ThreadSanitizer", "runtime error:"}) {
+    EXPECT_EQ(std::string::npos, stderr_text.find(report)) << who << "'s stderr holds a sanitizer report:\n"
+                                                           << stderr_text;
+  }
+}
+
+// The exit status sh saw for robot `robot`'s node (128 + N: killed by signal
+// N; -1: none recorded) and what it wrote on stderr.
+struct NodeOutcome {
+  int exit_code = -1;
+  std::string stderr_text;
+};
+
+NodeOutcome ReadNode(int robot, const std::string& log_dir) {
+  NodeOutcome outcome;
+  const std::string base = log_dir + "/node" + std::to_string(robot);
+  std::ifstream code(base + ".rc");
+  if (!(code >> outcome.exit_code)) outcome.exit_code = -1;
+  outcome.stderr_text = ReadText(base + ".err");
+  return outcome;
+}
+
+// Waits for each node and keeps its exit status beside its stderr; the
+// script's own exit status stays the simulator's.
+std::string WaitForNodes(const std::vector<int>& robots, const std::string& log_dir) {
+  std::string script;
+  for (int robot : robots) {
+    const std::string r = std::to_string(robot);
+    script += "wait $node" + r + "; echo $? >" + log_dir + "/node" + r + ".rc; ";
+  }
+  return script;
+}
+
+// Started in the background, its pid in $node<robot>.
 std::string Node(int robot, const std::string& log_dir) {
+  const std::string r = std::to_string(robot);
   // --duration (wall seconds): a node must never outlive a failed test.
-  return kBin + "/formation_node --robot " + std::to_string(robot) + " " + kConfig + " --duration 300 --lcm-url '" +
-         kUrl + "' --quiet 2>" + log_dir + "/node" + std::to_string(robot) + ".err";
+  return kBin + "/formation_node --robot " + r + " " + kConfig + " --duration 300 --lcm-url '" + kUrl +
+         "' --quiet 2>" + log_dir + "/node" + r + ".err & node" + r + "=$!; ";
 }
 
 // Frames travel as over any udpm:// deployment: JPEG (formation_sim's default there).
@@ -42,13 +97,19 @@ std::string Sim(double duration, const std::string& log) {
 }
 
 TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
-  if (!CanMakeNetworkNamespace()) GTEST_SKIP() << "unshare -n is not permitted here: no private network namespace";
+  if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
   const std::string dir = MakeTempDir();
   const std::string log = dir + "/run.lcm";
-  const std::string script = std::string(kNetwork) + Node(1, dir) + " & " + Node(2, dir) + " & " + Node(3, dir) +
-                             " & " + Sim(12, log) + "; status=$?; wait; exit $status";
+  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(12, log) +
+                             "; status=$?; " + WaitForNodes({1, 2, 3}, dir) + "exit $status";
   const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 600);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
+  ExpectNoSanitizerReport("formation_sim", result.stderr_text);
+  for (int robot : {1, 2, 3}) {
+    const NodeOutcome node = ReadNode(robot, dir);
+    EXPECT_EQ(0, node.exit_code) << "R" << robot << "'s node:\n" << node.stderr_text;
+    ExpectNoSanitizerReport("R" + std::to_string(robot) + "'s node", node.stderr_text);
+  }
   EXPECT_THAT(result.stderr_text, HasSubstr("stopped (finished) at t = 12.00 s: 240 ticks"));
   EXPECT_THAT(result.stderr_text, HasSubstr(" 0 missed commands"));
   EXPECT_THAT(result.stderr_text, HasSubstr(" 0 handler errors"));
@@ -64,34 +125,49 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
 }
 
 TEST(MultiProcess, AKilledFollowerIsNoticedWithinOneAndAHalfSeconds) {
-  if (!CanMakeNetworkNamespace()) GTEST_SKIP() << "unshare -n is not permitted here: no private network namespace";
+  if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
   const std::string dir = MakeTempDir();
   const std::string log = dir + "/run.lcm";
   // R2's node is killed (SIGKILL: no goodbye heartbeat) 5 s of wall time
   // after the start; the simulator runs on without it.
-  const std::string script = std::string(kNetwork) + Node(1, dir) + " & " + Node(2, dir) + " & two=$!; " +
-                             Node(3, dir) + " & " + Sim(30, log) + " & sim=$!; sleep 5; kill -9 $two; " +
-                             "wait $sim; status=$?; wait; exit $status";
+  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(30, log) +
+                             " & sim=$!; sleep 5; kill -9 $node2; wait $sim; status=$?; " +
+                             WaitForNodes({1, 2, 3}, dir) + "exit $status";
   const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 600);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
+  ExpectNoSanitizerReport("formation_sim", result.stderr_text);
+  EXPECT_EQ(128 + 9, ReadNode(2, dir).exit_code) << "R2's node was to be killed by SIGKILL";
+  NodeOutcome three;
+  for (int robot : {1, 3}) {
+    const NodeOutcome node = ReadNode(robot, dir);
+    EXPECT_EQ(0, node.exit_code) << "R" << robot << "'s node:\n" << node.stderr_text;
+    ExpectNoSanitizerReport("R" + std::to_string(robot) + "'s node", node.stderr_text);
+    if (robot == 3) three = node;
+  }
   EXPECT_THAT(result.stderr_text, HasSubstr("simulator: R2 lost: no heartbeat for"));
   EXPECT_THAT(result.stderr_text, HasSubstr("lost robots: 2"));
   const LoggedRun run = ReadLog(log);
   ASSERT_GT(run.last_event_us.count("R2.HEARTBEAT"), 0u);
+  // Event times are simulated time (log_recorder.h): they order the events,
+  // and R3's node says how long, in wall time, R2 had been silent.
   const int64_t last_heartbeat = run.last_event_us.at("R2.HEARTBEAT");
   // R3 drops R2 as a leader: its next mode follows R1 alone, and says why.
   const LoggedMode* noticed = nullptr;
   ASSERT_GT(run.mode_events.count(3), 0u);
   for (const LoggedMode& m : run.mode_events.at(3)) {
-    if (m.event_us > last_heartbeat && m.mode.guard.find("R2 lost") != std::string::npos) {
+    if (m.event_us >= last_heartbeat && m.mode.guard.find("R2 lost") != std::string::npos) {
       noticed = &m;
       break;
     }
   }
   ASSERT_NE(nullptr, noticed) << "R3 never said that R2 was lost";
   EXPECT_EQ("SB13C", noticed->mode.mode);
-  const double delay_s = static_cast<double>(noticed->event_us - last_heartbeat) * 1e-6;
-  std::printf("R2 killed: R3 noticed %.2f s after R2's last heartbeat (%s)\n", delay_s, noticed->mode.guard.c_str());
+  const std::string notice = "R2 lost: no heartbeat for ";
+  const size_t at = three.stderr_text.find(notice);
+  ASSERT_NE(std::string::npos, at) << "R3's node never said that R2 was lost:\n" << three.stderr_text;
+  const double delay_s = std::atof(three.stderr_text.c_str() + at + notice.size());
+  std::printf("R2 killed: R3 noticed %.1f s after R2's last heartbeat (%s)\n", delay_s, noticed->mode.guard.c_str());
+  EXPECT_GT(delay_s, 0.0);
   EXPECT_LE(delay_s, 1.5);
   // And goes on safely: R1 and R3 keep moving, nothing touches anything.
   ASSERT_FALSE(run.truth.empty());

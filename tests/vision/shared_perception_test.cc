@@ -1,4 +1,4 @@
-// Item 3 of issue 5's remaining work: a robot's frame is decoded, checked
+// docs/DESIGN.md "Vision": a robot's frame is decoded, checked
 // and segmented once. The two perception agents as RobotNode composes them
 // (the extractor shares what it perceived with the obstacle detector)
 // against the same agents run apart, on the same frames.

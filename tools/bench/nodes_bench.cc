@@ -4,7 +4,7 @@
 // robot, and the sim::SimulatorAgent with an OmniRenderer as its
 // FrameRenderer. ours_us is wall µs per simulated second, peer_us is real
 // time (1e6 µs per simulated second), so ratio is the real-time factor
-// (issue 4 target: >= 20).
+// (the target is >= 20).
 //
 // The answer checked: the run reaches its duration with every tick answered
 // (no missed lockstep command, no handler error); a deadline passing would

@@ -256,7 +256,7 @@ std::vector<Result> PerceptionBenchmark() {
   return results;
 }
 
-// Issue 5, work done twice per frame: what a robot's two perception agents
+// The work done twice per frame: what a robot's two perception agents
 // spend per frame, on the same rendered frames as above. Peer: the agents
 // as they were, each perceiving the frame itself (decode, corruption check,
 // segmentation, blobs, rays — twice), then the obstacle walk. Ours: the

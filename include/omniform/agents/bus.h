@@ -74,6 +74,11 @@ struct BusOptions {
 struct RawMessage {
   std::string channel;
   int64_t receive_utime = 0;  // LCM's receive time (wall clock, microseconds)
+  /// The run's clock (DESIGN.md "Time") when the Bus delivered it, in
+  /// microseconds: the SimulatedClock the Bus drives (DriveClock), else the
+  /// wall clock (= receive_utime). Messages delivered while simulated time
+  /// stands at t carry t, so a tick's messages carry the tick's time.
+  int64_t run_utime = 0;
   std::shared_ptr<const std::vector<uint8_t>> bytes;
 };
 
@@ -175,7 +180,8 @@ class Bus {
   // `immediate`: wake each consumer now (in-process) rather than at the end
   // of the dispatch thread's burst.
   void DeliverTo(const Subscribers& subscribers, const std::string& channel, const uint8_t* bytes, size_t size,
-                 int64_t receive_utime, const std::shared_ptr<const void>& typed, int64_t hash, bool immediate,
+                 int64_t receive_utime, int64_t run_utime, const std::shared_ptr<const void>& typed, int64_t hash,
+                 bool immediate,
                  std::shared_ptr<const void>* raw_message);
 
   SubscriptionId AddSubscriber(const std::string& channel, int64_t hash,

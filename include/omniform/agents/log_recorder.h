@@ -14,6 +14,16 @@
 // queued: a process ending stops its producers, then Drain()s the recorder
 // (the queue can hold seconds of camera frames when the disk is slower than
 // the run), then stops it.
+//
+// Event times (the timestamp lcm-logplayer paces a replay by) are the run's
+// clock (DESIGN.md "Time") when the Bus delivered the message
+// (RawMessage::run_utime), in microseconds: simulated time when the Bus
+// drives a SimulatedClock — formation_sim, lockstep or real-time, and
+// formation_node --clock sim — so that a log of a lockstep run that took 2 s
+// for 54 s simulated spans 54 s and plays back at the run's own pace; wall
+// time (Unix epoch) otherwise. They never decrease in a log: a message handed
+// over out of order (two publishing threads, a wall clock stepped back) is
+// written with the latest time written before it.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -32,6 +42,8 @@ class LogRecorder final : public LiveObject {
   static constexpr size_t kMaxQueued = 4096;
 
   /// Opens `path` for writing; throws BusError naming it if that fails.
+  /// `clock` runs the recorder's once-a-second flush (a wall clock keeps
+  /// flushing while simulated time stands still); it does not stamp events.
   LogRecorder(Bus& bus, Clock& clock, const std::string& path, const std::string& channels = ".*");
   ~LogRecorder() override;
 
@@ -55,6 +67,7 @@ class LogRecorder final : public LiveObject {
   Bus::SubscriptionId subscription_ = 0;
   std::atomic<uint64_t> written_{0};
   std::atomic<uint64_t> write_errors_{0};
+  int64_t last_timestamp_ = 0;  // recorder thread only
 };
 
 }  // namespace omniform::agents

@@ -1,6 +1,6 @@
 // TeammateLiveness: which robots' processes are alive, from their
-// R<i>.HEARTBEAT messages (issue 7: "teammates notice a lost robot within
-// 1.5 s"). A pure core with no clock of its own: the caller passes wall
+// R<i>.HEARTBEAT messages (docs/DESIGN.md "Live objects": teammates notice
+// a lost robot within 1.5 s). A pure core with no clock of its own: the caller passes wall
 // time in microseconds (liveness is a wall-time notion, see HeartbeatAgent).
 //
 // A robot is lost when it has been silent for longer than `lost_after_us`

@@ -1,6 +1,6 @@
 #pragma once
 // CommandWatchdog: decides when the truck must stop because the controllers
-// have gone quiet (issue 7 item 4: no fresh command for 250 ms ⇒ stop).
+// have gone quiet (no fresh command for 250 ms ⇒ stop; configs/README.md `bridge`).
 // Pure: the caller passes the time (microseconds of a wall clock), so tests
 // inject it.
 //

@@ -1,6 +1,6 @@
 #pragma once
-// The `bridge` section: how formation_bridge drives one real truck (issue 7
-// item 4) — the serial link to the radio, the camera, the command watchdog
+// The `bridge` section: how formation_bridge drives one real truck (docs/DESIGN.md
+// "Processes and data flow") — the serial link to the radio, the camera, the command watchdog
 // and the calibration that turns (v, ω) into throttle and steering.
 // Plain values; omniform/bridge/ has the cores that use them
 // (drive_calibration.h, command_watchdog.h, serial_port.h, truck_link.h,

@@ -42,7 +42,7 @@ struct RunParams {
   double lockstep_deadline = 1.0;  ///< [s] wall time to wait for a tick's commands
   double heartbeat_period = 0.25;  ///< [s] wall time between a process's R<i>.HEARTBEAT messages
   /// [s] wall time without a robot's heartbeat after which its teammates and
-  /// the simulator treat it as lost (issue 7: noticed within 1.5 s); more
+  /// the simulator treat it as lost (noticed within 1.5 s, docs/DESIGN.md); more
   /// than two heartbeat periods.
   double teammate_lost_after = 1.0;
 };

@@ -1,6 +1,6 @@
 #pragma once
 // A car-like truck's limits and the explicit saturation of a commanded
-// (v, ω) to them (DESIGN.md "Controllers"; issue 3 item 1).
+// (v, ω) to them (docs/DESIGN.md "Controllers"; the Clodbuster trucks of the paper's §VI).
 //
 // The laws of §III output (v, ω) of a unicycle. A Clodbuster-like truck has
 // Ackermann steering, ω = v tan φ / L with |φ| ≤ φ_max, hence a minimum

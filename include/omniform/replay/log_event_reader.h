@@ -34,7 +34,7 @@ class LogReadError : public std::runtime_error {
 struct LogEvent {
   int64_t offset = 0;     ///< byte offset of the event's header in the file
   int64_t eventnum = 0;   ///< the writer's event number
-  int64_t timestamp = 0;  ///< µs, the writer's receive time (wall clock)
+  int64_t timestamp = 0;  ///< µs, the run's clock when the writer got it (log_recorder.h)
   std::string channel;
   std::vector<uint8_t> data;
 };

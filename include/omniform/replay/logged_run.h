@@ -71,10 +71,16 @@ struct LoggedRun {
 
   int64_t events_read = 0;
   int64_t rejected = 0;                 ///< messages GuardedDecode refused, on channels replay reads
+  /// robot → ticks of R<i>.IMAGE messages that decode but are damaged: the
+  /// tick they name is not in the log, or their utime is not that tick's
+  /// SIM.CLOCK time (the simulator stamps a frame with its tick's time).
+  /// Such a frame is not replayed — a node would not answer it, or answer
+  /// another tick — so it costs the replay no waiting.
+  std::map<int, std::vector<int64_t>> refused_frames;
   std::vector<std::string> problems;    ///< damage to the framing (LogEventReader::problems)
 
-  /// Whole: no damage, nothing rejected, and the run's end is in the log.
-  bool Complete() const { return problems.empty() && rejected == 0 && ended; }
+  /// Whole: no damage, nothing rejected or refused, and the run's end is in the log.
+  bool Complete() const { return problems.empty() && rejected == 0 && refused_frames.empty() && ended; }
   /// The tick numbered `tick`, or nullptr.
   const LoggedTick* FindTick(int64_t tick) const;
 };

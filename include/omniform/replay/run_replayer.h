@@ -20,7 +20,8 @@
 //     TEAM.FORMATION, follower i only:    the logged one in force when i answered
 //                                         frame k (LoggedRun::formation_in_force),
 //                                         when it differs from what i has
-//     R<j>.DETECTIONS(k), robot 1 only:   every other robot's, as logged (team localizer)
+//     R<j>.DETECTIONS(k):                 every other robot's, as logged (robot 1's team
+//                                         localizer; a follower's observer: its leaders' view of it)
 //     R<i>.IMAGE(k)                       read back from the log
 //   then wait until every fed robot's R<i>.CMD of tick k is in, or
 //   answer_timeout_s passes (counted as unanswered; after three in a row the

@@ -1,6 +1,6 @@
 #pragma once
 // The run seen from above with each robot's camera inset (formation_report
-// --video; DESIGN.md "Contract of the tools", issue 7): an MJPG .avi of
+// --video; docs/DESIGN.md "Contract of the tools"): an MJPG .avi of
 // VideoCanvas frames (video_canvas.h).
 //
 // Time base: one video frame per `every`-th tick of the simulator's truth

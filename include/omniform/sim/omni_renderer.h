@@ -1,6 +1,6 @@
 #pragma once
-// OmniRenderer: the image each robot's omnidirectional camera sees (issue 4
-// item 3; DESIGN.md "Simulator"), drawn from the SimWorld's geometry.
+// OmniRenderer: the image each robot's omnidirectional camera sees
+// (docs/DESIGN.md "Simulator"), drawn from the SimWorld's geometry.
 //
 // Camera: the single-viewpoint unified model with cv::omnidir's calibration
 // (vision::CatadioptricCamera, whose body/camera frames this uses), at the
@@ -25,7 +25,7 @@
 //
 // Deterministic: the same world, robot, tick and seed give the same bytes.
 //
-// Cost (issue 4: a published frame must be cheap): the camera is rigid on
+// Cost (a frame is rendered per robot per tick, so it must be cheap): the camera is rigid on
 // the truck and the floor is a plane a fixed height below it, so each
 // pixel's ray, where it meets the floor in the body frame, and which pixels
 // show the robot's own body are constants, computed once per robot; a frame

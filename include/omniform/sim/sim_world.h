@@ -1,6 +1,6 @@
 #pragma once
 // SimWorld: the Box2D 2.4 world that stands in for the Clodbuster trucks
-// (DESIGN.md "Simulator"; issue 4 item 1). Headless, pure: no threads, no
+// (docs/DESIGN.md "Simulator"). Headless, pure: no threads, no
 // I/O, no clock — Step() advances simulated time.
 //
 // Top-down, no gravity along z in Box2D's plane; "ground" effects are

@@ -1,6 +1,6 @@
 #pragma once
 // SimulatorAgent: the live object that owns the SimWorld (DESIGN.md "Time",
-// "Processes and data flow"; issue 4 items 2, 4, 5).
+// "Processes and data flow" of docs/DESIGN.md).
 //
 // @system SimulatorAgent
 // @input  R<i>.CMD         (command_t) for every robot i
@@ -48,8 +48,8 @@
 
 namespace omniform::sim {
 
-/// Fills the frame robot `robot` sees at the world's current state (issue 4
-/// item 3) and returns what was done to it, a pose_truth_t FRAME_* value
+/// Fills the frame robot `robot` sees at the world's current state
+/// (docs/DESIGN.md "Simulator") and returns what was done to it, a pose_truth_t FRAME_* value
 /// (FRAME_CLEAN, FRAME_TEARING, ...), published in that robot's POSE_TRUTH of
 /// the tick; frame.utime/robot/tick are set by the agent. Called
 /// concurrently for different robots (see SimulatorOptions).

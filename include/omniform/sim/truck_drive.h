@@ -1,6 +1,6 @@
 #pragma once
 // TruckDrive: what one truck's motor and tyres do in one physics step of
-// SimWorld (issue 4 item 1; sim_world.h says how the world uses it). Pure:
+// SimWorld (docs/DESIGN.md "Simulator"; sim_world.h says how the world uses it). Pure:
 // no Box2D, no threads, no clock.
 //
 // For the held command (v_c, ω_c) and the body's velocity now (forward v,

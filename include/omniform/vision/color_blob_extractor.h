@@ -1,7 +1,7 @@
 #pragma once
 // ColorBlobExtractor: the colour-segmentation logical sensor of §V as a live
 // object — a thin agent over FramePerception (FrameDecoder,
-// CorruptFrameDetector, TeammateDetector; issue 5 item 6).
+// CorruptFrameDetector, TeammateDetector; docs/DESIGN.md "Vision").
 //
 // @system ColorBlobExtractor
 // @input  R<robot>.IMAGE (frame_t: YUYV, BGR or JPEG), newest frame only

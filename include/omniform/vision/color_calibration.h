@@ -2,7 +2,7 @@
 // Learning a colour's YUV look-up-table box (a config::ColorConfig, the
 // `colors:` entries of a scenario and the floor's `vision.floor_colors:`)
 // from sample frames and a mask of the pixels that show the colour — the
-// core of formation_calibrate_colors (issue 5 item 1).
+// core of formation_calibrate_colors (docs/DESIGN.md "Vision").
 //
 // Pixels are read as YuvLutSegmenter reads a YUYV frame: each pixel's own Y
 // and its pair's U and V. Robust statistics: per channel, the box spans the

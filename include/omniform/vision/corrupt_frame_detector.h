@@ -1,5 +1,5 @@
 #pragma once
-// Detects the analog-link corruption of a frame (issue 5 item 5; the paper's
+// Detects the analog-link corruption of a frame (the paper's
 // §VI: 15–20 % of the frames of the real wireless video link are corrupt) so
 // that no detection is taken from it.
 //

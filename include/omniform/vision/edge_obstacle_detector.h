@@ -1,7 +1,7 @@
 #pragma once
 // EdgeObstacleDetector: the obstacle and collision detectors of §V as a live
 // object — a thin agent over ObstacleDetector, with the teammates' trucks
-// masked where their collars are seen (issue 5 item 6).
+// masked where their collars are seen (§V of the paper).
 //
 // @system EdgeObstacleDetector
 // @input  FrameSource::kImage: R<robot>.IMAGE (frame_t: YUYV, BGR or JPEG),

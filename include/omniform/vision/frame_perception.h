@@ -7,7 +7,7 @@
 // ColorBlobExtractor makes it and publishes the detections, and hands it to
 // EdgeObstacleDetector, which masks the teammates it lists and walks the
 // floor in its pixels — so a frame is decoded, checked and segmented once per
-// robot, not once per agent (issue 5, the work done twice per frame).
+// robot, not once per agent (not the same work twice per frame).
 //
 // Pixels: a product that leaves the thread that made it must own its pixels
 // (Pixels::kOwned: a YUYV frame's bytes are copied into a recycled buffer,

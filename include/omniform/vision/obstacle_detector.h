@@ -1,5 +1,5 @@
 #pragma once
-// The obstacle detector and the collision detector of §V (issue 5 item 4):
+// The obstacle detector and the collision detector of §V:
 // the nearest obstacle point on the floor, its distance δ and direction in
 // the robot's body frame (for SD_oC, eqs. 12–13), and a collision flag.
 //
