@@ -12,7 +12,10 @@
 // with the scenario's report options (after --duration, --seed, --vary-start).
 //
 // --vary-start X,Y,THETA (the initial conditions of the paper's Remark 6):
-// every robot starts at its config pose plus offsets drawn uniformly in
+// every follower (robot 2 … n; the leader keeps its start, which anchors its
+// reference g(t) and so where the scenario's obstacles are met — a leader
+// moved 0.3 m and 30° drives its open-loop path into the box) starts at its
+// config pose plus offsets drawn uniformly in
 // [−X, X) m, [−Y, Y) m and [−THETA, THETA) degrees. The draws come from
 // std::mt19937_64 seeded with (the run's seed) XOR kVaryStartSalt, in the
 // config's robot order, x then y then θ per robot, each as
@@ -68,6 +71,8 @@ const char* kKeys =
     "{@config   |        | scenario YAML (see configs/README.md)}"
     "{inproc    | false  | also run every robot's node in this process over memq://}"
     "{log       |        | record every channel to this LCM log file}"
+    "{log-frames |       | raw (default): the log keeps the camera frames R<i>.IMAGE; none: every channel but those (a log a few MB long, for the report)}"
+    "{log-channels |     | only the channels matching this regex (as lcm-logger -c), combined with --log-frames}"
     "{duration  | -1     | simulated seconds (default: the config's run.duration_s)}"
     "{seed      | -1     | seed of every random source (default: the config's run.seed)}"
     "{realtime  | false  | step on the wall clock (default: lockstep)}"
@@ -76,7 +81,7 @@ const char* kKeys =
     "{frames    |        | how R<i>.IMAGE travels: raw (YUYV) or jpeg (default: jpeg over udpm://, raw otherwise)}"
     "{wait-nodes | 30    | without --inproc: seconds to wait for every robot's formation_node (its heartbeat) before tick 0; 0: do not wait}"
     "{metrics   |        | write the run's metrics JSON (as formation_report --json) to this file, without a log}"
-    "{vary-start |       | X_M,Y_M,THETA_DEG: draw each robot's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed}"
+    "{vary-start |       | X_M,Y_M,THETA_DEG: draw each follower's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed (Remark 6)}"
     "{corruption |       | F in [0, 1]: the fraction of corrupted frames (default: the config's sensing.corruption_fraction)}";
 
 /// Seeds the start-pose generator of --vary-start apart from the run's other
@@ -125,6 +130,7 @@ void VaryStarts(const StartBounds& bounds, int64_t seed, omniform::config::Scena
     return (2.0 * unit - 1.0) * bound;
   };
   for (auto& robot : scenario->robots) {
+    if (robot.id == 1) continue;  // the leader: see the header comment
     robot.start.x += offset(bounds.x);
     robot.start.y += offset(bounds.y);
     robot.start.theta += offset(bounds.theta);
@@ -239,6 +245,15 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
   const bool jpeg = frames == "jpeg";
+  const std::string log_frames = command_line.Has("log-frames") ? command_line.Get<std::string>("log-frames") : "raw";
+  if (log_frames != "raw" && log_frames != "none") {
+    std::fprintf(stderr, "formation_sim: --log-frames %s: expected raw or none\n", log_frames.c_str());
+    return cli::kExitBadInput;
+  }
+  if ((command_line.Has("log-frames") || command_line.Has("log-channels")) && !command_line.Has("log")) {
+    std::fprintf(stderr, "formation_sim: --log-frames and --log-channels need --log FILE\n");
+    return cli::kExitBadInput;
+  }
 
   std::unique_ptr<agents::Bus> bus;
   try {
@@ -254,7 +269,11 @@ int main(int argc, char** argv) {
   std::unique_ptr<agents::LogRecorder> recorder;
   if (command_line.Has("log")) {
     try {
-      recorder = std::make_unique<agents::LogRecorder>(*bus, wall_clock, command_line.Get<std::string>("log"));
+      // --log-frames none: a negative look-ahead on the frame channels (the
+      // Bus's and LCM's channel regexes are matched whole).
+      std::string channels = command_line.Has("log-channels") ? command_line.Get<std::string>("log-channels") : ".*";
+      if (log_frames == "none") channels = "(?!R[0-9]+\\.IMAGE$)(" + channels + ")";
+      recorder = std::make_unique<agents::LogRecorder>(*bus, wall_clock, command_line.Get<std::string>("log"), channels);
     } catch (const agents::BusError& e) {
       std::fprintf(stderr, "formation_sim: --log: %s\n", e.what());
       return cli::kExitBadInput;

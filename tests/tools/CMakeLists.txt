@@ -10,7 +10,7 @@ if(TARGET formation_node)
   add_dependencies(formation_node_test formation_node)
 endif()
 if(TARGET formation_sim)
-  omniform_test(formation_sim_test SOURCES formation_sim_test.cc DEPS omniform::messages omniform::controllers
+  omniform_test(formation_sim_test SOURCES formation_sim_test.cc DEPS omniform::messages omniform::controllers ${OpenCV_LIBS}
                 LABELS threaded TIMEOUT 900)
   target_compile_definitions(formation_sim_test PRIVATE
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -153,7 +153,9 @@ TEST(FormationSweep, VaryStartDrawsStartsWithinTheBoundsFromTheSeed) {
       EXPECT_NEAR(truth.theta * 180.0 / kPi, start[2], 1.0) << "R" << robot;
     }
   }
-  EXPECT_NE(by_seed[1], by_seed[2]);
+  EXPECT_NE(by_seed[1].at(2), by_seed[2].at(2)) << "the follower's start is drawn";
+  // The leader keeps its start: it anchors its reference g(t).
+  for (const int seed : {1, 2}) EXPECT_EQ(by_seed[seed].at(1), config.at(1)) << "seed " << seed;
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--vary-start", "0.3,0.1"}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--vary-start", "0.3,-0.1,5"}).exit_code);
   std::filesystem::remove_all(dir);

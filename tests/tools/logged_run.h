@@ -73,6 +73,26 @@ inline double WorstTriangleError(const LoggedRun& run, int64_t from_tick) {
   return worst;
 }
 
+/// The worst error of R2's SB12C slot over [from_tick, to_tick): separation
+/// |l12 − l_d| / l_d and bearing |ψ12 − ψ_d| [rad] against the paper
+/// triangle's (R2 at (−0.866, 0.5) m from R1, headings equal; d = 0.1 m).
+struct SlotError {
+  double separation = 0.0;
+  double bearing = 0.0;
+};
+inline SlotError WorstR2SlotError(const LoggedRun& run, int64_t from_tick, int64_t to_tick) {
+  const double d = 0.1;
+  const auto desired = controllers::SeparationBearingFromPoses({0, 0, 0}, {-0.866, 0.5, 0}, d);
+  SlotError worst;
+  for (const auto& [tick, poses] : run.truth) {
+    if (tick < from_tick || tick >= to_tick || poses.count(1) == 0 || poses.count(2) == 0) continue;
+    const auto state = controllers::SeparationBearingFromPoses(PoseOf(poses.at(1)), PoseOf(poses.at(2)), d);
+    worst.separation = std::max(worst.separation, std::abs(state.separation - desired.separation) / desired.separation);
+    worst.bearing = std::max(worst.bearing, std::abs(std::remainder(state.bearing - desired.bearing, 2 * 3.14159265358979323846)));
+  }
+  return worst;
+}
+
 /// Every robot's mode changes, "t=<tick time> <mode> (<guard>)", one per
 /// line: what a failing run's assertion prints.
 inline std::string ModeHistory(const LoggedRun& run) {
