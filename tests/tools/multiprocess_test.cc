@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -93,14 +94,15 @@ std::string Node(int robot, const std::string& log_dir) {
 // Frames travel as over any udpm:// deployment: JPEG (formation_sim's default there).
 std::string Sim(double duration, const std::string& log) {
   return "timeout 300 " + kBin + "/formation_sim " + kConfig + " --duration " + std::to_string(duration) +
-         " --lcm-url '" + kUrl + "' --log " + log;
+         " --lcm-url '" + kUrl + "' --log " + log + " --log-frames none";
 }
 
 TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
   if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
   const std::string dir = MakeTempDir();
   const std::string log = dir + "/run.lcm";
-  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(12, log) +
+  // 40 s: past R3's detour round the box (t ≈ 25–36 s, Figs. 11–12).
+  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(40, log) +
                              "; status=$?; " + WaitForNodes({1, 2, 3}, dir) + "exit $status";
   const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 600);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
@@ -110,17 +112,23 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
     EXPECT_EQ(0, node.exit_code) << "R" << robot << "'s node:\n" << node.stderr_text;
     ExpectNoSanitizerReport("R" + std::to_string(robot) + "'s node", node.stderr_text);
   }
-  EXPECT_THAT(result.stderr_text, HasSubstr("stopped (finished) at t = 12.00 s: 240 ticks"));
+  EXPECT_THAT(result.stderr_text, HasSubstr("stopped (finished) at t = 40.00 s: 800 ticks"));
   EXPECT_THAT(result.stderr_text, HasSubstr(" 0 missed commands"));
   EXPECT_THAT(result.stderr_text, HasSubstr(" 0 handler errors"));
   const LoggedRun run = ReadLog(log);
-  EXPECT_EQ(3 * 240, run.commands);  // every node answered every tick, over the network
+  EXPECT_EQ(3 * 800, run.commands);  // every node answered every tick, over the network
   ASSERT_GT(run.modes.count(3), 0u);
+  EXPECT_NE(std::find(run.modes.at(3).begin(), run.modes.at(3).end(), "SD23oC"), run.modes.at(3).end())
+      << ModeHistory(run);
   EXPECT_EQ("S13S23C", run.modes.at(3).back()) << ModeHistory(run);
   EXPECT_EQ("SB12C", run.modes.at(2).back());
   // The in-process test's bounds (formation_sim_test): JPEG frames over the
-  // network instead of raw ones change the noise, not the outcome.
-  EXPECT_LT(WorstTriangleError(run, 160), 0.10);
+  // network instead of raw ones change the noise, not the outcome. R2's
+  // slot through the sinusoid, the whole triangle after R3's detour.
+  const SlotError r2 = WorstR2SlotError(run, 100, 800);
+  EXPECT_LT(r2.separation, 0.05);
+  EXPECT_LT(r2.bearing, 5.0 * 3.14159265358979323846 / 180);
+  EXPECT_LT(WorstTriangleError(run, 720), 0.10);
   EXPECT_EQ(0, ContactTicks(run)) << "ticks with a truck touching something";
 }
 
