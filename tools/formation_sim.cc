@@ -20,7 +20,10 @@
 // std::mt19937_64 seeded with (the run's seed) XOR kVaryStartSalt, in the
 // config's robot order, x then y then θ per robot, each as
 // (2 · (g() >> 11) · 2⁻⁵³ − 1) · bound: the same seed gives the same starts on
-// every platform. The drawn starts are printed (unless --quiet) and are the
+// every platform. A draw whose footprint comes within kStartClearance of a
+// truck already placed or of an obstacle or object is drawn again (trucks
+// 0.1 m apart bumper to bumper, as in Figs. 16–17, overlap for most offsets
+// of 0.3 m); no clear draw in kStartDraws is a bad argument (exit 2). The drawn starts are printed (unless --quiet) and are the
 // ones the run's SIM.RUN_INFO config_text does not hold (it is the file as
 // given): formation_report on such a log computes an object's path from the
 // file's starts, --metrics from the drawn ones.
@@ -35,6 +38,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -42,11 +47,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <memory>
 #include <optional>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -123,18 +128,100 @@ std::optional<double> ParseFraction(const std::string& text) {
 
 /// Moves every robot's start within `bounds`, from a generator seeded by `seed`
 /// (see the top of this file).
-void VaryStarts(const StartBounds& bounds, int64_t seed, omniform::config::ScenarioConfig* scenario) {
+using Polygon = std::vector<std::array<double, 2>>;
+
+/// A rectangle centred at (x, y), `length` along θ, as a polygon.
+Polygon Rectangle(double x, double y, double theta, double length, double width) {
+  const double c = std::cos(theta), s = std::sin(theta);
+  Polygon corners;
+  for (const auto& [u, w] : {std::pair{0.5, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.5, -0.5}}) {
+    corners.push_back({x + c * u * length - s * w * width, y + s * u * length + c * w * width});
+  }
+  return corners;
+}
+
+/// Separating-axis test of two convex polygons, `margin` [m] apart at least.
+bool Overlap(const Polygon& a, const Polygon& b, double margin) {
+  for (const Polygon* shape : {&a, &b}) {
+    for (std::size_t i = 0; i < shape->size(); ++i) {
+      const auto& p = (*shape)[i];
+      const auto& q = (*shape)[(i + 1) % shape->size()];
+      const double nx = q[1] - p[1], ny = p[0] - q[0], norm = std::hypot(nx, ny);
+      if (norm <= 0.0) continue;
+      double min_a = 1e300, max_a = -1e300, min_b = 1e300, max_b = -1e300;
+      for (const auto& v : a) {
+        min_a = std::min(min_a, (v[0] * nx + v[1] * ny) / norm);
+        max_a = std::max(max_a, (v[0] * nx + v[1] * ny) / norm);
+      }
+      for (const auto& v : b) {
+        min_b = std::min(min_b, (v[0] * nx + v[1] * ny) / norm);
+        max_b = std::max(max_b, (v[0] * nx + v[1] * ny) / norm);
+      }
+      if (max_a + margin <= min_b || max_b + margin <= min_a) return false;
+    }
+  }
+  return true;
+}
+
+/// What a start must keep clear of: the obstacles and objects of the world.
+std::vector<Polygon> WorldShapes(const omniform::config::ScenarioConfig& scenario) {
+  using omniform::config::ObstacleType;
+  std::vector<Polygon> shapes;
+  for (const auto& o : scenario.obstacles) {
+    switch (o.type) {
+      case ObstacleType::kBox: shapes.push_back(Rectangle(o.x, o.y, o.theta, o.length, o.width)); break;
+      case ObstacleType::kDisc: shapes.push_back(Rectangle(o.x, o.y, 0.0, 2 * o.radius, 2 * o.radius)); break;
+      case ObstacleType::kPolygon: shapes.push_back(o.vertices); break;
+      case ObstacleType::kWall: {
+        const double dx = o.to[0] - o.from[0], dy = o.to[1] - o.from[1];
+        shapes.push_back(Rectangle((o.from[0] + o.to[0]) / 2, (o.from[1] + o.to[1]) / 2, std::atan2(dy, dx),
+                                   std::hypot(dx, dy), o.thickness));
+        break;
+      }
+    }
+  }
+  for (const auto& o : scenario.objects) shapes.push_back(Rectangle(o.x, o.y, o.theta, o.length, o.width));
+  return shapes;
+}
+
+// A drawn start must leave this much between a truck and anything else: a
+// start in contact (or overlapping, which Box2D resolves by a kick) is no
+// initial condition of Remark 6.
+constexpr double kStartClearance = 0.05;  // [m]
+constexpr int kStartDraws = 1000;
+
+/// False when some follower could not be placed clear in kStartDraws draws.
+bool VaryStarts(const StartBounds& bounds, int64_t seed, omniform::config::ScenarioConfig* scenario) {
   std::mt19937_64 generator(static_cast<uint64_t>(seed) ^ kVaryStartSalt);
   const auto offset = [&generator](double bound) {
     const double unit = static_cast<double>(generator() >> 11) * 0x1.0p-53;  // [0, 1)
     return (2.0 * unit - 1.0) * bound;
   };
+  std::vector<Polygon> placed = WorldShapes(*scenario);
+  const auto footprint = [](const omniform::config::RobotConfig& robot, const omniform::config::Pose2& at) {
+    return Rectangle(at.x, at.y, at.theta, robot.truck.length, robot.truck.width);
+  };
+  for (const auto& robot : scenario->robots) {
+    if (robot.id == 1) placed.push_back(footprint(robot, robot.start));
+  }
   for (auto& robot : scenario->robots) {
     if (robot.id == 1) continue;  // the leader: see the header comment
-    robot.start.x += offset(bounds.x);
-    robot.start.y += offset(bounds.y);
-    robot.start.theta += offset(bounds.theta);
+    bool clear = false;
+    omniform::config::Pose2 drawn = robot.start;
+    for (int draw = 0; draw < kStartDraws && !clear; ++draw) {
+      drawn = robot.start;
+      drawn.x += offset(bounds.x);
+      drawn.y += offset(bounds.y);
+      drawn.theta += offset(bounds.theta);
+      const Polygon mine = footprint(robot, drawn);
+      clear = std::none_of(placed.begin(), placed.end(),
+                           [&](const Polygon& other) { return Overlap(mine, other, kStartClearance); });
+    }
+    if (!clear) return false;
+    robot.start = drawn;
+    placed.push_back(footprint(robot, drawn));
   }
+  return true;
 }
 
 // Frames over udpm:// travel JPEG-encoded so that one frame fits one datagram (DESIGN.md).
@@ -221,7 +308,13 @@ int main(int argc, char** argv) {
                      text.c_str());
         return cli::kExitBadInput;
       }
-      VaryStarts(*bounds, scenario.run.seed, &scenario);
+      if (!VaryStarts(*bounds, scenario.run.seed, &scenario)) {
+        std::fprintf(stderr,
+                     "formation_sim: --vary-start %s: no start %.2f m clear of the other trucks and the obstacles "
+                     "in %d draws for some follower\n",
+                     text.c_str(), kStartClearance, kStartDraws);
+        return cli::kExitBadInput;
+      }
       if (!quiet) {
         std::fprintf(stderr, "formation_sim: --vary-start %s, seed %d: starts", text.c_str(), scenario.run.seed);
         for (const auto& robot : scenario.robots) {

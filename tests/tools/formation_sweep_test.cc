@@ -127,7 +127,9 @@ TEST(FormationSweep, VaryStartDrawsStartsWithinTheBoundsFromTheSeed) {
   const std::map<int, std::array<double, 3>> config = {{1, {0.0, 0.0, 0.0}}, {2, {-0.6, 0.0, 0.0}}};
   const std::array<double, 3> bounds = {0.3, 0.1, 20.0};
   std::map<int, std::map<int, std::array<double, 3>>> by_seed;
-  for (const int seed : {1, 2, 1}) {
+  // Trucks 0.1 m apart bumper to bumper (Figs. 16–17): offsets above
+  // 0.1 m along x would overlap them; seeds 2, 6 and 7 draw such an offset first.
+  for (const int seed : {1, 2, 1, 5, 6, 7, 8}) {
     const std::string log = dir + "/seed_" + std::to_string(seed) + ".lcm";
     const ToolResult result = RunTool({kSim, kConfig, "--inproc", "--duration", "0.5", "--seed", std::to_string(seed),
                                        "--vary-start", "0.3,0.1,20", "--log", log},
@@ -151,6 +153,7 @@ TEST(FormationSweep, VaryStartDrawsStartsWithinTheBoundsFromTheSeed) {
       EXPECT_NEAR(truth.x, start[0], 0.03) << "R" << robot;
       EXPECT_NEAR(truth.y, start[1], 0.03) << "R" << robot;
       EXPECT_NEAR(truth.theta * 180.0 / kPi, start[2], 1.0) << "R" << robot;
+      EXPECT_FALSE(truth.in_contact) << "R" << robot << " drawn onto another truck";
     }
   }
   EXPECT_NE(by_seed[1].at(2), by_seed[2].at(2)) << "the follower's start is drawn";
