@@ -81,10 +81,11 @@ const char* kKeys =
     "{duration  | -1     | simulated seconds (default: the config's run.duration_s)}"
     "{seed      | -1     | seed of every random source (default: the config's run.seed)}"
     "{realtime  | false  | step on the wall clock (default: lockstep)}"
-    "{lcm-url   |        | LCM URL (default memq:// with --inproc, else udpm://239.255.76.67:7667?ttl=0)}"
+    "{lcm-url   |        | LCM URL (default memq://, as formation_node's; without --inproc give the nodes' URL, e.g. udpm://239.255.76.67:7667?ttl=0)}"
     "{quiet     | false  | no progress line}"
     "{frames    |        | how R<i>.IMAGE travels: raw (YUYV) or jpeg (default: jpeg over udpm://, raw otherwise)}"
     "{wait-nodes | 30    | without --inproc: seconds to wait for every robot's formation_node (its heartbeat) before tick 0; 0: do not wait}"
+    "{allow-missing-nodes | false | without --inproc: start even if some node's heartbeat did not come within --wait-nodes (default: exit 1)}"
     "{metrics   |        | write the run's metrics JSON (as formation_report --json) to this file, without a log}"
     "{vary-start |       | X_M,Y_M,THETA_DEG: draw each follower's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed (Remark 6)}"
     "{corruption |       | F in [0, 1]: the fraction of corrupted frames (default: the config's sensing.corruption_fraction)}";
@@ -330,7 +331,17 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
   std::string url = command_line.Get<std::string>("lcm-url");
-  if (url.empty()) url = inproc ? "memq://" : "udpm://239.255.76.67:7667?ttl=0";
+  // One default for the simulator and formation_node: memq://, which sends
+  // nothing onto any network. It reaches no other process, so a run whose
+  // nodes live elsewhere must name their URL.
+  if (url.empty()) url = "memq://";
+  if (!inproc && url.rfind("memq://", 0) == 0) {
+    std::fprintf(stderr,
+                 "formation_sim: without --inproc the robots' nodes run in other processes, which %s does not "
+                 "reach: give their --lcm-url (e.g. 'udpm://239.255.76.67:7667?ttl=0') or run them here with --inproc\n",
+                 url.c_str());
+    return cli::kExitBadInput;
+  }
   std::string frames = command_line.Get<std::string>("frames");
   if (frames.empty()) frames = url.rfind("udpm://", 0) == 0 ? "jpeg" : "raw";
   if (frames != "raw" && frames != "jpeg") {
@@ -443,7 +454,19 @@ int main(int argc, char** argv) {
       if (std::chrono::duration<double>(std::chrono::steady_clock::now() - waiting_since).count() > wait_nodes) {
         std::string list;
         for (int r : missing) list += (list.empty() ? "" : ", ") + std::to_string(r);
-        std::fprintf(stderr, "formation_sim: no heartbeat from robots %s within %.0f s; starting without them\n",
+        if (!command_line.Get<bool>("allow-missing-nodes")) {
+          std::fprintf(stderr,
+                       "formation_sim: no heartbeat from robots %s within %g s on %s: nothing would answer their "
+                       "frames (start formation_node --robot I --lcm-url with the same URL, or pass "
+                       "--allow-missing-nodes)\n",
+                       list.c_str(), wait_nodes, url.c_str());
+          presence.Stop();
+          if (recorder) recorder->Stop();
+          if (collector) collector->Stop();
+          bus->Stop();
+          return cli::kExitRunFailed;
+        }
+        std::fprintf(stderr, "formation_sim: no heartbeat from robots %s within %g s; starting without them\n",
                      list.c_str(), wait_nodes);
         break;
       }

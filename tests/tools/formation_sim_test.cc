@@ -98,8 +98,22 @@ TEST(FormationSim, BadArgumentsExitTwo) {
   EXPECT_EQ(2, RunTool({kSim, "/nonexistent.yaml", "--inproc"}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--duration", "-3"}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--duration", "0"}).exit_code);
-  EXPECT_EQ(2, RunTool({kSim, kConfig, "--warp-speed"}).exit_code);
+  EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--warp-speed"}).exit_code);
   EXPECT_EQ(0, RunTool({kSim, "--help"}).exit_code);
+}
+
+TEST(FormationSim, WithoutInprocTheNodesURLMustBeGiven) {
+  // The default URL is memq://, formation_node's too: it sends nothing onto
+  // a network, and reaches no other process — so a run whose nodes are
+  // elsewhere says so at once instead of waiting for nodes that cannot come.
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{kSim, kConfig, "--duration", "1"},
+        std::vector<std::string>{kSim, kConfig, "--duration", "1", "--lcm-url", "memq://"}}) {
+    const ToolResult result = RunTool(args);
+    EXPECT_EQ(2, result.exit_code);
+    EXPECT_THAT(result.stderr_text, HasSubstr("formation_sim: without --inproc"));
+    EXPECT_THAT(result.stderr_text, HasSubstr("--lcm-url"));
+  }
 }
 
 }  // namespace

@@ -132,6 +132,20 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
   EXPECT_EQ(0, ContactTicks(run)) << "ticks with a truck touching something";
 }
 
+TEST(MultiProcess, NoNodeAfterTheWaitFailsTheRunUnlessAllowed) {
+  if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
+  const std::string sim = kBin + "/formation_sim " + kConfig + " --duration 0.1 --wait-nodes 0.5 --lcm-url '" + kUrl + "'";
+  const ToolResult alone = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", std::string(kNetwork) + sim}, -1, 0, 60);
+  EXPECT_EQ(1, alone.exit_code) << alone.stderr_text;
+  EXPECT_THAT(alone.stderr_text, HasSubstr("formation_sim: no heartbeat from robots 1, 2, 3 within 0.5 s"));
+  EXPECT_THAT(alone.stderr_text, HasSubstr("--allow-missing-nodes"));
+  // Allowed: the run goes ahead without them (and ends: 2 ticks).
+  const ToolResult allowed = RunTool(
+      {"/usr/bin/unshare", "-n", "sh", "-c", std::string(kNetwork) + sim + " --allow-missing-nodes"}, -1, 0, 120);
+  EXPECT_EQ(0, allowed.exit_code) << allowed.stderr_text;
+  EXPECT_THAT(allowed.stderr_text, HasSubstr("starting without them"));
+}
+
 TEST(MultiProcess, AKilledFollowerIsNoticedWithinOneAndAHalfSeconds) {
   if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
   const std::string dir = MakeTempDir();
