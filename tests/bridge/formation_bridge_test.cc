@@ -32,13 +32,15 @@ std::string WriteVideo(const std::string& name, int count, double fps) {
 }
 
 TEST(FormationBridgeTool, BadArgumentsExitWithTwo) {
-  const auto no_robot = RunTool({kTool, kConfig});
+  // Every run names memq://: none may rely on the order of the argument
+  // checks to stay off the host's network (the bridge's default is udpm://).
+  const auto no_robot = RunTool({kTool, "--lcm-url", "memq://", kConfig});
   EXPECT_EQ(no_robot.exit_code, 2);
   EXPECT_THAT(no_robot.stderr_text, HasSubstr("--robot I is required"));
-  const auto bad_robot = RunTool({kTool, "--robot", "5", kConfig});
+  const auto bad_robot = RunTool({kTool, "--robot", "5", "--lcm-url", "memq://", kConfig});
   EXPECT_EQ(bad_robot.exit_code, 2);
   EXPECT_THAT(bad_robot.stderr_text, HasSubstr("has robots 1..2"));
-  const auto bad_baud = RunTool({kTool, "--robot", "2", "--baud", "12345", kConfig});
+  const auto bad_baud = RunTool({kTool, "--robot", "2", "--baud", "12345", "--lcm-url", "memq://", kConfig});
   EXPECT_EQ(bad_baud.exit_code, 2);
   EXPECT_THAT(bad_baud.stderr_text, HasSubstr("--baud 12345: expected a standard baud rate"));
   const auto no_video =
