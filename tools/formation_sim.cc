@@ -279,13 +279,20 @@ int main(int argc, char** argv) {
     scenario = config::LoadScenarioConfig(config_path);
     // -1 (the default) keeps the config's duration; anything else must be > 0.
     const double duration = command_line.Get<double>("duration");
-    if (duration > 0) scenario.run.duration = duration;
-    if (duration != -1.0 && !(duration > 0)) {
+    if (command_line.Given("duration") && !(duration > 0)) {
       std::fprintf(stderr, "formation_sim: --duration %g: expected seconds > 0\n", duration);
       return cli::kExitBadInput;
     }
-    const int seed = command_line.Get<int>("seed");
-    if (seed >= 0) scenario.run.seed = seed;
+    if (command_line.Given("duration")) scenario.run.duration = duration;
+    if (command_line.Given("seed")) {
+      const double seed = command_line.Get<double>("seed");
+      if (!(seed >= 0) || seed != std::floor(seed) || seed > 2147483647.0) {
+        std::fprintf(stderr, "formation_sim: --seed %s: expected an integer >= 0\n",
+                     command_line.Get<std::string>("seed").c_str());
+        return cli::kExitBadInput;
+      }
+      scenario.run.seed = static_cast<int>(seed);
+    }
     if (command_line.Get<bool>("realtime")) scenario.run.time_mode = config::TimeMode::kRealtime;
     if (command_line.Has("corruption")) {
       const std::string text = command_line.Get<std::string>("corruption");

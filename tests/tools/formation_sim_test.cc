@@ -10,6 +10,8 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <utility>
+#include <vector>
 
 #include "tools/logged_run.h"
 #include "tools/tool_runner.h"
@@ -100,6 +102,24 @@ TEST(FormationSim, BadArgumentsExitTwo) {
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--duration", "0"}).exit_code);
   EXPECT_EQ(2, RunTool({kSim, kConfig, "--inproc", "--warp-speed"}).exit_code);
   EXPECT_EQ(0, RunTool({kSim, "--help"}).exit_code);
+  // Strict values (tools/cli/command_line.h): nothing is read as 0 or
+  // ignored, and the run does not start.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> strict = {
+      {{"--seed", "abc"}, "formation_sim: --seed 'abc': expected a number"},
+      {{"--seed", "-5"}, "formation_sim: --seed -5: expected an integer >= 0"},
+      {{"--seed", "1.5"}, "formation_sim: --seed 1.5: expected an integer >= 0"},
+      {{"--duration", "abc"}, "formation_sim: --duration 'abc': expected a number"},
+      {{"--duration", "3x"}, "formation_sim: --duration '3x': expected a number"},
+      {{"extra.yaml"}, "formation_sim: unexpected argument 'extra.yaml'"},
+  };
+  for (const auto& [extra, message] : strict) {
+    std::vector<std::string> args{kSim, kConfig, "--inproc"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const ToolResult result = RunTool(args);
+    EXPECT_EQ(2, result.exit_code) << message;
+    EXPECT_THAT(result.stderr_text, HasSubstr(message));
+    EXPECT_THAT(result.stderr_text, ::testing::Not(HasSubstr("stopped"))) << "the run started";
+  }
 }
 
 TEST(FormationSim, WithoutInprocTheNodesURLMustBeGiven) {

@@ -1,12 +1,16 @@
 // What every omniform tool does with its command line (DESIGN.md "Command-
-// line tools"): cv::CommandLineParser underneath, plus the two things it does
-// not do: `--key value` as well as `--key=value`, and an unknown option is an
-// error (exit 2) rather than silently ignored.
+// line tools"): cv::CommandLineParser underneath, plus what it does not do:
+// `--key value` as well as `--key=value`; an unknown option, a positional
+// argument more than the keys declare, or a value that does not parse as the
+// option's default does (a numeric default takes only a finite number:
+// `--seed abc`, `--duration 3x`) is an error (exit 2, `TOOL: …`) rather than
+// silently read as 0 or ignored. Integers and ranges are the tool's to check.
 #pragma once
 
 #include <opencv2/core/utility.hpp>
 
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -34,12 +38,17 @@ class CommandLine {
   T Get(const std::string& key) const { return parser_->get<T>(key); }
   /// The n-th positional argument, or "" when absent.
   std::string Positional(int n) const;
+  /// Whether `--key` was given on the command line (not just defaulted).
+  bool Given(const std::string& key) const { return given_.count(key) != 0; }
+  /// The program's name as the messages print it ("formation_sim").
+  const std::string& program() const { return program_; }
 
  private:
   std::vector<std::string> normalized_;
   std::vector<const char*> argv_;
   std::unique_ptr<cv::CommandLineParser> parser_;
   std::string program_;
+  std::set<std::string> given_;
   std::string error_;
   bool help_ = false;
   int exit_code_ = kExitOk;
