@@ -15,6 +15,9 @@ namespace {
 
 // 3.2 s of commands at 20 Hz: far more than one frame interval needs.
 constexpr size_t kMaxCommands = 64;
+// Leaders' frames kept for own frames still to come: 3.2 s at 20 Hz, far
+// more than a tick's order of arrival can put between them.
+constexpr size_t kMaxLeaderFrames = 64;
 
 int64_t Micros(double seconds) { return static_cast<int64_t>(std::llround(seconds * 1e6)); }
 
@@ -103,7 +106,7 @@ void LeaderObserver::OnLeaderDetections(int leader, const omniform_msgs::detecti
   if (frame.tick <= fused_tick_) return;  // its frame of ours was fused without it
   leader_frames_[frame.tick][leader] = frame;
   // Leaders' frames of ticks we shall never see: bounded by the newest ones.
-  while (leader_frames_.size() > kMaxCommands) leader_frames_.erase(leader_frames_.begin());
+  while (leader_frames_.size() > kMaxLeaderFrames) leader_frames_.erase(leader_frames_.begin());
   FusePending(false);
 }
 
