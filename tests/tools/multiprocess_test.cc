@@ -102,8 +102,10 @@ std::string Sim(double duration, const std::string& log) {
 // script's own 300 s limit holds.
 #if defined(__SANITIZE_THREAD__)
 constexpr int kUdpmRunSeconds = 12;
+constexpr int kKillRunSeconds = 12;
 #else
 constexpr int kUdpmRunSeconds = 40;
+constexpr int kKillRunSeconds = 30;
 #endif
 
 TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
@@ -169,8 +171,8 @@ TEST(MultiProcess, AKilledFollowerIsNoticedWithinOneAndAHalfSeconds) {
   // stderr), however long the nodes took to come up on this machine; the
   // simulator runs on without it.
   const std::string sim_err = dir + "/sim.err";
-  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(30, log) +
-                             " 2> " + sim_err + " & sim=$!; until grep -q ' robots, ' " + sim_err +
+  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) +
+                             Sim(kKillRunSeconds, log) + " 2> " + sim_err + " & sim=$!; until grep -q ' robots, ' " + sim_err +
                              " || ! kill -0 $sim 2>/dev/null; do sleep 0.1; done; sleep 2; kill -9 $node2; "
                              "wait $sim; status=$?; cat " + sim_err + " >&2; " +
                              WaitForNodes({1, 2, 3}, dir) + "exit $status";
@@ -213,7 +215,7 @@ TEST(MultiProcess, AKilledFollowerIsNoticedWithinOneAndAHalfSeconds) {
   // And goes on safely: R1 and R3 keep moving, nothing touches anything.
   ASSERT_FALSE(run.truth.empty());
   const int64_t last_tick = run.truth.rbegin()->first;
-  EXPECT_EQ(600, last_tick);
+  EXPECT_EQ(kKillRunSeconds * 20, last_tick);
   const auto& end = run.truth.at(last_tick);
   EXPECT_GT(end.at(1).x - run.truth.begin()->second.at(1).x, 3.0);  // R1 drove its path
   EXPECT_LT(std::hypot(end.at(3).x - end.at(1).x, end.at(3).y - end.at(1).y), 2.0);  // R3 still with R1
