@@ -21,7 +21,8 @@
 // config's robot order, x then y then θ per robot, each as
 // (2 · (g() >> 11) · 2⁻⁵³ − 1) · bound: the same seed gives the same starts on
 // every platform. A draw whose footprint comes within kStartClearance of a
-// truck already placed or of an obstacle or object is drawn again (trucks
+// truck already placed or of an obstacle or object (their polygons and the
+// overlap test of report/collision_counter.h) is drawn again (trucks
 // 0.1 m apart bumper to bumper, as in Figs. 16–17, overlap for most offsets
 // of 0.3 m); no clear draw in kStartDraws is a bad argument (exit 2). The drawn starts are printed (unless --quiet) and are the
 // ones the run's SIM.RUN_INFO config_text does not hold (it is the file as
@@ -64,6 +65,7 @@
 #include "omniform/config/scenario_config.h"
 #include "omniform/nodes/robot_node.h"
 #include "omniform/nodes/run_watchers.h"
+#include "omniform/report/collision_counter.h"
 #include "omniform/report/run_log_collector.h"
 #include "omniform/report/run_metrics.h"
 #include "omniform/report/run_series.h"
@@ -129,62 +131,6 @@ std::optional<double> ParseFraction(const std::string& text) {
 
 /// Moves every robot's start within `bounds`, from a generator seeded by `seed`
 /// (see the top of this file).
-using Polygon = std::vector<std::array<double, 2>>;
-
-/// A rectangle centred at (x, y), `length` along θ, as a polygon.
-Polygon Rectangle(double x, double y, double theta, double length, double width) {
-  const double c = std::cos(theta), s = std::sin(theta);
-  Polygon corners;
-  for (const auto& [u, w] : {std::pair{0.5, 0.5}, {-0.5, 0.5}, {-0.5, -0.5}, {0.5, -0.5}}) {
-    corners.push_back({x + c * u * length - s * w * width, y + s * u * length + c * w * width});
-  }
-  return corners;
-}
-
-/// Separating-axis test of two convex polygons, `margin` [m] apart at least.
-bool Overlap(const Polygon& a, const Polygon& b, double margin) {
-  for (const Polygon* shape : {&a, &b}) {
-    for (std::size_t i = 0; i < shape->size(); ++i) {
-      const auto& p = (*shape)[i];
-      const auto& q = (*shape)[(i + 1) % shape->size()];
-      const double nx = q[1] - p[1], ny = p[0] - q[0], norm = std::hypot(nx, ny);
-      if (norm <= 0.0) continue;
-      double min_a = 1e300, max_a = -1e300, min_b = 1e300, max_b = -1e300;
-      for (const auto& v : a) {
-        min_a = std::min(min_a, (v[0] * nx + v[1] * ny) / norm);
-        max_a = std::max(max_a, (v[0] * nx + v[1] * ny) / norm);
-      }
-      for (const auto& v : b) {
-        min_b = std::min(min_b, (v[0] * nx + v[1] * ny) / norm);
-        max_b = std::max(max_b, (v[0] * nx + v[1] * ny) / norm);
-      }
-      if (max_a + margin <= min_b || max_b + margin <= min_a) return false;
-    }
-  }
-  return true;
-}
-
-/// What a start must keep clear of: the obstacles and objects of the world.
-std::vector<Polygon> WorldShapes(const omniform::config::ScenarioConfig& scenario) {
-  using omniform::config::ObstacleType;
-  std::vector<Polygon> shapes;
-  for (const auto& o : scenario.obstacles) {
-    switch (o.type) {
-      case ObstacleType::kBox: shapes.push_back(Rectangle(o.x, o.y, o.theta, o.length, o.width)); break;
-      case ObstacleType::kDisc: shapes.push_back(Rectangle(o.x, o.y, 0.0, 2 * o.radius, 2 * o.radius)); break;
-      case ObstacleType::kPolygon: shapes.push_back(o.vertices); break;
-      case ObstacleType::kWall: {
-        const double dx = o.to[0] - o.from[0], dy = o.to[1] - o.from[1];
-        shapes.push_back(Rectangle((o.from[0] + o.to[0]) / 2, (o.from[1] + o.to[1]) / 2, std::atan2(dy, dx),
-                                   std::hypot(dx, dy), o.thickness));
-        break;
-      }
-    }
-  }
-  for (const auto& o : scenario.objects) shapes.push_back(Rectangle(o.x, o.y, o.theta, o.length, o.width));
-  return shapes;
-}
-
 // A drawn start must leave this much between a truck and anything else: a
 // start in contact (or overlapping, which Box2D resolves by a kick) is no
 // initial condition of Remark 6.
@@ -198,12 +144,34 @@ bool VaryStarts(const StartBounds& bounds, int64_t seed, omniform::config::Scena
     const double unit = static_cast<double>(generator() >> 11) * 0x1.0p-53;  // [0, 1)
     return (2.0 * unit - 1.0) * bound;
   };
-  std::vector<Polygon> placed = WorldShapes(*scenario);
-  const auto footprint = [](const omniform::config::RobotConfig& robot, const omniform::config::Pose2& at) {
-    return Rectangle(at.x, at.y, at.theta, robot.truck.length, robot.truck.width);
+  // What a start must keep clear of, as the report's collision counter sees
+  // it: the obstacles, the movable objects, the trucks already placed. The
+  // candidate's footprint is grown by the clearance on every side.
+  using Polygon = std::vector<omniform::controllers::BodyPoint>;
+  using omniform::report::CollisionCounter;
+  std::vector<Polygon> placed;
+  for (const auto& obstacle : scenario->obstacles) placed.push_back(CollisionCounter::ObstaclePolygon(obstacle));
+  for (const auto& object : scenario->objects) {
+    omniform::config::ObstacleConfig box;
+    box.x = object.x;
+    box.y = object.y;
+    box.theta = object.theta;
+    box.length = object.length;
+    box.width = object.width;
+    placed.push_back(CollisionCounter::ObstaclePolygon(box));
+  }
+  const auto footprint = [](const omniform::config::RobotConfig& robot, const omniform::config::Pose2& at,
+                            double grow) {
+    omniform::config::ObstacleConfig box;
+    box.x = at.x;
+    box.y = at.y;
+    box.theta = at.theta;
+    box.length = robot.truck.length + 2 * grow;
+    box.width = robot.truck.width + 2 * grow;
+    return CollisionCounter::ObstaclePolygon(box);
   };
   for (const auto& robot : scenario->robots) {
-    if (robot.id == 1) placed.push_back(footprint(robot, robot.start));
+    if (robot.id == 1) placed.push_back(footprint(robot, robot.start, 0.0));
   }
   for (auto& robot : scenario->robots) {
     if (robot.id == 1) continue;  // the leader: see the header comment
@@ -214,13 +182,14 @@ bool VaryStarts(const StartBounds& bounds, int64_t seed, omniform::config::Scena
       drawn.x += offset(bounds.x);
       drawn.y += offset(bounds.y);
       drawn.theta += offset(bounds.theta);
-      const Polygon mine = footprint(robot, drawn);
-      clear = std::none_of(placed.begin(), placed.end(),
-                           [&](const Polygon& other) { return Overlap(mine, other, kStartClearance); });
+      const Polygon mine = footprint(robot, drawn, kStartClearance);
+      clear = std::none_of(placed.begin(), placed.end(), [&](const Polygon& other) {
+        return omniform::report::ConvexPolygonsOverlap(mine, other);
+      });
     }
     if (!clear) return false;
     robot.start = drawn;
-    placed.push_back(footprint(robot, drawn));
+    placed.push_back(footprint(robot, drawn, 0.0));
   }
   return true;
 }

@@ -14,8 +14,9 @@
 // formation_sim's, recorded as sweep.json's "corruption"), --frames as given
 // and `--log DIR/runs/seed_S.lcm` with
 // --keep-logs. J children run at once (default: the number of cores). A
-// child that outlives --timeout (default 10 × duration / 20 + 60 s, the
-// nominal real-time factor 20 with a tenfold margin) is killed and counted as
+// child that outlives --timeout (default 10 × duration + 60 s: a run at a
+// tenth of real time — a sanitizer build, a busy machine — is slow, not
+// hung) is killed and counted as
 // failed to run, as is one that exits non-zero, dies of a signal or leaves no
 // metrics. What a child wrote on stderr is kept in DIR/runs/seed_S.stderr.txt
 // when it is not empty.
@@ -71,7 +72,7 @@ const char* kKeys =
     "{out        |       | output directory (default out/sweep/<scenario name>)}"
     "{frames     |       | how R<i>.IMAGE travels in each run: raw or jpeg (formation_sim's default: raw)}"
     "{keep-logs  | false | also record each run's LCM log as runs/seed_<S>.lcm}"
-    "{timeout    |       | wall seconds a run may take before it is killed (default 10 x duration / 20 + 60)}";
+    "{timeout    |       | wall seconds a run may take before it is killed (default 10 x duration + 60)}";
 
 constexpr const char* kProgram = "formation_sweep";
 // Options that take a value, for counting the positional arguments.
@@ -355,7 +356,9 @@ std::optional<int> ParseSettings(int argc, char** argv, Settings* settings) {
     std::fprintf(stderr, "%s\n", e.what());
     return kExitBadInput;
   }
-  settings->timeout = 10.0 * settings->simulated / 20.0 + 60.0;
+  // A run at a tenth of real time (a sanitizer build, a machine busy with
+  // other sweeps) is slow, not hung: only a run slower than that is killed.
+  settings->timeout = 10.0 * settings->simulated + 60.0;
   if (command_line.Has("timeout") &&
       !ParseSeconds("timeout", command_line.Get<std::string>("timeout"), &settings->timeout)) {
     return kExitBadInput;

@@ -127,10 +127,10 @@ void LeaderObserver::FusePending(bool force) {
       std::lock_guard lock(stats_mutex_);
       ++stats_.leader_frames_missing;
     }
-    const omniform_msgs::detections_t frame = own->second;
+    const omniform_msgs::detections_t frame = std::move(own->second);
     pending_own_.erase(own);
     std::map<int, omniform_msgs::detections_t> leaders;
-    if (leaders_in != leader_frames_.end()) leaders = leaders_in->second;
+    if (leaders_in != leader_frames_.end()) leaders = std::move(leaders_in->second);
     leader_frames_.erase(leader_frames_.begin(), leader_frames_.upper_bound(tick));
     fused_tick_ = tick;
     last_frame_utime_ = frame.utime;
