@@ -7,6 +7,7 @@ omniform_library(estimators
   SOURCES
     leader_ekf.cc
     follower_motion_model.cc
+    command_history.cc
     rotation_from_vectors.cc
     team_observations.cc
     triangle_solver.cc

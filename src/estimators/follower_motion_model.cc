@@ -19,4 +19,20 @@ FollowerCommand FollowerMotionModel::Executed(const FollowerCommand& command, do
   return {mean.v, mean.omega};
 }
 
+Eigen::Vector3d FollowerMotionModel::Travel(const CommandPieces& pieces) {
+  Eigen::Vector3d pose(0, 0, 0);
+  for (const auto& [duration, command] : pieces) {
+    const FollowerCommand moved = Executed(command, duration);
+    const double turn = moved.omega * duration;
+    // The chord of the arc, in the body frame at the arc's start.
+    const double half = 0.5 * turn;
+    const double chord = std::abs(half) > 1e-9 ? moved.v * duration * std::sin(half) / half : moved.v * duration;
+    const double heading = pose.z() + half;
+    pose.x() += chord * std::cos(heading);
+    pose.y() += chord * std::sin(heading);
+    pose.z() += turn;
+  }
+  return pose;
+}
+
 }  // namespace omniform::estimators

@@ -21,7 +21,10 @@ constexpr size_t kMaxLeaderFrames = 64;
 
 int64_t Micros(double seconds) { return static_cast<int64_t>(std::llround(seconds * 1e6)); }
 
-double Seconds(int64_t micros) { return static_cast<double>(micros) * 1e-6; }
+LeaderObserverParams Validated(LeaderObserverParams params) {
+  params.Validate();
+  return params;
+}
 
 void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("LeaderObserverParams." + what);
@@ -59,9 +62,9 @@ void LeaderObserverParams::Validate() const {
 
 LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObserverParams params)
     : LiveObject("leader_observer", bus, clock),
-      params_(std::move(params)),
+      params_(Validated(std::move(params))),
+      commands_(Micros(params_.stale_input_age), kMaxCommands),
       liveness_({std::llround(params_.teammate_lost_after * 1e6), /*lost_if_never_heard=*/true}) {
-  params_.Validate();
   estimate_channel_ = messages::RobotChannel(params_.follower, messages::kLeaderEstimate);
   stale_age_us_ = Micros(params_.stale_input_age);
   filters_.assign(params_.leaders.size(), LeaderEkf(params_.ekf));
@@ -157,15 +160,9 @@ void LeaderObserver::OnCommand(const omniform_msgs::command_t& message) {
     ++stats_.invalid_commands;
     return;
   }
-  const TimedCommand timed{message.utime, {message.v, message.omega}};
-  // Usually the newest; a reordered one goes to its place.
-  const auto at = std::upper_bound(commands_.begin(), commands_.end(), timed.utime,
-                                   [](int64_t utime, const TimedCommand& c) { return utime < c.utime; });
-  commands_.insert(at, timed);
-  // Those before the one in force at the filters' time are no longer needed;
-  // the cap bounds the history while no frame comes (vision not started yet).
-  while (commands_.size() > 1 && has_time_ && commands_[1].utime <= filter_utime_) commands_.pop_front();
-  while (commands_.size() > kMaxCommands) commands_.pop_front();
+  commands_.Add(message.utime, {message.v, message.omega});
+  // Those before the one in force at the filters' time are no longer needed.
+  if (has_time_) commands_.ForgetBefore(filter_utime_);
 }
 
 void LeaderObserver::OnDetections(const omniform_msgs::detections_t& frame) {
@@ -207,46 +204,13 @@ void LeaderObserver::OnStallTimer() {
   StepTo(now, last_tick_, nullptr);
 }
 
-FollowerCommand LeaderObserver::CommandAt(int64_t utime) const {
-  const TimedCommand* in_force = nullptr;
-  for (const TimedCommand& c : commands_) {
-    if (c.utime > utime) break;
-    in_force = &c;
-  }
-  if (in_force == nullptr || utime - in_force->utime >= stale_age_us_) return {};
-  return in_force->command;
-}
-
-std::vector<std::pair<double, FollowerCommand>> LeaderObserver::CommandPieces(int64_t from, int64_t to) {
-  // Break points: every command taking effect inside (from, to), and every
-  // command running out (stale) inside it.
-  std::vector<int64_t> breaks{from};
-  for (size_t k = 0; k < commands_.size(); ++k) {
-    const int64_t start = commands_[k].utime;
-    if (start > from && start < to) breaks.push_back(start);
-    const int64_t expiry = start + stale_age_us_;
-    const bool superseded = k + 1 < commands_.size() && commands_[k + 1].utime <= expiry;
-    if (!superseded && expiry > from && expiry < to) breaks.push_back(expiry);
-  }
-  breaks.push_back(to);
-  std::sort(breaks.begin(), breaks.end());
-  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
-  std::vector<std::pair<double, FollowerCommand>> pieces;
-  for (size_t k = 0; k + 1 < breaks.size(); ++k) {
-    pieces.emplace_back(Seconds(breaks[k + 1] - breaks[k]), CommandAt(breaks[k]));
-  }
-  // Commands before the one in force at `to` are no longer needed.
-  while (commands_.size() > 1 && commands_[1].utime <= to) commands_.pop_front();
-  return pieces;
-}
-
 void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* frame,
                             const std::map<int, omniform_msgs::detections_t>* leader_frames) {
   std::vector<std::pair<double, FollowerCommand>> pieces;
   if (has_time_ && utime > filter_utime_) {
-    pieces = CommandPieces(filter_utime_, utime);
+    pieces = commands_.Pieces(filter_utime_, utime);
   } else {
-    pieces.emplace_back(0.0, CommandAt(utime));  // first frame, or at the filters' time
+    pieces.emplace_back(0.0, commands_.At(utime));  // first frame, or at the filters' time
   }
   has_time_ = true;
   filter_utime_ = utime;

@@ -12,9 +12,10 @@ omniform_library(vision HOT
     frame_decoder.cc
     corrupt_frame_detector.cc
     obstacle_detector.cc
+    obstacle_memory.cc
     frame_perception.cc
     color_blob_extractor.cc
     edge_obstacle_detector.cc
     color_calibration.cc
     color_config_editor.cc
-  DEPS omniform::config omniform::agents omniform::messages Eigen3::Eigen ${OpenCV_LIBS})
+  DEPS omniform::config omniform::agents omniform::messages omniform::estimators Eigen3::Eigen ${OpenCV_LIBS})

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "omniform/controllers/config_adapters.h"
+
 namespace omniform::vision {
 
 EdgeObstacleDetector::EdgeObstacleDetector(agents::Bus& bus, agents::Clock& clock,
@@ -15,7 +17,11 @@ EdgeObstacleDetector::EdgeObstacleDetector(agents::Bus& bus, agents::Clock& cloc
       robot_(robot),
       source_(source),
       output_channel_(messages::RobotChannel(robot, messages::kObstacle)),
-      obstacles_(scenario.RobotOrThrow(robot), obstacle_params) {
+      obstacles_(scenario.RobotOrThrow(robot), obstacle_params),
+      commands_(std::llround(scenario.estimators.stale_input_age * 1e6)),
+      motion_(controllers::TruckLimitsFromConfig(scenario.RobotOrThrow(robot).truck)) {
+  Subscribe<omniform_msgs::command_t>(messages::RobotChannel(robot, messages::kCommand),
+                                      [this](const omniform_msgs::command_t& c) { OnCommand(c); });
   if (source == FrameSource::kImage) {
     perception_.emplace(scenario, robot, detector_params, corrupt_params);
     Subscribe<omniform_msgs::frame_t>(
@@ -29,6 +35,12 @@ EdgeObstacleDetector::~EdgeObstacleDetector() { Stop(); }
 void EdgeObstacleDetector::OnFrame(const omniform_msgs::frame_t& frame) {
   // Used only within this handler, so the pixels may stay where they are.
   Handle(*perception_->Perceive(frame, FramePerception::Pixels::kBorrowed, counters_));
+}
+
+void EdgeObstacleDetector::OnCommand(const omniform_msgs::command_t& command) {
+  if (command.robot != robot_ || !std::isfinite(command.v) || !std::isfinite(command.omega)) return;
+  commands_.Add(command.utime, {command.v, command.omega});
+  if (has_frame_time_) commands_.ForgetBefore(last_frame_utime_);
 }
 
 void EdgeObstacleDetector::OfferFrame(std::shared_ptr<const PerceivedFrame> frame) {
@@ -63,6 +75,15 @@ void EdgeObstacleDetector::Handle(const PerceivedFrame& frame) {
     counters_.malformed.fetch_add(1);
     return;
   }
+  // The robot's own motion since the last frame read (none before the first,
+  // or for a frame not newer than it).
+  estimators::CommandPieces pieces;
+  if (has_frame_time_ && frame.utime > last_frame_utime_) pieces = commands_.Pieces(last_frame_utime_, frame.utime);
+  if (!has_frame_time_ || frame.utime > last_frame_utime_) {
+    has_frame_time_ = true;
+    last_frame_utime_ = frame.utime;
+  }
+  reading = memory_.Update(obstacles_, reading, motion_.Travel(pieces));
   omniform_msgs::obstacle_t out{};
   out.utime = frame.utime;
   out.robot = frame.robot;

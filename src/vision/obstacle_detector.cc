@@ -106,6 +106,12 @@ ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const Obstac
   supported_.assign(rays_.size(), 0);
 }
 
+std::optional<ObstacleDetector::RayContact> ObstacleDetector::ContactOf(int ray) const {
+  const auto r = static_cast<std::size_t>(ray);
+  if (r >= ray_distances_.size() || !ray_distances_[r]) return std::nullopt;
+  return contacts_[r];
+}
+
 double ObstacleDetector::FootprintClearance(const Eigen::Vector2d& point) const {
   const double dx = std::max(0.0, std::abs(point.x()) - self_.truck.length / 2);
   const double dy = std::max(0.0, std::abs(point.y()) - self_.truck.width / 2);
@@ -228,7 +234,7 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
       ray_distances_[r] = std::nullopt;
       continue;
     }
-    const Contact& c = contacts_[r];
+    const RayContact& c = contacts_[r];
     hidden_base = hidden_base || c.hidden;
     least_clearance = std::min(least_clearance, FootprintClearance(c.point));
     if (*ray_distances_[r] < nearest) {

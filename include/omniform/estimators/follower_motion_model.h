@@ -17,7 +17,10 @@
 //
 // Units: metres, seconds, radians.
 
+#include <Eigen/Core>
+
 #include "omniform/controllers/truck_limits.h"
+#include "omniform/estimators/command_history.h"
 #include "omniform/estimators/leader_ekf.h"
 
 namespace omniform::estimators {
@@ -31,6 +34,11 @@ class FollowerMotionModel {
   /// modelled speed. A non-finite command is a stop (as the truck takes it);
   /// dt = 0 gives the current speed on the commanded curvature.
   FollowerCommand Executed(const FollowerCommand& command, double dt);
+
+  /// Where the truck got to over `pieces` (each command held for its
+  /// duration, through Executed), in the body frame it started in:
+  /// (x forward, y left, θ) [m, m, rad], each piece an exact arc.
+  Eigen::Vector3d Travel(const CommandPieces& pieces);
 
   double speed() const { return speed_; }  ///< [m/s] modelled v_j now
   void Reset(double speed = 0.0) { speed_ = speed; }

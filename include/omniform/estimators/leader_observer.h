@@ -78,6 +78,7 @@
 #include "omniform/agents/live_object.h"
 #include "omniform/agents/teammate_liveness.h"
 #include "omniform/controllers/truck_limits.h"
+#include "omniform/estimators/command_history.h"
 #include "omniform/estimators/follower_motion_model.h"
 #include "omniform/estimators/leader_ekf.h"
 #include "omniform/messages/messages.h"
@@ -131,11 +132,6 @@ class LeaderObserver final : public agents::LiveObject {
   Stats stats() const;
 
  private:
-  struct TimedCommand {
-    int64_t utime = 0;
-    FollowerCommand command;
-  };
-
   void OnDetections(const omniform_msgs::detections_t& detections);
   void OnLeaderDetections(int leader, const omniform_msgs::detections_t& detections);
   /// Fuses the pending own frames, in order, whose leaders' frames are in
@@ -149,15 +145,12 @@ class LeaderObserver final : public agents::LiveObject {
   /// publishes one message per leader.
   void StepTo(int64_t utime, int64_t tick, const omniform_msgs::detections_t* detections,
               const std::map<int, omniform_msgs::detections_t>* leader_frames = nullptr);
-  /// The command pieces of [from, to]: (duration s, command) in order.
-  std::vector<std::pair<double, FollowerCommand>> CommandPieces(int64_t from, int64_t to);
-  FollowerCommand CommandAt(int64_t utime) const;
   void PublishEstimate(int leader_index, int64_t utime, int64_t tick);
 
   LeaderObserverParams params_;
   std::string estimate_channel_;
   std::vector<LeaderEkf> filters_;          // one per params_.leaders entry
-  std::deque<TimedCommand> commands_;       // by utime; the front is in force at filter_utime_
+  CommandHistory commands_;                 // the front is in force at filter_utime_
   bool has_time_ = false;
   int64_t filter_utime_ = 0;                // time the filters are at, µs
   int64_t last_frame_utime_ = 0;            // utime of the last detections_t taken, µs

@@ -8,6 +8,8 @@
 //         newest frame only, perceived here (FramePerception);
 //         FrameSource::kExtractor: the frames the robot's ColorBlobExtractor
 //         perceived (OfferFrame, in-process), newest only
+//         R<robot>.COMMAND (command_t): the robot's own commands, the
+//         odometry of the obstacle memory
 // @output R<robot>.OBSTACLE (obstacle_t), one per accepted frame
 // @endsystem
 //
@@ -15,7 +17,10 @@
 // no "rejected" flag, and valid = false would say "no obstacle near", the
 // unsafe reading): the consumer keeps its last reading, and the frame is
 // counted. Otherwise the reading of ObstacleDetector, with the frame's
-// utime, robot and tick; the teammates seen in the frame are masked.
+// utime, robot and tick; the teammates seen in the frame are masked, and
+// bases hidden in the blind band round the own body are explained by where
+// they were seen before, moved with the robot's own motion (ObstacleMemory:
+// the truck's executed arcs from its commands between the two frames).
 // With kExtractor the frame is decoded, checked and segmented once, by the
 // extractor, and this agent only walks the floor (counters().decoded and
 // .segmented stay 0); its readings are the same as with kImage when both
@@ -30,9 +35,12 @@
 
 #include "omniform/agents/live_object.h"
 #include "omniform/config/scenario_config.h"
+#include "omniform/estimators/command_history.h"
+#include "omniform/estimators/follower_motion_model.h"
 #include "omniform/messages/messages.h"
 #include "omniform/vision/frame_perception.h"
 #include "omniform/vision/obstacle_detector.h"
+#include "omniform/vision/obstacle_memory.h"
 #include "omniform/vision/teammate_detector.h"
 
 namespace omniform::vision {
@@ -65,6 +73,7 @@ class EdgeObstacleDetector final : public agents::LiveObject {
 
  private:
   void OnFrame(const omniform_msgs::frame_t& frame);
+  void OnCommand(const omniform_msgs::command_t& command);
   void TakeOffered();
   void Handle(const PerceivedFrame& frame);
 
@@ -73,6 +82,11 @@ class EdgeObstacleDetector final : public agents::LiveObject {
   std::string output_channel_;
   std::optional<FramePerception> perception_;  // kImage only
   ObstacleDetector obstacles_;
+  ObstacleMemory memory_;
+  estimators::CommandHistory commands_;
+  estimators::FollowerMotionModel motion_;
+  bool has_frame_time_ = false;
+  int64_t last_frame_utime_ = 0;  // µs, the last frame read
   std::vector<Eigen::Vector2d> teammate_points_;
   FrameCounters counters_;
   std::mutex offered_mutex_;                        // guards offered_

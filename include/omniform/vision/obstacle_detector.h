@@ -125,6 +125,16 @@ class ObstacleDetector {
   const std::vector<std::optional<double>>& RayDistances() const { return ray_distances_; }
   /// [m] where the floor is first seen along azimuth `ray` (the own body's edge).
   double FirstVisibleRange(int ray) const { return rays_.at(static_cast<std::size_t>(ray)).first_visible_range; }
+  /// One ray's obstacle contact in the last Detect.
+  struct RayContact {
+    Eigen::Vector2d point{0, 0};  ///< [m] body frame
+    bool hidden = false;          ///< the base is hidden by the own body: point is on the footprint's boundary
+  };
+  /// Ray `ray`'s contact when RayDistances has one, else nullopt.
+  std::optional<RayContact> ContactOf(int ray) const;
+  int NumRays() const { return params_.num_rays; }
+  /// [m] least distance of `point` (body frame) to the truck's footprint rectangle; 0 inside.
+  double FootprintClearance(const Eigen::Vector2d& point) const;
   const ObstacleDetectorParams& Params() const { return params_; }
 
  private:
@@ -147,8 +157,6 @@ class ObstacleDetector {
     double near = 0.0, far = 0.0;  // [m] ranges of the floor its image covers
   };
 
-  double FootprintClearance(const Eigen::Vector2d& point) const;
-
   config::RobotConfig self_;
   ObstacleDetectorParams params_;
   YuvLutSegmenter floor_;
@@ -156,11 +164,7 @@ class ObstacleDetector {
   std::vector<Sample> samples_;
   std::vector<std::optional<double>> ray_distances_;
   std::vector<TeammateShadow> shadows_;  // of the teammates of the current Detect
-  struct Contact {
-    Eigen::Vector2d point{0, 0};  // [m] body frame
-    bool hidden = false;          // the base is hidden by the own body
-  };
-  std::vector<Contact> contacts_;        // per ray, where ray_distances_ has a value
+  std::vector<RayContact> contacts_;     // per ray, where ray_distances_ has a value
   std::vector<std::uint8_t> supported_;  // per ray: a neighbour has a like contact
 };
 
