@@ -5,21 +5,33 @@ target_compile_options(omniform_cli PRIVATE ${OMNIFORM_WARNINGS})
 target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS} omniform::config)
 
 # formation_bench: one bench/<area>_bench.cc per library area, built in when
-# the area's library exists.
-set(bench_sources formation_bench.cc bench/benchmark.cc bench/bus_bench.cc)
-set(bench_deps omniform::agents omniform_cli)
-foreach(area controllers formation estimators vision sim nodes)
-  # The vision benchmark draws its frames with the simulator's renderer.
-  if(area STREQUAL "vision" AND NOT TARGET omniform_sim)
-    continue()
-  endif()
-  if(TARGET omniform_${area} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/${area}_bench.cc)
-    list(APPEND bench_sources bench/${area}_bench.cc)
-    list(APPEND bench_deps omniform::${area})
-  endif()
-endforeach()
-omniform_tool(formation_bench SOURCES ${bench_sources} DEPS ${bench_deps})
-target_include_directories(formation_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# the area's library exists. It needs the report library: --json goes through
+# its JsonWriter, as every tool's JSON.
+if(TARGET omniform_report)
+  set(bench_sources formation_bench.cc bench/benchmark.cc bench/bus_bench.cc bench/run_environment.cc)
+  set(bench_deps omniform::agents omniform::report omniform_cli)
+  foreach(area controllers formation estimators vision sim nodes)
+    # The vision benchmark draws its frames with the simulator's renderer.
+    if(area STREQUAL "vision" AND NOT TARGET omniform_sim)
+      continue()
+    endif()
+    if(TARGET omniform_${area} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/${area}_bench.cc)
+      list(APPEND bench_sources bench/${area}_bench.cc)
+      list(APPEND bench_deps omniform::${area})
+    endif()
+  endforeach()
+  omniform_tool(formation_bench SOURCES ${bench_sources} DEPS ${bench_deps})
+  target_include_directories(formation_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+  # The commit the results came from (bench/run_environment.h), taken at every build.
+  add_custom_target(formation_bench_git_revision
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/bench/git_revision.h
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/bench/git_revision.cmake
+    BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/bench/git_revision.h
+    COMMENT "git describe for formation_bench"
+    VERBATIM)
+  add_dependencies(formation_bench formation_bench_git_revision)
+endif()
 
 if(TARGET omniform_nodes)
   omniform_tool(formation_node SOURCES formation_node.cc

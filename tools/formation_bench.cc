@@ -3,15 +3,20 @@
 //
 //   formation_bench [--only NAME] [--json FILE]
 //
+// --json FILE: { "commit": str, "machine": { "cores": int, "cpu_model": str },
+//   "benchmarks": [ { "name", "ours_us", "peer_us", "peer", "ratio", "unit" } ] }
+// (bench/run_environment.h says where commit and machine come from).
+//
 // Exit codes: 0 done, 1 a benchmark failed, 2 bad arguments.
-#include <opencv2/core.hpp>
-
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "bench/benchmark.h"
+#include "bench/run_environment.h"
 #include "cli/command_line.h"
+#include "omniform/report/json_writer.h"
 
 namespace {
 
@@ -57,17 +62,28 @@ int main(int argc, char** argv) {
   }
 
   if (!json.empty()) {
-    try {
-      cv::FileStorage out(json, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
-      if (!out.isOpened()) throw std::runtime_error("cannot open for writing");
-      out << "benchmarks" << "[";
-      for (const auto& r : results) {
-        out << "{" << "name" << r.name << "ours_us" << r.ours_us << "peer_us" << r.peer_us << "peer"
-            << r.peer << "ratio" << r.ratio() << "unit" << r.note << "}";
-      }
-      out << "]";
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "formation_bench: --json %s: %s\n", json.c_str(), e.what());
+    const omniform::bench::RunEnvironment environment = omniform::bench::CurrentRunEnvironment();
+    omniform::report::JsonWriter out;
+    out.BeginObject();
+    out.Member("commit", environment.commit);
+    out.Key("machine").BeginObject();
+    out.Member("cores", environment.cores).Member("cpu_model", environment.cpu_model);
+    out.EndObject();
+    out.Key("benchmarks").BeginArray();
+    for (const auto& r : results) {
+      out.BeginObject()
+          .Member("name", r.name)
+          .Member("ours_us", r.ours_us)
+          .Member("peer_us", r.peer_us)
+          .Member("peer", r.peer)
+          .Member("ratio", r.ratio())
+          .Member("unit", r.note)
+          .EndObject();
+    }
+    out.EndArray();
+    out.EndObject();
+    if (!omniform::report::WriteJsonFile(out, json)) {
+      std::fprintf(stderr, "formation_bench: --json %s: cannot be written\n", json.c_str());
       return 2;
     }
   }

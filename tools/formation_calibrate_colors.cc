@@ -8,6 +8,7 @@
 //       --frames A.png[,B.png...] (--mask M.png[,...] | --region X,Y,W,H | --interactive)
 //       (--out FILE | --print) [--add] [--allow-overlap]
 //       [--luma-percentile P] [--chroma-percentile P] [--luma-margin N] [--chroma-margin N]
+//       [--noise-sigmas K] [--preview FILE.png]
 //
 // Frames are image files (PNG, JPG: read as BGR) converted to YUV as the
 // vision library converts a BGR or JPEG camera frame (FrameDecoder::
@@ -20,16 +21,31 @@
 // told apart by their boxes): an overlap stops the tool with exit code 1
 // unless --allow-overlap, which only warns.
 //
+// The margins are at least K σ of the pixel noise measured in the mask, and
+// at least K σ of the config's sensing.pixel_noise on Y, whose interval is
+// also widened by sensing.brightness_variation (ColorCalibrator). What the
+// simulator paints — a collar entry's `yuv` — is kept as it was: a
+// calibration changes what the vision accepts, never the scene. The tool
+// reports how the box in force and the learned one do on the sample frames
+// (the share of the mask's pixels inside, and, for a collar a robot of the
+// config wears, the frames in which a teammate's detector finds that robot),
+// and draws a preview PNG: the first frame, the mask outlined in yellow, the
+// pixels the learned box classifies in magenta.
+//
 // Exit codes: 0 done; 1 the learned box overlaps another colour's, or the
 // edited config did not load back; 2 bad arguments, config, frame or mask.
 #include <opencv2/core.hpp>
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -40,6 +56,9 @@
 #include "omniform/vision/color_calibration.h"
 #include "omniform/vision/color_config_editor.h"
 #include "omniform/vision/frame_decoder.h"
+#include "omniform/vision/frame_perception.h"
+#include "omniform/vision/teammate_detector.h"
+#include "omniform/vision/yuv_lut_segmenter.h"
 
 namespace {
 
@@ -60,7 +79,9 @@ const char* kKeys =
     "{luma-percentile   | 0.5 | per cent of the mask's pixels trimmed from each end of Y, [0, 50)}"
     "{chroma-percentile | 10  | per cent trimmed from each end of U and of V (edge pairs of mixed chroma), [0, 50)}"
     "{luma-margin    | 12    | grey levels added to both ends of Y's interval}"
-    "{chroma-margin  | 4     | grey levels added to both ends of U's and V's}";
+    "{chroma-margin  | 4     | grey levels added to both ends of U's and V's}"
+    "{noise-sigmas   | 3     | margins at least this many sigma of the pixel noise (measured, and the config's on Y)}"
+    "{preview        |       | PNG of the first frame, mask outlined, learned box's pixels highlighted (default with --out: OUT_preview.png)}";
 
 constexpr const char* kTool = "formation_calibrate_colors";
 
@@ -128,6 +149,61 @@ std::vector<std::uint8_t> MaskOf(const cv::Mat& mask_image, const Frame& frame, 
   }
   if (selected == 0) throw BadInput("--mask: " + mask_path + " selects no pixel (all zero)");
   return mask;
+}
+
+// The frames in which a teammate detector with `colors` finds robot
+// `wearer`, seen from `viewer`'s camera; nullopt when it cannot be run
+// (frames of another size than the camera's, a palette it refuses).
+std::optional<int> FramesWithTeammate(const config::ScenarioConfig& scenario, const config::RobotConfig& viewer,
+                                      int wearer, const std::vector<config::ColorConfig>& colors,
+                                      const std::vector<Frame>& frames) {
+  try {
+    vision::TeammateDetector detector(viewer.camera, colors, vision::TeammatesOf(scenario, viewer.id));
+    int found = 0;
+    for (const Frame& frame : frames) {
+      if (frame.bgr.cols != viewer.camera.width || frame.bgr.rows != viewer.camera.height) return std::nullopt;
+      std::vector<vision::Detection> detections;
+      const vision::ImageView view{frame.yuyv.data(), frame.yuyv.size(), frame.bgr.cols, frame.bgr.rows,
+                                   vision::PixelFormat::kYuyv};
+      if (detector.Detect(view, &detections) != vision::ImageStatus::kOk) return std::nullopt;
+      bool seen = false;
+      for (const vision::Detection& d : detections) seen = seen || d.teammate == wearer;
+      found += seen;
+    }
+    return found;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// The first frame, the mask's outline in yellow, the pixels `color`'s box
+// classifies in magenta (half blended, so that the picture stays readable).
+cv::Mat Preview(const Frame& frame, const std::vector<std::uint8_t>& mask, const config::ColorConfig& color) {
+  cv::Mat preview = frame.bgr.clone();
+  const vision::YuvLutSegmenter segmenter({color});
+  std::vector<std::uint8_t> classes(static_cast<std::size_t>(frame.bgr.cols));
+  for (int row = 0; row < frame.bgr.rows; ++row) {
+    segmenter.ClassifyRow(frame.yuyv.data() + 2 * static_cast<std::size_t>(row) * static_cast<std::size_t>(frame.bgr.cols),
+                          frame.bgr.cols, classes.data());
+    for (int x = 0; x < frame.bgr.cols; ++x) {
+      if (classes[static_cast<std::size_t>(x)] == 0) continue;
+      cv::Vec3b& p = preview.at<cv::Vec3b>(row, x);
+      p = cv::Vec3b(static_cast<std::uint8_t>((p[0] + 255) / 2), static_cast<std::uint8_t>(p[1] / 2),
+                    static_cast<std::uint8_t>((p[2] + 255) / 2));
+    }
+  }
+  cv::Mat mask_image(frame.bgr.rows, frame.bgr.cols, CV_8UC1, const_cast<std::uint8_t*>(mask.data()));
+  std::vector<std::vector<cv::Point>> outline;
+  cv::findContours(mask_image.clone(), outline, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::drawContours(preview, outline, -1, cv::Scalar(0, 255, 255), 1);
+  return preview;
+}
+
+std::string PreviewPathFor(const std::string& out_path) {
+  const std::size_t slash = out_path.find_last_of('/');
+  const std::size_t dot = out_path.find_last_of('.');
+  const bool has_extension = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  return (has_extension ? out_path.substr(0, dot) : out_path) + "_preview.png";
 }
 
 std::vector<std::uint8_t> RectangleMask(const cv::Rect& rect, const Frame& frame) {
@@ -204,11 +280,16 @@ int Run(cli::CommandLine& command_line) {
   params.chroma_percentile = command_line.Get<double>("chroma-percentile");
   params.luma_margin = command_line.Get<int>("luma-margin");
   params.chroma_margin = command_line.Get<int>("chroma-margin");
+  params.noise_sigmas = command_line.Get<double>("noise-sigmas");
+  // The noise the config's renderer adds to every frame, whatever the samples show.
+  params.min_luma_noise = std::min(64.0, scenario.sensing.pixel_noise);
+  params.brightness_variation = std::min(0.99, scenario.sensing.brightness_variation);
   std::unique_ptr<vision::ColorCalibrator> calibrator;
   try {
     calibrator = std::make_unique<vision::ColorCalibrator>(params);
   } catch (const std::invalid_argument& e) {
-    throw BadInput(std::string("--luma-percentile, --chroma-percentile, --luma-margin, --chroma-margin: ") + e.what());
+    throw BadInput(std::string("--luma-percentile, --chroma-percentile, --luma-margin, --chroma-margin, --noise-sigmas: ") +
+                   e.what());
   }
 
   const std::vector<std::string> frame_paths = SplitList(command_line.Get<std::string>("frames"));
@@ -224,8 +305,11 @@ int Run(cli::CommandLine& command_line) {
   }
   if (interactive && !HasDisplay()) throw BadInput("--interactive needs a display (DISPLAY is not set); use --mask or --region");
 
+  std::vector<Frame> frames;
+  std::vector<std::uint8_t> first_mask;
   for (std::size_t i = 0; i < frame_paths.size(); ++i) {
-    const Frame frame = ReadFrame(frame_paths[i]);
+    frames.push_back(ReadFrame(frame_paths[i]));
+    const Frame& frame = frames.back();
     std::vector<std::uint8_t> mask;
     if (!mask_paths.empty()) {
       const std::string& mask_path = mask_paths[mask_paths.size() == 1 ? 0 : i];
@@ -248,6 +332,7 @@ int Run(cli::CommandLine& command_line) {
       }
       mask = RectangleMask(rect, frame);
     }
+    if (i == 0) first_mask = mask;
     try {
       calibrator->AddSample(
           {frame.yuyv.data(), frame.yuyv.size(), frame.bgr.cols, frame.bgr.rows, vision::PixelFormat::kYuyv}, mask);
@@ -256,19 +341,85 @@ int Run(cli::CommandLine& command_line) {
     }
   }
 
-  const vision::CalibrationResult result = calibrator->Learn(name);
+  vision::CalibrationResult result = calibrator->Learn(name);
   if (result.status != vision::CalibrationStatus::kOk) {
     throw BadInput("the masks select " + std::to_string(calibrator->MaskPixels()) + " pixels; at least " +
                    std::to_string(params.min_pixels) + " are needed");
   }
+  const config::ColorConfig* previous = nullptr;
+  for (const auto& c : in_force) {
+    if (c.name == name) previous = &c;
+  }
+  const std::array<int, 3> measured = result.color.yuv;
+  // What the simulator paints stays as it was (a new colour gets what was measured).
+  if (previous != nullptr) result.color.yuv = previous->yuv;
   const vision::CalibrationQuality& q = result.quality;
-  std::fprintf(stderr, "%s: %s '%s' from %d frame(s), %lld pixels: %s, paint yuv [%d, %d, %d]\n", kTool,
+  std::fprintf(stderr, "%s: %s '%s' from %d frame(s), %lld pixels: %s (measured median yuv [%d, %d, %d])\n", kTool,
                floor ? "floor colour" : "colour", name.c_str(), calibrator->NumSamples(),
-               static_cast<long long>(q.mask_pixels), Describe(result.color).c_str(), result.color.yuv[0],
-               result.color.yuv[1], result.color.yuv[2]);
+               static_cast<long long>(q.mask_pixels), Describe(result.color).c_str(), measured[0], measured[1],
+               measured[2]);
+  std::fprintf(stderr, "%s: pixel noise in the mask: sigma y %.1f, u %.1f, v %.1f; margins y %d (then x(1 -/+ %.2f) for "
+               "brightness), u %d, v %d\n",
+               kTool, result.noise_sigma[0], result.noise_sigma[1], result.noise_sigma[2], result.margins[0],
+               params.brightness_variation, result.margins[1], result.margins[2]);
+  if (!floor && previous != nullptr) {
+    std::fprintf(stderr, "%s: paint yuv [%d, %d, %d] kept (what the simulator draws; not learned)\n", kTool,
+                 result.color.yuv[0], result.color.yuv[1], result.color.yuv[2]);
+  }
   std::fprintf(stderr, "%s: inside the box: %.2f %% of the colour's pixels, %.3f %% of the others (false positives, %lld px)\n",
                kTool, 100.0 * q.DetectedFraction(), 100.0 * q.FalsePositiveFraction(),
                static_cast<long long>(q.other_inside));
+  // The box in force against the learned one, on the same sample frames.
+  double before_fraction = -1.0;
+  if (previous != nullptr) {
+    before_fraction = calibrator->Evaluate(*previous).DetectedFraction();
+    std::fprintf(stderr, "%s: detection on the sample frames: %.2f %% of the colour's pixels before (the box in force: %s), "
+                 "%.2f %% after\n",
+                 kTool, 100.0 * before_fraction, Describe(*previous).c_str(), 100.0 * q.DetectedFraction());
+  }
+  if (!floor) {
+    const config::RobotConfig* wearer = nullptr;
+    const config::RobotConfig* viewer = nullptr;
+    for (const auto& robot : scenario.robots) {
+      if (robot.color == name && wearer == nullptr) wearer = &robot;
+    }
+    for (const auto& robot : scenario.robots) {
+      if (wearer != nullptr && robot.id != wearer->id && viewer == nullptr) viewer = &robot;
+    }
+    if (wearer != nullptr && viewer != nullptr) {
+      std::vector<config::ColorConfig> after_colors = scenario.colors;
+      bool replaced = false;
+      for (auto& c : after_colors) {
+        if (c.name == name) {
+          c = result.color;
+          replaced = true;
+        }
+      }
+      if (!replaced) after_colors.push_back(result.color);
+      const std::optional<int> before = FramesWithTeammate(scenario, *viewer, wearer->id, scenario.colors, frames);
+      const std::optional<int> after = FramesWithTeammate(scenario, *viewer, wearer->id, after_colors, frames);
+      if (before && after) {
+        std::fprintf(stderr, "%s: robot %d (wearing %s) detected in %d of %zu sample frames before, %d after\n", kTool,
+                     wearer->id, name.c_str(), *before, frames.size(), *after);
+        if (*after < *before) {
+          std::fprintf(stderr, "%s: warning: the learned box finds robot %d in fewer sample frames than the box in force\n",
+                       kTool, wearer->id);
+        }
+      }
+    }
+  }
+  if (before_fraction >= 0.0 && q.DetectedFraction() < before_fraction - 0.01) {
+    std::fprintf(stderr, "%s: warning: the learned box holds fewer of the colour's pixels than the box in force\n", kTool);
+  }
+  std::string preview_path = command_line.Get<std::string>("preview");
+  if (preview_path.empty() && !out_path.empty()) preview_path = PreviewPathFor(out_path);
+  if (!preview_path.empty()) {
+    if (!cv::imwrite(preview_path, Preview(frames.front(), first_mask, result.color))) {
+      throw BadInput("--preview: cannot write " + preview_path);
+    }
+    std::fprintf(stderr, "%s: preview %s (mask outlined in yellow, the learned box's pixels in magenta)\n", kTool,
+                 preview_path.c_str());
+  }
   if (q.DetectedFraction() < 0.99) {
     std::fprintf(stderr, "%s: warning: the box misses %.2f %% of the colour's pixels (a mask wider than the colour?)\n",
                  kTool, 100.0 * (1.0 - q.DetectedFraction()));

@@ -9,9 +9,11 @@
 //                    [--max-ticks N] [--timeout S] [--quiet]
 //
 // Exit codes: 0 every replayed output is bit for bit the logged one, on a
-// complete log; 1 outputs differ, a node did not answer, or the log is
-// unreadable, truncated or corrupt (what could be replayed is reported);
-// 2 bad arguments or config (a missing LOG file among them).
+// complete log — or, on a log whose frames were JPEG-encoded for the log
+// while the robots saw them raw (not comparable bit for bit, DESIGN.md "Logs
+// and replay"), every tick was answered; 1 outputs differ, a node did not
+// answer, or the log is unreadable, truncated or corrupt (what could be
+// replayed is reported); 2 bad arguments or config (a missing LOG file among them).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -37,7 +39,7 @@ const char* kKeys =
     "{robots    |       | robots to re-run, e.g. 2,3 (default all); the others' logged outputs are the inputs}"
     "{json      |       | write the diff summary as JSON to this file}"
     "{max-ticks | 0     | replay at most this many ticks (0: all)}"
-    "{timeout   | 10    | wall seconds to wait for a robot's CMD of a tick before calling it unanswered}"
+    "{timeout   | 10    | wall seconds to wait for a robot's CMD of a tick before calling it unanswered (a robot with 3 unanswered ticks is not waited for again)}"
     "{quiet     | false | no progress line and no per-channel table}";
 
 constexpr const char* kProgram = "formation_replay";

@@ -4,6 +4,7 @@
 //
 //   formation_sim CONFIG [--inproc] [--log FILE] [--duration S] [--seed N]
 //                 [--realtime] [--lcm-url URL] [--quiet] [--wait-nodes S] [--frames raw|jpeg]
+//                 [--log-frames raw|jpeg|none] [--log-channels REGEX]
 //                 [--metrics FILE] [--vary-start X_M,Y_M,THETA_DEG] [--corruption F]
 //
 // --metrics FILE: the run's metrics JSON (report/run_metrics.h, the same as
@@ -78,7 +79,7 @@ const char* kKeys =
     "{@config   |        | scenario YAML (see configs/README.md)}"
     "{inproc    | false  | also run every robot's node in this process over memq://}"
     "{log       |        | record every channel to this LCM log file}"
-    "{log-frames |       | raw (default): the log keeps the camera frames R<i>.IMAGE; none: every channel but those (a log a few MB long, for the report)}"
+    "{log-frames |       | raw (default): the log keeps the camera frames R<i>.IMAGE as they travelled; jpeg: JPEG-encoded at quality 90 by the recorder's thread (about a ninth of raw; replay then perceives the decoded images); none: every channel but those (a log a few MB long, for the report)}"
     "{log-channels |     | only the channels matching this regex (as lcm-logger -c), combined with --log-frames}"
     "{duration  | -1     | simulated seconds (default: the config's run.duration_s)}"
     "{seed      | -1     | seed of every random source (default: the config's run.seed)}"
@@ -326,8 +327,8 @@ int main(int argc, char** argv) {
   }
   const bool jpeg = frames == "jpeg";
   const std::string log_frames = command_line.Has("log-frames") ? command_line.Get<std::string>("log-frames") : "raw";
-  if (log_frames != "raw" && log_frames != "none") {
-    std::fprintf(stderr, "formation_sim: --log-frames %s: expected raw or none\n", log_frames.c_str());
+  if (log_frames != "raw" && log_frames != "jpeg" && log_frames != "none") {
+    std::fprintf(stderr, "formation_sim: --log-frames %s: expected raw, jpeg or none\n", log_frames.c_str());
     return cli::kExitBadInput;
   }
   if ((command_line.Has("log-frames") || command_line.Has("log-channels")) && !command_line.Has("log")) {
@@ -351,9 +352,14 @@ int main(int argc, char** argv) {
     try {
       // --log-frames none: a negative look-ahead on the frame channels (the
       // Bus's and LCM's channel regexes are matched whole).
-      std::string channels = command_line.Has("log-channels") ? command_line.Get<std::string>("log-channels") : ".*";
-      if (log_frames == "none") channels = "(?!R[0-9]+\\.IMAGE$)(" + channels + ")";
-      recorder = std::make_unique<agents::LogRecorder>(*bus, wall_clock, command_line.Get<std::string>("log"), channels);
+      agents::LogRecorderParams params;
+      params.channels = command_line.Has("log-channels") ? command_line.Get<std::string>("log-channels") : ".*";
+      if (log_frames == "none") params.channels = "(?!R[0-9]+\\.IMAGE$)(" + params.channels + ")";
+      // --log-frames jpeg: encoded on the recorder's thread, not the
+      // simulator's (log_recorder.h); frames the bus carries as JPEG already
+      // (--frames jpeg) are written as they are.
+      if (log_frames == "jpeg") params.frames = agents::LogFrames::kJpeg;
+      recorder = std::make_unique<agents::LogRecorder>(*bus, wall_clock, command_line.Get<std::string>("log"), params);
     } catch (const agents::BusError& e) {
       std::fprintf(stderr, "formation_sim: --log: %s\n", e.what());
       return cli::kExitBadInput;
@@ -371,6 +377,13 @@ int main(int argc, char** argv) {
     for (const auto& robot : scenario.robots) ids.push_back(robot.id);
     collector = std::make_unique<report::RunLogCollector>(*bus, wall_clock, ids);
   }
+  // --log-frames jpeg in lockstep: the run waits for the log's encoders when
+  // they fall behind (log_recorder.h), so that no frame is logged raw; in
+  // real time it does not wait (a frame the encoders have no room for is
+  // logged raw).
+  agents::LogRecorder* paced_by =
+      recorder && log_frames == "jpeg" && scenario.run.time_mode == config::TimeMode::kLockstep ? recorder.get()
+                                                                                               : nullptr;
   std::vector<std::unique_ptr<nodes::RobotNode>> robot_nodes;
   std::unique_ptr<sim::OmniRenderer> renderer;
   std::unique_ptr<sim::SimulatorAgent> simulator;
@@ -384,7 +397,8 @@ int main(int argc, char** argv) {
     sim::OmniRenderer* render = renderer.get();
     simulator = std::make_unique<sim::SimulatorAgent>(
         *bus, wall_clock, scenario,
-        [render, jpeg](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
+        [render, jpeg, paced_by](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
+          if (paced_by) paced_by->AwaitEncoderRoom();
           const sim::RenderResult result = render->Render(robot, world, world.steps(), frame);
           if (jpeg) EncodeJpeg(frame);
           return sim::FrameCorruptionCode(result.corruption);
@@ -510,10 +524,21 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(handler_errors),
                  static_cast<unsigned long long>(bus->decode_counters().TotalRejected()));
     if (!lost.empty()) std::fprintf(stderr, "; lost robots: %s", lost.c_str());
+    if (scenario.run.time_mode == config::TimeMode::kRealtime) {
+      // docs/DESIGN.md "Time": real-time steps fall on start + k·period; a step a whole period late gives its lateness up.
+      std::fprintf(stderr, "; realtime: %llu overruns (%.2f s given up), latest step %.1f ms late",
+                   static_cast<unsigned long long>(stats.realtime_overruns), stats.realtime_dropped_lateness_s,
+                   1e3 * stats.realtime_max_lateness_s);
+    }
     if (recorder) {
       std::fprintf(stderr, "; log %s: %llu messages, %llu dropped", recorder->path().c_str(),
                    static_cast<unsigned long long>(recorder->written()),
                    static_cast<unsigned long long>(recorder->dropped()));
+      if (log_frames == "jpeg") {
+        std::fprintf(stderr, ", %llu frames JPEG-encoded (quality %d), %llu logged raw (the encoders behind)",
+                     static_cast<unsigned long long>(recorder->frames_encoded()), agents::kLogJpegQuality,
+                     static_cast<unsigned long long>(recorder->frames_written_raw()));
+      }
     }
     std::fprintf(stderr, "\n");
   }

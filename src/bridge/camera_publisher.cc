@@ -36,6 +36,12 @@ CameraPublisher::CameraPublisher(agents::Bus& bus, agents::Clock& wall_clock, co
     throw std::invalid_argument("camera of robot " + std::to_string(params.robot) + ": " +
                                 Size(params.width, params.height) + " is not an even, positive size");
   }
+  // The config refuses it already (bridge.video.jpeg_quality); params built
+  // in code get the same range, not libjpeg's silent clamp.
+  if (params.video.jpeg_quality < 1 || params.video.jpeg_quality > 100) {
+    throw std::invalid_argument("camera of robot " + std::to_string(params.robot) + ": jpeg_quality " +
+                                std::to_string(params.video.jpeg_quality) + " is not in [1, 100]");
+  }
   const std::string& source = params.video.source;
   std::error_code ignored;
   is_file_ = !IsIndex(source) && std::filesystem::is_regular_file(source, ignored);

@@ -9,4 +9,4 @@ omniform_library(replay
     output_collector.cc
     run_replayer.cc
     replay_summary.cc
-  DEPS omniform::nodes omniform::agents omniform::messages omniform::config ${OpenCV_LIBS})
+  DEPS omniform::nodes omniform::agents omniform::messages omniform::config omniform::report ${OpenCV_LIBS})

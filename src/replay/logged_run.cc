@@ -29,14 +29,14 @@ class Indexer {
     } else if (channel == messages::kSimRunInfoChannel) {
       omniform_msgs::run_info_t info;
       if (!Decode(event, &info)) {
-        ++run_->rejected;
+        Reject(event.channel);
       } else if (!run_->run_info) {
         run_->run_info = std::move(info);
       }
     } else if (channel == messages::kTeamFormationChannel) {
       LoggedFormation formation;
       if (!Decode(event, &formation.message)) {
-        ++run_->rejected;
+        Reject(event.channel);
         return;
       }
       formation.event_index = index;
@@ -46,13 +46,15 @@ class Indexer {
     } else if (channel == messages::kTeamPoseChannel) {
       const int64_t rejected_before = run_->outputs.rejected;
       run_->outputs.Take(channel, event.data.data(), event.data.size());
-      run_->rejected += run_->outputs.rejected - rejected_before;
+      if (run_->outputs.rejected != rejected_before) Reject(channel);
     } else {
       TakeOther(event, index);
     }
   }
 
   void Finish() {
+    run_->frames_lossy = run_->jpeg_frames > 0 && run_->run_info &&
+                         run_->run_info->frame_format != omniform_msgs::frame_t::FORMAT_JPEG;
     for (size_t i = 0; i + 1 < run_->ticks.size(); ++i) run_->ticks[i].closed = true;
     // The formation in force at each follower's frame k: the last one logged
     // that was decided on a frame before k (FollowerController's rule).
@@ -81,7 +83,7 @@ class Indexer {
   void TakeClock(const LogEvent& event) {
     omniform_msgs::sim_clock_t clock;
     if (!Decode(event, &clock)) {
-      ++run_->rejected;
+      Reject(event.channel);
       return;
     }
     LoggedTick tick;
@@ -102,7 +104,7 @@ class Indexer {
     if (suffix == messages::kHeartbeat) {
       omniform_msgs::heartbeat_t beat;
       if (!Decode(event, &beat) || beat.robot != robot) {
-        ++run_->rejected;
+        Reject(event.channel);
         return;
       }
       latest_heartbeats_[robot] = event.data;
@@ -110,10 +112,11 @@ class Indexer {
     }
     if (suffix == messages::kImage) {
       if (!Decode(event, &frame_) || frame_.robot != robot) {
-        ++run_->rejected;
+        Reject(event.channel);
         return;
       }
       robots_.insert(robot);
+      if (frame_.format == omniform_msgs::frame_t::FORMAT_JPEG) ++run_->jpeg_frames;
       LoggedTick* tick = Tick(frame_.tick);
       if (tick == nullptr || frame_.utime != tick->utime) {
         run_->refused_frames[robot].push_back(frame_.tick);
@@ -125,7 +128,7 @@ class Indexer {
     const int64_t rejected_before = run_->outputs.rejected;
     if (!run_->outputs.Take(event.channel, event.data.data(), event.data.size())) return;
     if (run_->outputs.rejected != rejected_before) {
-      ++run_->rejected;
+      Reject(event.channel);
       return;
     }
     // The inputs that complete a follower's frame, and what robot 1's
@@ -146,6 +149,11 @@ class Indexer {
       int64_t& completed_at = completion_[{robot, tick}];
       completed_at = std::max(completed_at, index);
     }
+  }
+
+  void Reject(const std::string& channel) {
+    ++run_->rejected;
+    ++run_->rejected_by_channel[channel];
   }
 
   LoggedTick* Tick(int64_t tick) {

@@ -1,9 +1,9 @@
 #include "omniform/replay/replay_summary.h"
 
-#include <opencv2/core/persistence.hpp>
-
 #include <cstdarg>
 #include <cstdio>
+
+#include "omniform/report/json_writer.h"
 
 namespace omniform::replay {
 
@@ -33,7 +33,28 @@ ReplaySummary Summarize(const LoggedRun& log, const ReplayResult& result, const 
   for (const auto& [robot, ticks] : result.scope.ticks) s.robots.push_back(robot);
   s.channels = diffs;
   s.log_problems = log.problems;
-  if (log.rejected > 0) s.log_problems.push_back(std::to_string(log.rejected) + " messages do not decode");
+  if (log.rejected > 0) {
+    std::string channels;
+    for (const auto& [channel, count] : log.rejected_by_channel) {
+      channels += (channels.empty() ? ": " : ", ") + channel + " " + std::to_string(count);
+    }
+    s.log_problems.push_back(std::to_string(log.rejected) + " messages do not decode" + channels);
+  }
+  for (const auto& [robot, ticks] : result.undecodable_frames) {
+    s.log_problems.push_back(Format("R%d: %zu logged JPEG frames do not decode (the recorder writes decodable ones), "
+                                    "first at tick %lld",
+                                    robot, ticks.size(), static_cast<long long>(ticks.front())));
+  }
+  s.comparable = !log.frames_lossy;
+  for (const auto& [robot, ticks] : result.inputs_missing) {
+    s.notes.push_back(Format("R%d: %zu ticks lack another robot's DETECTIONS in the log: their commands were not "
+                             "waited for, first at tick %lld",
+                             robot, ticks.size(), static_cast<long long>(ticks.front())));
+  }
+  for (const auto& [robot, tick] : result.unresponsive_from) {
+    s.notes.push_back(Format("R%d declared unresponsive after %d unanswered ticks: not waited for from tick %lld on",
+                             robot, kUnansweredBeforeUnresponsive, static_cast<long long>(tick)));
+  }
   for (const auto& [robot, ticks] : log.refused_frames) {
     s.log_problems.push_back(Format("R%d: %zu frames damaged (their tick or time is not the log's), not replayed: "
                                     "first at tick %lld",
@@ -43,7 +64,7 @@ ReplaySummary Summarize(const LoggedRun& log, const ReplayResult& result, const 
   if (result.frames_unreadable > 0) {
     s.log_problems.push_back(std::to_string(result.frames_unreadable) + " frames could not be read back");
   }
-  s.log_complete = log.Complete() && result.frames_unreadable == 0;
+  s.log_complete = log.Complete() && result.frames_unreadable == 0 && result.undecodable_frames.empty();
   s.ticks_replayed = result.ticks_replayed;
   s.first_open_tick = result.first_open_tick;
   s.frames_fed = result.frames_fed;
@@ -85,10 +106,16 @@ std::string FormatSummary(const ReplaySummary& s, bool channels_table) {
     text += Format("the log ends inside tick %lld: replayed up to the tick before\n",
                    static_cast<long long>(s.first_open_tick));
   }
+  for (const std::string& note : s.notes) text += note + "\n";
   for (const std::string& p : s.log_problems) text += "log: " + p + "\n";
   int64_t differing = 0;
   for (const ChannelDiff& d : s.channels) differing += d.differing;
-  if (s.Identical()) {
+  if (!s.comparable) {
+    text += Format("not comparable: frames logged lossy (JPEG) while the robots saw them raw; the replay perceived "
+                   "the decoded JPEG, so %lld of its outputs differ from the live run's, as they may; %s\n",
+                   static_cast<long long>(differing),
+                   s.Passed() ? "every tick was answered" : "the replay did not run through");
+  } else if (s.Identical()) {
     text += s.Passed() ? "identical: every output of every replayed tick is bit for bit the logged one\n"
                        : "identical on what could be replayed, but the log is incomplete\n";
   } else {
@@ -98,43 +125,44 @@ std::string FormatSummary(const ReplaySummary& s, bool channels_table) {
 }
 
 bool WriteSummaryJson(const ReplaySummary& s, const std::string& path) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
-    if (!fs.isOpened()) return false;
-    fs << "log" << s.log << "scenario" << s.scenario << "config" << s.config;
-    fs << "robots" << "[";
-    for (int r : s.robots) fs << r;
-    fs << "]";
-    fs << "ticks_replayed" << static_cast<int>(s.ticks_replayed);
-    fs << "first_open_tick" << static_cast<int>(s.first_open_tick);
-    fs << "frames_fed" << static_cast<int>(s.frames_fed);
-    fs << "wall_s" << s.wall_seconds;
-    fs << "ticks_per_s" << (s.wall_seconds > 0 ? static_cast<double>(s.ticks_replayed) / s.wall_seconds : 0.0);
-    fs << "identical" << static_cast<int>(s.Identical());
-    fs << "log_complete" << static_cast<int>(s.log_complete);
-    fs << "log_problems" << "[";
-    for (const std::string& p : s.log_problems) fs << p;
-    fs << "]";
-    fs << "handler_errors" << static_cast<int>(s.handler_errors);
-    fs << "formations_relayed" << static_cast<int>(s.formations_relayed);
-    fs << "channels" << "[";
-    for (const ChannelDiff& d : s.channels) {
-      fs << "{" << "robot" << d.robot << "channel" << d.channel << "compared" << static_cast<int>(d.compared)
-         << "differing" << static_cast<int>(d.differing) << "first_tick" << static_cast<int>(d.first_tick)
-         << "first_detail" << d.first_detail << "}";
-    }
-    fs << "]";
-    fs << "unanswered" << "[";
-    for (const ReplaySummary::Unanswered& u : s.unanswered) {
-      fs << "{" << "robot" << u.robot << "count" << static_cast<int>(u.count) << "first_tick"
-         << static_cast<int>(u.first_tick) << "}";
-    }
-    fs << "]";
-    fs.release();
-    return true;
-  } catch (const cv::Exception&) {
-    return false;
+  report::JsonWriter json;
+  json.BeginObject();
+  json.Member("log", s.log).Member("scenario", s.scenario).Member("config", s.config);
+  json.Key("robots").BeginArray();
+  for (int r : s.robots) json.Value(r);
+  json.EndArray();
+  json.Member("ticks_replayed", s.ticks_replayed);
+  json.Member("first_open_tick", s.first_open_tick);
+  json.Member("frames_fed", s.frames_fed);
+  json.Member("wall_s", s.wall_seconds);
+  json.Member("ticks_per_s", s.wall_seconds > 0 ? static_cast<double>(s.ticks_replayed) / s.wall_seconds : 0.0);
+  json.Member("identical", s.Identical());
+  json.Member("comparable", s.comparable);
+  json.Member("log_complete", s.log_complete);
+  json.Key("log_problems").BeginArray();
+  for (const std::string& p : s.log_problems) json.Value(p);
+  json.EndArray();
+  json.Member("handler_errors", s.handler_errors);
+  json.Member("formations_relayed", s.formations_relayed);
+  json.Key("channels").BeginArray();
+  for (const ChannelDiff& d : s.channels) {
+    json.BeginObject()
+        .Member("robot", d.robot)
+        .Member("channel", d.channel)
+        .Member("compared", d.compared)
+        .Member("differing", d.differing)
+        .Member("first_tick", d.first_tick)
+        .Member("first_detail", d.first_detail)
+        .EndObject();
   }
+  json.EndArray();
+  json.Key("unanswered").BeginArray();
+  for (const ReplaySummary::Unanswered& u : s.unanswered) {
+    json.BeginObject().Member("robot", u.robot).Member("count", u.count).Member("first_tick", u.first_tick).EndObject();
+  }
+  json.EndArray();
+  json.EndObject();
+  return report::WriteJsonFile(json, path);
 }
 
 }  // namespace omniform::replay

@@ -1,5 +1,8 @@
 #include "omniform/replay/run_replayer.h"
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <memory>
@@ -8,6 +11,7 @@
 
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
+#include "omniform/messages/guarded_decode.h"
 #include "omniform/nodes/robot_node.h"
 #include "omniform/replay/log_event_reader.h"
 #include "output_collector.h"
@@ -16,7 +20,6 @@ namespace omniform::replay {
 
 namespace {
 
-constexpr int kTimeoutsBeforeGivingUp = 3;
 constexpr double kDrainTimeoutS = 10.0;
 constexpr double kHeartbeatRelayS = 0.1;  // well under any run.teammate_lost_after
 
@@ -30,8 +33,29 @@ struct ReplayedRobot {
   std::unique_ptr<OutputCollector> collector;
   std::unique_ptr<nodes::RobotNode> node;
   std::string relayed_shape;  // the formation this robot's controller has (followers)
-  int consecutive_timeouts = 0;
+  int unanswered = 0;         // ticks whose awaited answer did not come in time
 };
+
+/// What the replayer waits for from one robot on one tick (run_replayer.h).
+struct Awaited {
+  ReplayedRobot* robot = nullptr;
+  bool command = true;  // its R<i>.CMD; false: its own R<i>.DETECTIONS (inputs missing)
+};
+
+/// Whether the logged frame `bytes` (R<i>.IMAGE) is a JPEG that does not
+/// decode. The image is decoded at an eighth of its size: libjpeg still
+/// parses every header and the whole entropy-coded stream, at a third of
+/// the cost of the full decode the robot's perception does.
+bool UndecodableJpeg(const std::vector<uint8_t>& bytes, omniform_msgs::frame_t* frame) {
+  if (messages::GuardedDecode(bytes.data(), bytes.size(), frame) != messages::DecodeStatus::kOk) return false;
+  if (frame->format != omniform_msgs::frame_t::FORMAT_JPEG || frame->size <= 0) return false;
+  try {
+    const cv::Mat data(1, static_cast<int>(frame->data.size()), CV_8UC1, frame->data.data());
+    return cv::imdecode(data, cv::IMREAD_REDUCED_GRAYSCALE_8).empty();
+  } catch (const cv::Exception&) {
+    return true;
+  }
+}
 
 std::chrono::nanoseconds Seconds(double s) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(s));
@@ -99,6 +123,7 @@ ReplayResult ReplayRun(const LoggedRun& log, const config::ScenarioConfig& scena
   }
   LogEventReader frames(log.path);
   LogEvent frame;
+  omniform_msgs::frame_t decoded;  // lossy logs: the frame's JPEG checked
   const auto started = SteadyClock::now();
   const int64_t total = static_cast<int64_t>(log.ticks.size());
   for (const LoggedTick& tick : log.ticks) {
@@ -107,7 +132,7 @@ ReplayResult ReplayRun(const LoggedRun& log, const config::ScenarioConfig& scena
       result.first_open_tick = tick.tick;  // the log ends inside this tick: its answers are not all logged
       break;
     }
-    std::vector<ReplayedRobot*> awaited;
+    std::vector<Awaited> awaited;
     for (auto& r : replayed) {
       agents::Bus& bus = *r->bus;
       bus.PublishRaw(messages::kSimClockChannel, tick.clock_bytes.data(), tick.clock_bytes.size());
@@ -139,12 +164,27 @@ ReplayResult ReplayRun(const LoggedRun& log, const config::ScenarioConfig& scena
       bus.PublishRaw(frame.channel, frame.data.data(), frame.data.size());
       ++result.frames_fed;
       result.scope.ticks[r->robot].insert(tick.tick);
-      if (r->consecutive_timeouts < kTimeoutsBeforeGivingUp) awaited.push_back(r.get());
+      // Checked while the robot works on it.
+      if (log.frames_lossy && UndecodableJpeg(frame.data, &decoded)) {
+        result.undecodable_frames[r->robot].push_back(tick.tick);
+      }
+      // Another robot's detections of this tick that the log lacks: the
+      // answer may wait for the next tick's inputs (run_replayer.h).
+      bool inputs_complete = true;
+      for (int other : log.robots) {
+        if (other != r->robot && other <= robot_count && tick.detections_bytes.count(other) == 0) {
+          inputs_complete = false;
+        }
+      }
+      if (!inputs_complete) result.inputs_missing[r->robot].push_back(tick.tick);
+      if (r->unanswered < kUnansweredBeforeUnresponsive) awaited.push_back({r.get(), inputs_complete});
     }
-    // Every fed robot's CMD of this tick, or the timeout.
-    const auto answered = [&](const ReplayedRobot* r) {
-      const auto outputs = store.outputs.robots.find(r->robot);
-      return outputs != store.outputs.robots.end() && outputs->second.commands.count(tick.tick) != 0;
+    // Every awaited answer of this tick, or the timeout.
+    const auto answered = [&](const Awaited& a) {
+      const auto outputs = store.outputs.robots.find(a.robot->robot);
+      if (outputs == store.outputs.robots.end()) return false;
+      return a.command ? outputs->second.commands.count(tick.tick) != 0
+                       : outputs->second.detections.count(tick.tick) != 0;
     };
     {
       // The heartbeats go again every kHeartbeatRelayS while a tick is worked
@@ -159,12 +199,11 @@ ReplayResult ReplayRun(const LoggedRun& log, const config::ScenarioConfig& scena
         for (auto& r : replayed) PublishHeartbeats(*r, tick, robot_count);
         lock.lock();
       }
-      for (ReplayedRobot* r : awaited) {
-        if (answered(r)) {
-          r->consecutive_timeouts = 0;
-        } else {
-          ++r->consecutive_timeouts;
-          result.unanswered[r->robot].push_back(tick.tick);
+      for (const Awaited& a : awaited) {
+        if (answered(a)) continue;
+        result.unanswered[a.robot->robot].push_back(tick.tick);
+        if (++a.robot->unanswered == kUnansweredBeforeUnresponsive) {
+          result.unresponsive_from[a.robot->robot] = tick.tick + 1;
         }
       }
     }

@@ -9,6 +9,7 @@ omniform_library(report
     run_series.cc
     collision_counter.cc
     run_metrics.cc
+    json_writer.cc
     metrics_json.cc
     csv_export.cc
     plot_canvas.cc
@@ -16,6 +17,7 @@ omniform_library(report
     object_path.cc
     frame_image.cc
     video_canvas.cc
+    video_file_writer.cc
     run_video.cc
     run_log_collector.cc
     sweep_results.cc

@@ -1,16 +1,18 @@
-// WriteMetricsJson (run_metrics.h): the contract's JSON through cv::FileStorage.
-#include <opencv2/core/persistence.hpp>
-
+// WriteMetricsJson (run_metrics.h): the contract's JSON through JsonWriter.
 #include <cctype>
+#include <cmath>
 
+#include "omniform/report/json_writer.h"
 #include "omniform/report/run_metrics.h"
 
 namespace omniform::report {
 
 namespace {
 
-// cv::FileStorage takes keys of [A-Za-z0-9_ -] only; any other character of a
-// mode name becomes '_' ("formation/SBC" -> "formation_SBC").
+// Keys of [A-Za-z0-9_ -] only, as the file has always had them (it was
+// written by cv::FileStorage, which allows no other): any other character of a
+// mode name becomes '_' ("formation/SBC" -> "formation_SBC"), so that the
+// keys a sweep flattens them into stay what they were.
 std::string JsonKey(const std::string& name) {
   std::string key = name.empty() ? std::string("unnamed") : name;
   for (char& c : key) {
@@ -21,104 +23,109 @@ std::string JsonKey(const std::string& name) {
 }
 
 template <typename T>
-void WriteIf(cv::FileStorage& fs, const char* key, const std::optional<T>& value) {
-  if (value) fs << key << *value;
+void WriteIf(JsonWriter& json, const char* key, const std::optional<T>& value) {
+  if (value) json.Member(key, *value);
 }
 
-void WriteLocalizerMode(cv::FileStorage& fs, const char* key, const std::optional<LocalizerModeMetrics>& mode) {
+// An optional metric that is not a finite number does not apply (a mean over
+// nothing): omitted as the contract says, never null, which formation_sweep's
+// reader (cv::FileStorage) refuses.
+void WriteIf(JsonWriter& json, const char* key, const std::optional<double>& value) {
+  if (value && std::isfinite(*value)) json.Member(key, *value);
+}
+
+void WriteLocalizerMode(JsonWriter& json, const char* key, const std::optional<LocalizerModeMetrics>& mode) {
   if (!mode) return;
-  fs << key << "{";
-  fs << "time_s" << mode->time_s;
-  WriteIf(fs, "range_error_mean_pct", mode->range_error_mean_pct);
-  fs << "}";
+  json.Key(key).BeginObject();
+  json.Member("time_s", mode->time_s);
+  WriteIf(json, "range_error_mean_pct", mode->range_error_mean_pct);
+  json.EndObject();
 }
 
-void WriteRobot(cv::FileStorage& fs, const RobotMetrics& robot) {
-  fs << "{";
-  fs << "id" << robot.id;
-  WriteIf(fs, "separation_tracking_error_mean_pct", robot.separation_tracking_error_mean_pct);
-  WriteIf(fs, "separation_estimate_error_mean_pct", robot.separation_estimate_error_mean_pct);
-  WriteIf(fs, "bearing_tracking_error_mean_deg", robot.bearing_tracking_error_mean_deg);
-  WriteIf(fs, "separation_tracking_error_nominal_mean_pct", robot.separation_tracking_error_nominal_mean_pct);
-  WriteIf(fs, "bearing_tracking_error_nominal_mean_deg", robot.bearing_tracking_error_nominal_mean_deg);
-  WriteIf(fs, "mode_switches", robot.mode_switches);
+void WriteRobot(JsonWriter& json, const RobotMetrics& robot) {
+  json.BeginObject();
+  json.Member("id", robot.id);
+  WriteIf(json, "separation_tracking_error_mean_pct", robot.separation_tracking_error_mean_pct);
+  WriteIf(json, "separation_estimate_error_mean_pct", robot.separation_estimate_error_mean_pct);
+  WriteIf(json, "bearing_tracking_error_mean_deg", robot.bearing_tracking_error_mean_deg);
+  WriteIf(json, "separation_tracking_error_nominal_mean_pct", robot.separation_tracking_error_nominal_mean_pct);
+  WriteIf(json, "bearing_tracking_error_nominal_mean_deg", robot.bearing_tracking_error_nominal_mean_deg);
+  WriteIf(json, "mode_switches", robot.mode_switches);
   if (!robot.time_in_mode_s.empty()) {
-    fs << "time_in_mode_s" << "{";
-    for (const auto& [mode, seconds] : robot.time_in_mode_s) fs.write(JsonKey(mode), seconds);
-    fs << "}";
+    json.Key("time_in_mode_s").BeginObject();
+    for (const auto& [mode, seconds] : robot.time_in_mode_s) json.Member(JsonKey(mode), seconds);
+    json.EndObject();
   }
-  WriteIf(fs, "formation_held_fraction", robot.formation_held_fraction);
-  WriteIf(fs, "planned_excursion_s", robot.planned_excursion_s);
-  WriteIf(fs, "final_separation_error_pct", robot.final_separation_error_pct);
-  WriteIf(fs, "longest_recovery_s", robot.longest_recovery_s);
-  WriteIf(fs, "fault_recovery_s", robot.fault_recovery_s);
-  if (robot.fault_recovered) fs << "fault_recovered" << (*robot.fault_recovered ? 1 : 0);
-  fs << "}";
+  WriteIf(json, "formation_held_fraction", robot.formation_held_fraction);
+  WriteIf(json, "planned_excursion_s", robot.planned_excursion_s);
+  WriteIf(json, "final_separation_error_pct", robot.final_separation_error_pct);
+  WriteIf(json, "longest_recovery_s", robot.longest_recovery_s);
+  WriteIf(json, "acquisition_s", robot.acquisition_s);
+  WriteIf(json, "reversing_s", robot.reversing_s);
+  WriteIf(json, "fault_recovery_s", robot.fault_recovery_s);
+  WriteIf(json, "fault_recovered", robot.fault_recovered);
+  json.EndObject();
 }
 
 }  // namespace
 
 bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
-    if (!fs.isOpened()) return false;
-    fs << "scenario" << metrics.scenario;
-    fs << "duration_s" << metrics.duration_s;
-    WriteIf(fs, "real_time_factor", metrics.real_time_factor);
-    if (metrics.success) {
-      fs << "success" << (*metrics.success ? 1 : 0);  // cv::FileStorage has no boolean
-      fs << "verdict" << metrics.verdict;
-    }
-    if (metrics.collisions_robot_robot || metrics.collisions_robot_obstacle) {
-      fs << "collisions" << "{";
-      WriteIf(fs, "robot_robot", metrics.collisions_robot_robot);
-      WriteIf(fs, "robot_obstacle", metrics.collisions_robot_obstacle);
-      fs << "}";
-    }
-    if (metrics.frames_rendered || metrics.frames_corrupted || metrics.frames_rejected) {
-      fs << "frames" << "{";
-      WriteIf(fs, "rendered", metrics.frames_rendered);
-      WriteIf(fs, "corrupted", metrics.frames_corrupted);
-      WriteIf(fs, "rejected", metrics.frames_rejected);
-      WriteIf(fs, "rejected_of_corrupted_pct", metrics.frames_rejected_of_corrupted_pct);
-      WriteIf(fs, "clean_rejected_pct", metrics.frames_clean_rejected_pct);
-      fs << "}";
-    }
-    if (!metrics.robots.empty()) {
-      fs << "robots" << "[";
-      for (const RobotMetrics& robot : metrics.robots) WriteRobot(fs, robot);
-      fs << "]";
-    }
-    if (metrics.triangulation || metrics.pairwise) {
-      fs << "localizer" << "{";
-      WriteLocalizerMode(fs, "triangulation", metrics.triangulation);
-      WriteLocalizerMode(fs, "pairwise", metrics.pairwise);
-      fs << "}";
-    }
-    if (!metrics.leader_velocity.empty()) {
-      fs << "leader_velocity" << "[";
-      for (const LeaderVelocityMetrics& entry : metrics.leader_velocity) {
-        fs << "{";
-        fs << "follower" << entry.follower;
-        WriteIf(fs, "v_error_mean_pct", entry.v_error_mean_pct);
-        WriteIf(fs, "omega_error_mean_pct", entry.omega_error_mean_pct);
-        WriteIf(fs, "v_error_nominal_mean_pct", entry.v_error_nominal_mean_pct);
-        WriteIf(fs, "omega_error_nominal_mean_pct", entry.omega_error_nominal_mean_pct);
-        fs << "}";
-      }
-      fs << "]";
-    }
-    if (metrics.object_contact_fraction || metrics.object_path_error_max_m) {
-      fs << "object" << "{";
-      WriteIf(fs, "contact_fraction", metrics.object_contact_fraction);
-      WriteIf(fs, "path_error_max_m", metrics.object_path_error_max_m);
-      fs << "}";
-    }
-    fs.release();
-    return true;
-  } catch (const cv::Exception&) {
-    return false;
+  JsonWriter json;
+  json.BeginObject();
+  json.Member("scenario", metrics.scenario);
+  json.Member("duration_s", metrics.duration_s);
+  WriteIf(json, "real_time_factor", metrics.real_time_factor);
+  if (metrics.success) {
+    json.Member("success", *metrics.success);
+    json.Member("verdict", metrics.verdict);
   }
+  if (metrics.collisions_robot_robot || metrics.collisions_robot_obstacle) {
+    json.Key("collisions").BeginObject();
+    WriteIf(json, "robot_robot", metrics.collisions_robot_robot);
+    WriteIf(json, "robot_obstacle", metrics.collisions_robot_obstacle);
+    json.EndObject();
+  }
+  if (metrics.frames_rendered || metrics.frames_corrupted || metrics.frames_rejected) {
+    json.Key("frames").BeginObject();
+    WriteIf(json, "rendered", metrics.frames_rendered);
+    WriteIf(json, "corrupted", metrics.frames_corrupted);
+    WriteIf(json, "rejected", metrics.frames_rejected);
+    WriteIf(json, "rejected_of_corrupted_pct", metrics.frames_rejected_of_corrupted_pct);
+    WriteIf(json, "clean_rejected_pct", metrics.frames_clean_rejected_pct);
+    json.EndObject();
+  }
+  if (!metrics.robots.empty()) {
+    json.Key("robots").BeginArray();
+    for (const RobotMetrics& robot : metrics.robots) WriteRobot(json, robot);
+    json.EndArray();
+  }
+  if (metrics.triangulation || metrics.pairwise) {
+    json.Key("localizer").BeginObject();
+    WriteLocalizerMode(json, "triangulation", metrics.triangulation);
+    WriteLocalizerMode(json, "pairwise", metrics.pairwise);
+    json.EndObject();
+  }
+  if (!metrics.leader_velocity.empty()) {
+    json.Key("leader_velocity").BeginArray();
+    for (const LeaderVelocityMetrics& entry : metrics.leader_velocity) {
+      json.BeginObject();
+      json.Member("follower", entry.follower);
+      WriteIf(json, "v_error_mean_pct", entry.v_error_mean_pct);
+      WriteIf(json, "omega_error_mean_pct", entry.omega_error_mean_pct);
+      WriteIf(json, "v_error_nominal_mean_pct", entry.v_error_nominal_mean_pct);
+      WriteIf(json, "omega_error_nominal_mean_pct", entry.omega_error_nominal_mean_pct);
+      json.EndObject();
+    }
+    json.EndArray();
+  }
+  if (metrics.object_contact_fraction || metrics.object_path_error_max_m) {
+    json.Key("object").BeginObject();
+    WriteIf(json, "contact_fraction", metrics.object_contact_fraction);
+    WriteIf(json, "path_error_max_m", metrics.object_path_error_max_m);
+    json.EndObject();
+  }
+  json.EndObject();
+  return WriteJsonFile(json, path);
 }
 
 }  // namespace omniform::report

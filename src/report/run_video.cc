@@ -1,19 +1,21 @@
 // WriteRunVideo (run_video.h): the metrics pass's state plus a streaming pass
-// over the log's frames, one MJPG video frame per chosen truth tick.
+// over the log's frames, one MJPG video frame per chosen truth tick, written
+// by VideoFileWriter (FFmpeg).
 #include "omniform/report/run_video.h"
 
 #include <lcm/lcm-cpp.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <vector>
 
 #include "omniform/report/frame_image.h"
 #include "omniform/report/video_canvas.h"
+#include "omniform/report/video_file_writer.h"
 
 namespace omniform::report {
 
@@ -86,9 +88,8 @@ class VideoPass {
     }
     for (const auto& object : log.object_truths) objects_[object.object].push_back(object);
     video_.fps = video.fps > 0 ? video.fps : DefaultFps();
-    writer_.open(video.path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), video_.fps,
-                 canvas_.size());
-    if (!writer_.isOpened()) throw std::runtime_error(video.path + ": cannot be written (an MJPG .avi)");
+    writer_ = std::make_unique<VideoFileWriter>(video.path, video_.fps, canvas_.size());
+    video_.backend = writer_->backend();
   }
 
   void Take(const lcm::LogEvent& event) {
@@ -109,7 +110,7 @@ class VideoPass {
 
   VideoSummary Finish() {
     while (next_ < targets_.size()) Render(next_++);
-    writer_.release();
+    writer_->Release();
     return video_;
   }
 
@@ -172,7 +173,7 @@ class VideoPass {
       if (it != cache_[i].end()) insets[i] = it->second;
       (insets[i].empty() ? video_.insets_without_frame : video_.insets_shown) += 1;
     }
-    writer_.write(canvas_.Draw(state, insets));
+    writer_->Write(canvas_.Draw(state, insets));
     ++video_.frames_written;
     Evict(n);
   }
@@ -212,7 +213,7 @@ class VideoPass {
   std::vector<int> robots_;
   std::vector<int64_t> targets_;
   VideoCanvas canvas_;
-  cv::VideoWriter writer_;
+  std::unique_ptr<VideoFileWriter> writer_;
   VideoSummary video_;
   std::vector<std::vector<int64_t>> needed_;           // [robot index][target] ordinal or -1
   std::vector<std::map<int64_t, size_t>> last_use_;    // [robot index] ordinal → last target needing it

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <set>
 
+#include "omniform/report/json_writer.h"
 #include "omniform/report/plot_canvas.h"
 #include "omniform/report/run_metrics.h"
 
@@ -24,6 +25,8 @@ constexpr SummaryMetric kSummaryMetrics[] = {
     {"final_separation_error_pct", true},
     {"formation_held_fraction", false},
     {"longest_recovery_s", true},
+    {"acquisition_s", true},
+    {"reversing_s", true},
     {"planned_excursion_s", true},
     {"separation_tracking_error_mean_pct", true},
     {"separation_tracking_error_nominal_mean_pct", true},
@@ -38,6 +41,15 @@ constexpr SummaryMetric kSummaryMetrics[] = {
     {"leader_velocity_omega_error_nominal_mean_pct", true},
 };
 constexpr const char* kLeaderVelocityPrefix = "leader_velocity_";
+
+/// cv::FileStorage reads a JSON boolean as the integer 1 or 0: the metrics
+/// contract's booleans are known by their keys.
+bool IsBooleanKey(const std::string& key) {
+  for (const char* boolean : kMetricsBooleanKeys) {
+    if (key == boolean) return true;
+  }
+  return false;
+}
 
 std::string Join(const std::string& prefix, const std::string& name) {
   return prefix.empty() ? name : prefix + "_" + name;
@@ -71,6 +83,7 @@ void Flatten(const cv::FileNode& node, const std::string& prefix, SweepRun* run,
   } else if (node.isInt() || node.isReal()) {
     SweepValue value;
     value.is_integer = node.isInt();
+    value.is_boolean = node.isInt() && IsBooleanKey(node.name());
     value.number = node.isInt() ? static_cast<double>(static_cast<int>(node)) : static_cast<double>(node);
     run->values.emplace_back(prefix, value);
   } else if (node.isString()) {
@@ -198,44 +211,43 @@ bool ReadRunMetrics(const std::string& path, SweepRun* run, std::string* error) 
 }
 
 bool WriteSweepJson(const SweepResults& results, const std::string& path) {
-  try {
-    cv::FileStorage fs(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
-    if (!fs.isOpened()) return false;
-    fs << "scenario" << results.scenario;
-    fs << "config" << results.config;
-    fs << "first_seed" << results.first_seed;
-    if (results.corruption) fs << "corruption" << *results.corruption;
-    fs << "seeds" << "[";
-    for (const SweepRun& run : results.runs) fs << run.seed;
-    fs << "]";
-    fs << "runs_total" << static_cast<int>(results.runs.size());
-    fs << "successes" << results.Successes();
-    fs << "runs_failed_to_run" << results.FailedToRun();
-    fs << "success_fraction" << results.SuccessFraction();
-    fs << "runs" << "[";
-    for (const SweepRun& run : results.runs) {
-      fs << "{";
-      fs << "seed" << run.seed;
-      fs << "ran" << (run.ran ? 1 : 0);
-      fs << "wall_s" << run.wall_s;
-      if (!run.ran) fs << "error" << run.error;
-      for (const auto& [key, value] : run.values) {
-        if (value.is_text) {
-          fs << key << value.text;
-        } else if (value.is_integer) {
-          fs << key << static_cast<int>(value.number);
-        } else {
-          fs << key << value.number;
-        }
+  JsonWriter json;
+  json.BeginObject();
+  json.Member("scenario", results.scenario);
+  json.Member("config", results.config);
+  json.Member("first_seed", results.first_seed);
+  if (results.corruption) json.Member("corruption", *results.corruption);
+  json.Key("seeds").BeginArray();
+  for (const SweepRun& run : results.runs) json.Value(run.seed);
+  json.EndArray();
+  json.Member("runs_total", results.runs.size());
+  json.Member("successes", results.Successes());
+  json.Member("runs_failed_to_run", results.FailedToRun());
+  json.Member("success_fraction", results.SuccessFraction());
+  json.Key("runs").BeginArray();
+  for (const SweepRun& run : results.runs) {
+    json.BeginObject();
+    json.Member("seed", run.seed);
+    json.Member("ran", run.ran);
+    json.Member("wall_s", run.wall_s);
+    if (!run.ran) json.Member("error", run.error);
+    for (const auto& [key, value] : run.values) {
+      json.Key(key);
+      if (value.is_text) {
+        json.Value(value.text);
+      } else if (value.is_boolean) {
+        json.Value(value.number != 0.0);
+      } else if (value.is_integer) {
+        json.Value(static_cast<long long>(value.number));
+      } else {
+        json.Value(value.number);
       }
-      fs << "}";
     }
-    fs << "]";
-    fs.release();
-    return true;
-  } catch (const cv::Exception&) {
-    return false;
+    json.EndObject();
   }
+  json.EndArray();
+  json.EndObject();
+  return WriteJsonFile(json, path);
 }
 
 bool WriteSweepCsv(const SweepResults& results, const std::string& path) {

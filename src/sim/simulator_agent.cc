@@ -1,14 +1,16 @@
 #include "omniform/sim/simulator_agent.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 
 #include "omniform/sim/parallel_for.h"
-#include <cstdio>
 
 namespace omniform::sim {
 
 namespace {
-// How often the lockstep deadline and the real-time period are looked at.
+// How often the lockstep deadline is looked at.
 constexpr int64_t kPollUs = 2000;
 }  // namespace
 
@@ -22,6 +24,7 @@ SimulatorAgent::SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock,
       render_pool_(std::make_unique<ParallelFor>(renderer_ ? options.render_threads : 1)),
       on_finished_(std::move(on_finished)),
       period_us_(std::llround(scenario.run.control_period * 1e6)),
+      pacer_(std::chrono::microseconds(std::max<int64_t>(1, period_us_))),
       answered_(scenario.robots.size(), false),
       consecutive_misses_(scenario.robots.size(), 0),
       latest_(scenario.robots.size()),
@@ -43,7 +46,7 @@ SimulatorAgent::SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock,
           liveness_.Heard(robot, NowMicros(), h.state == omniform_msgs::heartbeat_t::STATE_STOPPING);
         });
   }
-  if (scenario.run.time_mode != config::TimeMode::kFast) {
+  if (scenario.run.time_mode == config::TimeMode::kLockstep) {
     AddTimer(kPollUs, [this] { CheckDeadline(); });
   }
 }
@@ -57,8 +60,37 @@ SimulatorStats SimulatorAgent::stats() const {
 
 void SimulatorAgent::OnStart() {
   started_at_wall_us_ = NowMicros();
+  pacer_.Start(RealtimePacer::Clock::now());
   PublishTick();
   if (scenario_.run.time_mode == config::TimeMode::kFast) Post([this] { Advance(); });
+  if (scenario_.run.time_mode == config::TimeMode::kRealtime) ArmRealtimeStep();
+}
+
+void SimulatorAgent::ArmRealtimeStep() {
+  if (finished_.load()) return;
+  // A one-shot timer at the pacer's deadline, rounded up so that it does not
+  // fire before it (OnRealtimeDeadline re-arms if it does all the same).
+  const auto wait = std::chrono::ceil<std::chrono::microseconds>(pacer_.NextDeadline() - RealtimePacer::Clock::now());
+  realtime_timer_ = AddTimer(period_us_, [this] { OnRealtimeDeadline(); },
+                             NowMicros() + std::max<int64_t>(0, wait.count()));
+}
+
+void SimulatorAgent::OnRealtimeDeadline() {
+  CancelTimer(realtime_timer_);
+  if (finished_.load()) return;
+  const RealtimePacer::Clock::time_point now = RealtimePacer::Clock::now();
+  if (pacer_.Due(now)) {
+    pacer_.Stepped(now);
+    {
+      const PacerStats& paced = pacer_.stats();
+      std::lock_guard lock(stats_mutex_);
+      stats_.realtime_overruns = paced.overruns;
+      stats_.realtime_dropped_lateness_s = std::chrono::duration<double>(paced.dropped_lateness).count();
+      stats_.realtime_max_lateness_s = std::chrono::duration<double>(paced.max_lateness).count();
+    }
+    Advance();
+  }
+  ArmRealtimeStep();
 }
 
 bool SimulatorAgent::FaultActive(config::FaultType type, int robot, double time_s,
@@ -116,10 +148,6 @@ void SimulatorAgent::OnCommand(const omniform_msgs::command_t& message) {
 void SimulatorAgent::CheckDeadline() {
   if (finished_.load()) return;
   const int64_t waited = NowMicros() - published_at_wall_us_;
-  if (scenario_.run.time_mode == config::TimeMode::kRealtime) {
-    if (waited >= period_us_) Advance();
-    return;
-  }
   if (waited < std::llround(scenario_.run.lockstep_deadline * 1e6)) return;
   // Deadline: whoever has not answered keeps its last command for this step,
   // and stops if it missed the previous step too.

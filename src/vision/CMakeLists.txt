@@ -11,6 +11,7 @@ omniform_library(vision HOT
     teammate_detector.cc
     frame_decoder.cc
     corrupt_frame_detector.cc
+    frozen_frame_detector.cc
     obstacle_detector.cc
     obstacle_memory.cc
     frame_perception.cc

@@ -41,6 +41,28 @@ int Median(const std::array<std::int64_t, 256>& histogram, std::int64_t total) {
   return 255;
 }
 
+// σ of a noise from the differences of neighbouring samples (offset by 255):
+// the median absolute deviation of the differences, scaled to a normal
+// law's σ (1.4826) and divided by √2 (a difference carries two samples' noise).
+double NoiseSigma(const std::array<std::int64_t, 511>& differences) {
+  std::int64_t total = 0;
+  for (const std::int64_t n : differences) total += n;
+  if (total == 0) return 0.0;
+  const auto median_of = [total](const auto& count_at, int size) {
+    std::int64_t below = 0;
+    for (int i = 0; i < size; ++i) {
+      below += count_at(i);
+      if (2 * below >= total) return i;
+    }
+    return size - 1;
+  };
+  const int median = median_of([&](int i) { return differences[static_cast<std::size_t>(i)]; }, 511);
+  std::array<std::int64_t, 511> deviations{};
+  for (int i = 0; i < 511; ++i) deviations[static_cast<std::size_t>(std::abs(i - median))] += differences[static_cast<std::size_t>(i)];
+  const int mad = median_of([&](int i) { return deviations[static_cast<std::size_t>(i)]; }, 511);
+  return 1.4826 * mad / std::sqrt(2.0);
+}
+
 bool Intersect(const std::array<int, 2>& a, const std::array<int, 2>& b) { return a[0] <= b[1] && b[0] <= a[1]; }
 
 }  // namespace
@@ -54,6 +76,11 @@ ColorCalibrator::ColorCalibrator(const CalibrationParams& params) : params_(para
   if (params.luma_margin < 0 || params.luma_margin > 255) fail("luma_margin must be in [0, 255]");
   if (params.chroma_margin < 0 || params.chroma_margin > 255) fail("chroma_margin must be in [0, 255]");
   if (params.min_pixels < 1) fail("min_pixels must be >= 1");
+  if (!(params.noise_sigmas >= 0.0 && params.noise_sigmas <= 10.0)) fail("noise_sigmas must be in [0, 10]");
+  if (!(params.min_luma_noise >= 0.0 && params.min_luma_noise <= 64.0)) fail("min_luma_noise must be in [0, 64]");
+  if (!(params.brightness_variation >= 0.0 && params.brightness_variation < 1.0)) {
+    fail("brightness_variation must be in [0, 1)");
+  }
 }
 
 void ColorCalibrator::AddSample(const ImageView& image, const std::vector<std::uint8_t>& mask) {
@@ -84,6 +111,21 @@ void ColorCalibrator::AddSample(const ImageView& image, const std::vector<std::u
     ++histograms_[2][sample.yuyv[pair + 3]];
     ++mask_pixels_;
   }
+  const auto in_mask = [&](std::size_t i) { return mask[i] != 0; };
+  for (int row = 0; row < image.height; ++row) {
+    const std::size_t first = static_cast<std::size_t>(row) * static_cast<std::size_t>(image.width);
+    for (int x = 0; x + 1 < image.width; ++x) {
+      const std::size_t i = first + static_cast<std::size_t>(x);
+      if (!in_mask(i) || !in_mask(i + 1)) continue;
+      ++differences_[0][static_cast<std::size_t>(255 + sample.yuyv[2 * i + 2] - sample.yuyv[2 * i])];
+      // Chroma: pair x/2 and the next one, all four pixels in the mask.
+      if (x % 2 == 1 && x + 2 < image.width && in_mask(i - 1) && in_mask(i + 2)) {
+        const std::size_t pair = 2 * (i - 1);  // byte offset of the pair holding pixel i
+        ++differences_[1][static_cast<std::size_t>(255 + sample.yuyv[pair + 5] - sample.yuyv[pair + 1])];
+        ++differences_[2][static_cast<std::size_t>(255 + sample.yuyv[pair + 7] - sample.yuyv[pair + 3])];
+      }
+    }
+  }
   samples_.push_back(std::move(sample));
 }
 
@@ -91,12 +133,22 @@ CalibrationResult ColorCalibrator::Learn(const std::string& name) const {
   CalibrationResult result;
   if (mask_pixels_ < params_.min_pixels) return result;
   const double percentiles[3] = {params_.luma_percentile, params_.chroma_percentile, params_.chroma_percentile};
-  const int margins[3] = {params_.luma_margin, params_.chroma_margin, params_.chroma_margin};
+  const int fixed_margins[3] = {params_.luma_margin, params_.chroma_margin, params_.chroma_margin};
+  const double noise_floor[3] = {params_.min_luma_noise, 0.0, 0.0};
   std::array<std::array<int, 2>, 3> box{};
   for (std::size_t channel = 0; channel < 3; ++channel) {
+    result.noise_sigma[channel] = NoiseSigma(differences_[channel]);
+    const double sigma = std::max(result.noise_sigma[channel], noise_floor[channel]);
+    const int margin = std::max(fixed_margins[channel], static_cast<int>(std::ceil(params_.noise_sigmas * sigma)));
+    result.margins[channel] = margin;
     const double trim = percentiles[channel] / 100.0 * static_cast<double>(mask_pixels_);
     const std::array<int, 2> range = TrimmedRange(histograms_[channel], trim);
-    box[channel] = {std::max(0, range[0] - margins[channel]), std::min(255, range[1] + margins[channel])};
+    double low = range[0] - margin, high = range[1] + margin;
+    if (channel == 0) {  // the frame's gain scales Y
+      low *= 1.0 - params_.brightness_variation;
+      high *= 1.0 + params_.brightness_variation;
+    }
+    box[channel] = {std::max(0, static_cast<int>(std::floor(low))), std::min(255, static_cast<int>(std::ceil(high)))};
   }
   result.color.name = name;
   result.color.y = box[0];

@@ -67,21 +67,27 @@ FrameCheck CorruptFrameDetector::Check(const ImageView& image) const {
   if (!has_reference_) return check;
   const int luma_max = params_.black_luma_max, chroma_max = params_.black_chroma_max;
   int picture = 0;
+  int longest_run = 0;
   for (const Span& span : spans_) {
     const std::uint8_t* pair = image.data + (static_cast<std::size_t>(span.row) * static_cast<std::size_t>(image.width) +
                                              2 * static_cast<std::size_t>(span.pair_begin)) * 2;
+    int run = 0;  // picture pixels in a row, one after the other, within this span
     for (int p = span.pair_begin; p < span.pair_end; ++p, pair += 4) {
       const int chroma = std::abs(pair[1] - 128) + std::abs(pair[3] - 128);
-      if (chroma > chroma_max) {
-        picture += 2;
-      } else {
-        picture += static_cast<int>(pair[0] > luma_max) + static_cast<int>(pair[2] > luma_max);
-      }
+      const bool first = chroma > chroma_max || pair[0] > luma_max;
+      const bool second = chroma > chroma_max || pair[2] > luma_max;
+      picture += static_cast<int>(first) + static_cast<int>(second);
+      run = first ? run + 1 : 0;
+      longest_run = std::max(longest_run, run);
+      run = second ? run + 1 : 0;
+      longest_run = std::max(longest_run, run);
     }
   }
   check.picture_pixels = picture;
+  check.longest_row_run = longest_run;
   check.band_pixels = band_pixels_;
-  if (static_cast<double>(picture) > params_.max_picture_fraction * static_cast<double>(band_pixels_)) {
+  if (static_cast<double>(picture) > params_.max_picture_fraction * static_cast<double>(band_pixels_) ||
+      (params_.max_row_run_px > 0 && longest_run > params_.max_row_run_px)) {
     check.problem = FrameProblem::kPictureOutsideMirror;
   }
   return check;

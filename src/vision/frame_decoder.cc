@@ -82,6 +82,14 @@ FrameStatus FrameDecoder::Decode(const omniform_msgs::frame_t& frame, ImageView*
       BgrToYuyv(frame.data.data(), width_, height_, buffer_.data());
       break;
     case omniform_msgs::frame_t::FORMAT_JPEG: {
+      // A JPEG whose tail the link lost decodes without an error: libjpeg
+      // fills the missing blocks and only warns. Its end-of-image marker
+      // (FF D9, which entropy-coded data cannot hold: an FF there is
+      // followed by 00 or a restart marker) must close the bytes, trailing
+      // zero padding aside (some MJPEG cameras pad their frames).
+      std::size_t end = frame.data.size();
+      while (end > 0 && frame.data[end - 1] == 0) --end;
+      if (end < 2 || frame.data[end - 2] != 0xFF || frame.data[end - 1] != 0xD9) return FrameStatus::kUndecodable;
       cv::Mat bgr;
       try {
         const cv::Mat bytes(1, static_cast<int>(frame.data.size()), CV_8UC1, const_cast<std::uint8_t*>(frame.data.data()));

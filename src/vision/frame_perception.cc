@@ -81,7 +81,10 @@ std::shared_ptr<const PerceivedFrame> FramePerception::Perceive(const omniform_m
     out->verdict = FrameVerdict::kMalformed;
     return out;
   }
-  if (corrupt_.Check(view).rejected()) {
+  // Every decoded frame is shown to the frozen-frame check, so that it
+  // compares each one with the one just before it.
+  const bool frozen = frozen_.Check(view).frozen();
+  if (frozen || corrupt_.Check(view).rejected()) {
     out->verdict = FrameVerdict::kCorrupt;
     return out;
   }

@@ -99,5 +99,20 @@ TEST(BridgeConfig, OutOfRangeValuesAreRefused) {
   EXPECT_THAT(ErrorOf("bridge:\n  video: {source: 0}\n"), HasSubstr("bridge.video.source"));
 }
 
+// The quality of the frames the bridge sends JPEG-encoded over udpm://:
+// libjpeg's 1..100, an integer; anything else is named with what is expected.
+TEST(BridgeConfig, JpegQualityOutsideOneToHundredIsRefused) {
+  for (const char* value : {"0", "101", "-5", "90.5", "high"}) {
+    const std::string error = ErrorOf(std::string("bridge:\n  video: {jpeg_quality: ") + value + "}\n");
+    EXPECT_THAT(error, HasSubstr("cb.yaml: bridge.video.jpeg_quality: expected an integer in [1, 100]")) << value;
+    EXPECT_THAT(error, HasSubstr("got")) << value;
+  }
+  for (const int value : {1, 100}) {
+    const ScenarioConfig scenario = LoadScenarioConfigFromString(
+        Scenario("bridge:\n  video: {jpeg_quality: " + std::to_string(value) + "}\n"), "cb.yaml");
+    EXPECT_EQ(scenario.bridge.video.jpeg_quality, value);
+  }
+}
+
 }  // namespace
 }  // namespace omniform::config

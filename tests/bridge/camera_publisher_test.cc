@@ -283,6 +283,29 @@ TEST(CameraPublisher, JpegFramesForUdpm) {
   std::filesystem::remove(path);
 }
 
+// Parameters made in code get the config's range for the JPEG quality
+// (bridge.video.jpeg_quality, [1, 100]), not libjpeg's silent clamp.
+TEST(CameraPublisher, AJpegQualityOutsideOneToHundredIsABadArgument) {
+  const cv::Mat image(480, 640, CV_8UC3, cv::Scalar(40, 90, 140));
+  const std::string path = WriteVideo("quality.avi", image, 1);
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  for (const int quality : {0, 101}) {
+    CameraPublisherParams params = Params(path);
+    params.jpeg = true;
+    params.video.jpeg_quality = quality;
+    try {
+      CameraPublisher publisher(bus, clock, params);
+      ADD_FAILURE() << "jpeg_quality " << quality << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("jpeg_quality " + std::to_string(quality) + " is not in [1, 100]"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(CameraPublisher, AnUnreadableSourceIsABadArgument) {
   const std::string path = TempPath("not_a_video.avi");
   { std::ofstream(path) << "not a video"; }

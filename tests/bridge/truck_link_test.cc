@@ -4,6 +4,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -45,8 +47,9 @@ class Reports {
 
 struct Rig {
   // `before_start` subscribes what the test listens to before the bus runs.
+  // `simulated_clock`: the link runs on sim_clock (the test moves it), not the wall clock.
   explicit Rig(double reconnect_period = 1.0, double resend_period = 0.1,
-               const std::function<void(agents::Bus&)>& before_start = {}) {
+               const std::function<void(agents::Bus&)>& before_start = {}, bool simulated_clock = false) {
     TruckLinkParams params;
     params.robot = 2;
     params.serial.device = truck.path();
@@ -54,7 +57,8 @@ struct Rig {
     params.serial.reconnect_period = reconnect_period;
     params.serial.resend_period = resend_period;
     params.watchdog_timeout = 0.25;
-    link = std::make_unique<TruckLink>(bus, clock, params, calibration, reports.sink());
+    agents::Clock& link_clock = simulated_clock ? static_cast<agents::Clock&>(sim_clock) : clock;
+    link = std::make_unique<TruckLink>(bus, link_clock, params, calibration, reports.sink());
     if (before_start) before_start(bus);
     bus.Start();
     link->Start();
@@ -76,6 +80,7 @@ struct Rig {
   FakeTruck truck;
   agents::Bus bus{"memq://"};
   agents::WallClock clock;
+  agents::SimulatedClock sim_clock;
   DriveCalibration calibration{config::DriveCalibrationConfig{}, config::TruckParams{}};
   Reports reports;
   std::unique_ptr<TruckLink> link;
@@ -128,57 +133,65 @@ TEST(TruckLink, CommandsReachTheTruckPerTheCalibration) {
   }
 }
 
+// On a simulated clock (the link's timers and its watchdog read the clock
+// it is given), so that the 0.25 s are the link's own and not the wall time
+// of a loaded machine: the link polls exactly when the test moves the clock.
 TEST(TruckLink, StopsWithinTheWatchdogTimeoutOfTheLastCommand) {
-  // Resending only every 1 s: the stop frame must come from the watchdog
-  // itself, not from a periodic repeat that happens to fall near 250 ms.
-  Rig rig(/*reconnect_period=*/1.0, /*resend_period=*/1.0);
+  // Resending every 0.1 s: the resend at 0.245 s is the positive control —
+  // the poll that must not stop the truck yet ran, and its frame arrived.
+  Rig rig(/*reconnect_period=*/1.0, /*resend_period=*/0.1, {}, /*simulated_clock=*/true);
+  constexpr int64_t kMs = 1000;
+  int64_t now = 1000 * kMs;
+  rig.sim_clock.Advance(now);  // the first poll opens the port
+  ASSERT_TRUE(WaitFor([&] { return rig.link->stats().connected && rig.truck.frame_count() >= 1; }, 30.0));
+  const auto count = [&](int throttle, bool watchdog) {
+    size_t n = 0;
+    for (const ReceivedFrame& f : rig.truck.frames()) {
+      n += f.command.throttle == throttle && ((f.command.flags & kFlagWatchdog) != 0) == watchdog;
+    }
+    return n;
+  };
   // 20 Hz commands for 0.5 s, each with its own speed so that the frame each
   // one produced can be told from the repeats: throttle 10 + 100 · v.
   for (int i = 0; i < 10; ++i) {
     rig.Command(0.2 + 0.01 * i, 0.0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const int throttle = 10 + 20 + i;
+    ASSERT_TRUE(WaitFor([&] { return count(throttle, false) >= 1; }, 30.0)) << "command " << i;
+    if (i < 9) rig.sim_clock.Advance(now += 50 * kMs);
   }
-  const int last_throttle = 10 + 29;  // v = 0.29
-  ASSERT_TRUE(WaitFor([&] { return rig.link->stats().watchdog_stops == 1; }, 5.0));
-  ASSERT_TRUE(WaitFor([&] {
-    for (const ReceivedFrame& f : rig.truck.frames()) {
-      if ((f.command.flags & kFlagWatchdog) != 0) return true;
-    }
-    return false;
-  }));
+  const int last_throttle = 10 + 29;  // v = 0.29, taken at `now`
+  const size_t sent = count(last_throttle, false);
+  // 5 ms short of the timeout: the last command resent, no stop.
+  rig.sim_clock.Advance(now + 245 * kMs);
+  ASSERT_TRUE(WaitFor([&] { return count(last_throttle, false) > sent || count(0, true) > 0; }, 30.0));
+  EXPECT_GT(count(last_throttle, false), sent) << "the resend (positive control)";
+  EXPECT_EQ(rig.link->stats().watchdog_stops, 0u);
+  EXPECT_EQ(count(0, true), 0u) << "stopped before the timeout";
+  // At the timeout: the stop.
+  rig.sim_clock.Advance(now + 250 * kMs);
+  ASSERT_TRUE(WaitFor([&] { return count(0, true) >= 1; }, 30.0));
+  EXPECT_EQ(rig.link->stats().watchdog_stops, 1u);
   const std::vector<ReceivedFrame> frames = rig.truck.frames();
-  const ReceivedFrame* last_command = nullptr;
-  const ReceivedFrame* stop = nullptr;
-  for (const ReceivedFrame& f : frames) {
-    if (last_command == nullptr && f.command.throttle == last_throttle) last_command = &f;
-    if (stop == nullptr && last_command != nullptr && (f.command.flags & kFlagWatchdog) != 0) stop = &f;
-  }
-  ASSERT_NE(last_command, nullptr);
-  ASSERT_NE(stop, nullptr);
-  const double gap = std::chrono::duration<double>(stop->arrived - last_command->arrived).count();
-  // The fake's own arrival stamps: the watchdog counts 0.25 s from the
-  // command's arrival at the bridge, whose frame left at once, and checks
-  // every 5 ms. Both stamps also carry the fake reader thread's wake-up
-  // delay (and the bridge's), which on this shared 2-core machine under
-  // sanitizers at a load average of 15–18 reached 25–70 ms (measured gaps:
-  // 250.4, 252.0 ms idle-ish; 226.9, 321.6 ms loaded); −80/+100 ms allows
-  // for that and still fails a stop that waits for the next resend (1 s
-  // here) or comes a whole timeout late (0.5 s).
-  EXPECT_GE(gap, 0.25 - 0.08);
-  EXPECT_LE(gap, 0.25 + 0.10);
-  std::printf("watchdog stop %.1f ms after the last command's frame\n", gap * 1e3);
+  const auto stop = std::find_if(frames.begin(), frames.end(),
+                                 [](const ReceivedFrame& f) { return (f.command.flags & kFlagWatchdog) != 0; });
+  ASSERT_NE(stop, frames.end());
   EXPECT_EQ(stop->command.throttle, 0);
   EXPECT_EQ(stop->command.steering, 0);
   EXPECT_EQ(stop->command.flags & kFlagStop, kFlagStop);
-  // Nothing but the repeated last command between the two.
-  for (const ReceivedFrame* f = last_command; f < stop; ++f) EXPECT_EQ(f->command.throttle, last_throttle);
+  // Nothing but the last command between it and the stop.
+  const auto last_command = std::find_if(frames.begin(), frames.end(),
+                                         [&](const ReceivedFrame& f) { return f.command.throttle == last_throttle; });
+  for (auto f = last_command; f < stop; ++f) EXPECT_EQ(f->command.throttle, last_throttle);
   EXPECT_EQ(rig.reports.Count("no fresh command on R2.CMD"), 1);
-  // Still stopped a while later; then the next command drives again.
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Still stopped 0.3 s later: the stop resent (the positive control again), no second stop.
+  const size_t frames_before = rig.truck.frame_count();
+  rig.sim_clock.Advance(now + 550 * kMs);
+  ASSERT_TRUE(WaitFor([&] { return rig.truck.frame_count() > frames_before; }, 30.0));
   EXPECT_EQ(rig.truck.frames().back().command.throttle, 0);
   EXPECT_EQ(rig.link->stats().watchdog_stops, 1u);
+  // The next command drives again.
   rig.Command(0.5, 0.0);
-  ASSERT_TRUE(WaitFor([&] { return HasFrame(rig.truck, 60, 0); }));
+  ASSERT_TRUE(WaitFor([&] { return HasFrame(rig.truck, 60, 0); }, 30.0));
   EXPECT_EQ(rig.reports.Count("fresh commands again"), 1);
 }
 

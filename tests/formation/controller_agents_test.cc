@@ -73,40 +73,45 @@ TEST(ControllerAgents, FollowerAnswersEachCompleteFrameOnce) {
     d.utime = tick * 50000;
     bus.Publish("R3.DETECTIONS", d);
   };
-  // Frame 4 with R1's estimate only: incomplete, no command yet.
+  // What must not be answered is checked by what is answered after it: the
+  // commands come from one thread, in order, so when frame 5's command is
+  // the first to arrive, none came for frame 4 (however slow the delivery).
+  // Frame 4 with R1's estimate only: incomplete, no command.
   frame(4);
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 4, 1.0, 2.6));
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_TRUE(commands.messages().empty());
-  // Frame 5 complete: answered, and frame 4 is dropped for good.
+  // Frame 5's estimates complete before its detections: not answered
+  // without its own frame's detections either; frame 4 is dropped for good.
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, 5, 1.0, -2.6));
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 5, 1.0, 2.6));
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_TRUE(commands.messages().empty());  // nor without its own frame's detections
   frame(5);
-  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 1; }));
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() >= 1; }));
   EXPECT_EQ(5, commands.messages()[0].tick);
   EXPECT_EQ(250000, commands.messages()[0].utime);
   ASSERT_TRUE(WaitFor([&] { return !modes.messages().empty(); }));
   EXPECT_EQ("S13S23C", modes.messages().back().mode);
   EXPECT_EQ(1u, three.dropped_frames());
-  // A late estimate of frame 4 is ignored.
+  // A late estimate of frame 4 is ignored: the next command is frame 6's.
   bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, 4, 1.0, -2.6));
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  EXPECT_EQ(1u, commands.messages().size());
+  bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 1, 6, 1.0, 2.6));
+  bus.Publish("R3.LEADER_ESTIMATE", Estimate(3, 2, 6, 1.0, -2.6));
+  frame(6);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() >= 2; }));
+  const auto answered = commands.messages();
+  ASSERT_EQ(2u, answered.size());
+  EXPECT_EQ(5, answered[0].tick);
+  EXPECT_EQ(6, answered[1].tick);
 }
 
-// docs/DESIGN.md "Hybrid modes": an estimate that is only a prediction older than
-// stale_input_age is not used as if it were fresh: the leader counts as lost,
-// the follower goes to the defined mode (autonomous navigation: stop), and
-// comes back when fresh estimates return.
-TEST(ControllerAgents, StaleEstimatesAreNotUsed) {
+// docs/DESIGN.md "Hybrid modes": a prediction is used until the estimator
+// calls the track lost (a run of rejected or gated frames is the loop's
+// normal lot); a LOST estimate is not: the leader counts as lost, the
+// follower goes to the defined mode (autonomous navigation towards where it
+// last put the leader), and comes back when fresh estimates return.
+TEST(ControllerAgents, PredictionsAreUsedLostEstimatesAreNot) {
   const config::ScenarioConfig scenario = Paper();
   agents::Bus bus("memq://");
   agents::WallClock clock;
-  ControllerAgentParams params;
-  params.stale_input_age = 0.25;
-  FollowerController two(bus, clock, scenario, 2, {1}, params);
+  FollowerController two(bus, clock, scenario, 2, {1}, ControllerAgentParams{});
   Collector<omniform_msgs::command_t> commands(bus, clock, "R2.CMD");
   Collector<omniform_msgs::mode_t> modes(bus, clock, "R2.MODE");
   bus.Start();
@@ -126,27 +131,29 @@ TEST(ControllerAgents, StaleEstimatesAreNotUsed) {
   };
   using E = omniform_msgs::leader_estimate_t;
   frame(1, E::STATUS_TRACKING, 0.0);
-  frame(2, E::STATUS_PREDICTING, 0.20);  // younger than the stale age: still used
-  frame(3, E::STATUS_PREDICTING, 0.30);  // stale
-  frame(4, E::STATUS_TRACKING, 0.0);
-  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 4; }));
+  frame(2, E::STATUS_PREDICTING, 0.20);
+  frame(3, E::STATUS_PREDICTING, 0.60);  // six frames without a measurement: still a track
+  frame(4, E::STATUS_LOST, 1.05);
+  frame(5, E::STATUS_TRACKING, 0.0);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 5; }));
   const auto sent = commands.messages();
   EXPECT_GT(sent[1].v, 0.0);
-  // AutonNavig: the stale estimate is not used as a formation leader; the
+  EXPECT_GT(sent[2].v, 0.0);
+  // AutonNavig: the lost estimate is not used as a formation leader; the
   // robot heads for where it last put the leader (dead-reckoned, 1 m off at
   // its standoff: slowly), within the truck's acceleration limit.
   const double max_change = scenario.Robot(2).truck.max_acceleration * scenario.run.control_period;
-  EXPECT_LE(std::abs(sent[2].v - sent[1].v), max_change + 1e-12);
-  EXPECT_LT(sent[2].v, sent[1].v);
-  EXPECT_TRUE(std::isfinite(sent[2].omega));
+  EXPECT_LE(std::abs(sent[3].v - sent[2].v), max_change + 1e-12);
+  EXPECT_LT(sent[3].v, sent[2].v);
+  EXPECT_TRUE(std::isfinite(sent[3].omega));
   ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 3; }));
   const auto changes = modes.messages();
   EXPECT_EQ("SB12C", changes[0].mode);
   EXPECT_EQ(1, changes[0].tick);
   EXPECT_EQ("AutonNavig", changes[1].mode);
-  EXPECT_EQ(3, changes[1].tick);
+  EXPECT_EQ(4, changes[1].tick);
   EXPECT_EQ("SB12C", changes[2].mode);
-  EXPECT_EQ(4, changes[2].tick);
+  EXPECT_EQ(5, changes[2].tick);
 }
 
 // docs/DESIGN.md "Live objects": a leader whose process stops beating is dropped — R3 leaves
@@ -156,8 +163,12 @@ TEST(ControllerAgents, FollowerDropsALeaderWhoseHeartbeatStops) {
   const config::ScenarioConfig scenario = Paper();
   agents::Bus bus("memq://");
   agents::WallClock clock;
+  // The heartbeats' silence is measured on a clock the test moves, so that
+  // "0.5 s of silence" is 0.5 s whatever the machine's load.
+  agents::SimulatedClock liveness_clock;
+  liveness_clock.Advance(1000000);
   ControllerAgentParams params;
-  params.wall_clock = &clock;
+  params.wall_clock = &liveness_clock;
   params.teammate_lost_after = 0.3;
   FollowerController three(bus, clock, scenario, 3, {1, 2}, params);
   Collector<omniform_msgs::mode_t> modes(bus, clock, "R3.MODE");
@@ -190,8 +201,8 @@ TEST(ControllerAgents, FollowerDropsALeaderWhoseHeartbeatStops) {
   ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 1; }));
   EXPECT_EQ("S13S23C", modes.messages()[0].mode);
   // R1 keeps beating, R2 falls silent for 0.5 s (> 0.3 s).
-  for (int i = 0; i < 5; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  for (int i = 1; i <= 5; ++i) {
+    liveness_clock.Advance(1000000 + i * 100000);
     beat(1);
   }
   frame();
@@ -202,10 +213,10 @@ TEST(ControllerAgents, FollowerDropsALeaderWhoseHeartbeatStops) {
   EXPECT_EQ(0u, modes.messages()[1].guard.rfind("leader_lost_to_SBC: ", 0)) << modes.messages()[1].guard;
   EXPECT_EQ(1u, three.leaders_lost());
   // R2 is back; the formation's dwell time passes, and SSC returns.
-  for (int i = 0; i < 30 && modes.messages().size() < 3; ++i) {
+  for (int i = 1; i <= 30 && modes.messages().size() < 3; ++i) {
+    liveness_clock.Advance(1500000 + i * 50000);
     beat(1);
     beat(2);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
     frame();
   }
   ASSERT_EQ(3u, modes.messages().size());

@@ -9,3 +9,11 @@ if(TARGET formation_replay AND TARGET formation_sim)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(formation_replay_test formation_sim formation_replay)
 endif()
+if(TARGET formation_replay AND TARGET formation_sim AND TARGET formation_report)
+  # Runs the built tools on logs it writes (a few seconds each) and damaged copies of them.
+  omniform_test(replay_logs_test SOURCES replay_logs_test.cc DEPS omniform::messages ${OpenCV_LIBS}
+                LABELS threaded TIMEOUT 900)
+  target_compile_definitions(replay_logs_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(replay_logs_test formation_sim formation_replay formation_report)
+endif()

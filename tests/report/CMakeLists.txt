@@ -1,7 +1,7 @@
 omniform_test(report_test
   SOURCES run_log_test.cc run_series_test.cc run_metrics_test.cc collision_counter_test.cc
           csv_export_test.cc report_figures_test.cc object_and_frame_metrics_test.cc run_video_test.cc
-          run_verdict_test.cc fault_metrics_test.cc sweep_results_test.cc
+          run_verdict_test.cc fault_metrics_test.cc sweep_results_test.cc json_writer_test.cc
   DEPS omniform::report)
 target_compile_definitions(report_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET formation_report)

@@ -5,8 +5,13 @@
 #include <gtest/gtest.h>
 #include <opencv2/core/persistence.hpp>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
 
+#include "report/strict_json.h"
 #include "report_test_util.h"
 
 namespace omniform::report {
@@ -112,10 +117,43 @@ TEST(RunMetrics, StraightLeaderHasNoAngularVelocityErrorToReport) {
   EXPECT_FALSE(m.leader_velocity[0].omega_error_mean_pct);
 }
 
+TEST(RunMetrics, JsonIsStrictJsonWithBooleansAndNoNonFiniteNumber) {
+  RunMetrics m = MetricsOf({}, "strict.lcm");
+  m.scenario = "the user's \"circle\"\t\\";
+  m.robots[1].fault_recovery_s = 1.25;
+  m.robots[1].fault_recovered = false;
+  m.robots[1].formation_held_fraction = std::nan("");  // a mean over nothing: does not apply
+  m.real_time_factor = std::numeric_limits<double>::infinity();
+  const std::string path = TempPath("strict.json");
+  ASSERT_TRUE(WriteMetricsJson(m, path));
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  testing::JsonValue json;
+  std::string error;
+  ASSERT_TRUE(testing::ParseStrictJson(text, &json, &error)) << error << "\n" << text;
+  EXPECT_EQ(json.Find("scenario")->text, m.scenario);
+  ASSERT_NE(json.Find("success"), nullptr);
+  EXPECT_EQ(json.Find("success")->type, testing::JsonValue::Type::kBool);
+  EXPECT_EQ(json.Find("success")->boolean, *m.success);
+  EXPECT_EQ(json.Find("real_time_factor"), nullptr);
+  const testing::JsonValue& r2 = json.Find("robots")->items.at(1);
+  ASSERT_NE(r2.Find("fault_recovered"), nullptr);
+  EXPECT_EQ(r2.Find("fault_recovered")->type, testing::JsonValue::Type::kBool);
+  EXPECT_FALSE(r2.Find("fault_recovered")->boolean);
+  EXPECT_EQ(r2.Find("formation_held_fraction"), nullptr);
+  EXPECT_TRUE(r2.Find("id")->IsInteger());
+  EXPECT_TRUE(json.Find("frames")->Find("rendered")->IsInteger());
+  // formation_sweep's reader, cv::FileStorage, reads it all.
+  cv::FileStorage fs(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+  EXPECT_EQ(static_cast<std::string>(fs["scenario"]), m.scenario);
+  EXPECT_EQ(static_cast<int>(fs["robots"][1]["fault_recovered"]), 0);
+  std::filesystem::remove(path);
+}
+
 TEST(RunMetrics, JsonHasTheContractKeysAndOmitsWhatDoesNotApply) {
   RunMetrics m = MetricsOf({}, "json.lcm");
   m.scenario = "circle";
-  m.robots[1].time_in_mode_s["formation/SBC"] = 1.5;  // written as formation_SBC: cv::FileStorage's keys allow no '/'
+  m.robots[1].time_in_mode_s["formation/SBC"] = 1.5;  // written as formation_SBC, as the keys always were
   const std::string json = TempPath("metrics.json");
   ASSERT_TRUE(WriteMetricsJson(m, json));
   cv::FileStorage fs(json, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);

@@ -1,18 +1,28 @@
-// The run's video (run_video.h, video_canvas.h, frame_image.h): written,
-// readable back with cv::VideoCapture, one frame per chosen tick, each inset
+// The run's video (run_video.h, video_canvas.h, frame_image.h,
+// video_file_writer.h): written, every frame's JPEG whole and decoding without
+// a libjpeg warning, readable back with cv::VideoCapture, one frame per chosen tick, each inset
 // showing its robot's logged frame, undecodable frames shown as "no frame"
 // without a crash, and a truncated log giving the video of what it holds.
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
+#include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
 #include <set>
 
 #include "omniform/report/frame_image.h"
 #include "omniform/report/run_video.h"
 #include "omniform/report/video_canvas.h"
+#include "omniform/report/video_file_writer.h"
 #include "report_test_util.h"
 
 namespace omniform::report {
@@ -62,6 +72,145 @@ cv::Vec3d CentreColour(const cv::Mat& image, const cv::Rect& cell) {
   const cv::Rect patch(cell.x + cell.width / 2 - 10, cell.y + cell.height / 2 - 10, 20, 20);
   const cv::Scalar mean = cv::mean(image(patch));
   return {mean[0], mean[1], mean[2]};
+}
+
+/// What every video frame of an MJPG .avi holds: the '##dc' chunks of its
+/// RIFF tree, each a JPEG decoded with cv::imdecode while libjpeg's messages
+/// (it prints its warnings, "Corrupt JPEG data: premature end of data
+/// segment", to stderr) are captured.
+struct AviFrames {
+  int chunks = 0;          ///< video frames in the file
+  int decoded = 0;         ///< of those, decoded by cv::imdecode
+  int whole = 0;           ///< of those, from SOI (FF D8) to EOI (FF D9), padding aside
+  int warned = 0;          ///< of those, with a libjpeg message
+  std::string first_warning;
+};
+
+uint32_t Le32(const std::vector<uint8_t>& bytes, size_t at) {
+  return static_cast<uint32_t>(bytes[at]) | static_cast<uint32_t>(bytes[at + 1]) << 8 |
+         static_cast<uint32_t>(bytes[at + 2]) << 16 | static_cast<uint32_t>(bytes[at + 3]) << 24;
+}
+
+void VideoChunks(const std::vector<uint8_t>& bytes, size_t begin, size_t end, std::vector<std::vector<uint8_t>>* out) {
+  while (begin + 8 <= end) {
+    const std::string id(reinterpret_cast<const char*>(&bytes[begin]), 4);
+    const size_t size = Le32(bytes, begin + 4);
+    const size_t body_end = std::min(end, begin + 8 + size);
+    if (id == "RIFF" || id == "LIST") {
+      VideoChunks(bytes, begin + 12, body_end, out);
+    } else if (id[2] == 'd' && id[3] == 'c' && size > 0) {
+      out->emplace_back(bytes.begin() + static_cast<std::ptrdiff_t>(begin + 8),
+                        bytes.begin() + static_cast<std::ptrdiff_t>(body_end));
+    }
+    begin += 8 + size + (size & 1);
+  }
+}
+
+/// libjpeg's stderr during `decode`.
+template <typename Decode>
+std::string StderrOf(Decode decode) {
+  const std::string path = TempPath("libjpeg_stderr.txt");
+  std::fflush(stderr);
+  const int saved = dup(STDERR_FILENO);
+  const int file = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  dup2(file, STDERR_FILENO);
+  decode();
+  std::fflush(stderr);
+  dup2(saved, STDERR_FILENO);
+  close(saved);
+  close(file);
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(path);
+  return text;
+}
+
+AviFrames CheckAviFrames(const std::string& path, cv::Size size) {
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::vector<uint8_t>> chunks;
+  VideoChunks(bytes, 0, bytes.size(), &chunks);
+  AviFrames frames;
+  frames.chunks = static_cast<int>(chunks.size());
+  for (std::vector<uint8_t>& jpeg : chunks) {
+    while (jpeg.size() > 2 && jpeg.back() == 0) jpeg.pop_back();  // a writer may pad a chunk with zeros
+    const size_t n = jpeg.size();
+    if (n >= 4 && jpeg[0] == 0xff && jpeg[1] == 0xd8 && jpeg[n - 2] == 0xff && jpeg[n - 1] == 0xd9) ++frames.whole;
+    cv::Mat image;
+    const std::string messages = StderrOf([&] { image = cv::imdecode(jpeg, cv::IMREAD_COLOR); });
+    if (!image.empty() && image.size() == size) ++frames.decoded;
+    if (!messages.empty()) {
+      if (frames.warned++ == 0) frames.first_warning = messages;
+    }
+  }
+  return frames;
+}
+
+/// Frames whose JPEG size varies a lot, as a video's do: noise of growing
+/// amplitude, a moving disc, a frame number.
+cv::Mat TestFrame(int k, cv::Size size) {
+  cv::RNG random(static_cast<uint64_t>(k) + 1);
+  cv::Mat noise(size, CV_8UC3);
+  random.fill(noise, cv::RNG::UNIFORM, 0, 1 + 255 * (k % 7) / 6);
+  cv::Mat frame(size, CV_8UC3, cv::Scalar(k % 255, 50, 200));
+  frame = k % 3 == 0 ? noise : frame + noise * 0.3;
+  cv::circle(frame, {k % size.width, size.height / 2}, 10, {0, 0, 255}, cv::FILLED);
+  cv::putText(frame, std::to_string(k), {5, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {255, 255, 255});
+  return frame;
+}
+
+constexpr int kLongVideoFrames = 300;
+const cv::Size kSmallFrame(104, 72);
+
+void WriteTestVideo(const std::function<void(const cv::Mat&)>& write) {
+  for (int k = 0; k < kLongVideoFrames; ++k) write(TestFrame(k, kSmallFrame));
+}
+
+TEST(VideoFileWriter, EveryFrameOfALongVideoDecodesWithoutAWarning) {
+  const std::string path = TempPath("long.avi");
+  {
+    VideoFileWriter writer(path, 20.0, kSmallFrame);
+    EXPECT_EQ(writer.backend(), "FFMPEG");  // this OpenCV has it (the project's Debian packages do)
+    WriteTestVideo([&writer](const cv::Mat& frame) { writer.Write(frame); });
+  }
+  const AviFrames frames = CheckAviFrames(path, kSmallFrame);
+  EXPECT_EQ(frames.chunks, kLongVideoFrames);
+  EXPECT_EQ(frames.decoded, kLongVideoFrames);
+  EXPECT_EQ(frames.whole, kLongVideoFrames);
+  EXPECT_EQ(frames.warned, 0) << frames.first_warning;
+  EXPECT_EQ(ReadVideo(path).size(), static_cast<size_t>(kLongVideoFrames));
+  std::filesystem::remove(path);
+}
+
+TEST(VideoFileWriter, TheCheckSeesTheBuiltInWritersDamagedFrames) {
+  // The same frames through OpenCV's built-in MJPEG writer, which formation_report
+  // used before: before OpenCV 4.9 some of them come out truncated, and the
+  // check above sees it, so its passing means something.
+  if (CV_VERSION_MAJOR > 4 || (CV_VERSION_MAJOR == 4 && CV_VERSION_MINOR >= 9)) {
+    GTEST_SKIP() << "OpenCV " CV_VERSION "'s built-in MJPEG writer has the fix";
+  }
+  const std::string path = TempPath("long_builtin.avi");
+  {
+    cv::VideoWriter writer(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 20.0, kSmallFrame);
+    ASSERT_TRUE(writer.isOpened());
+    WriteTestVideo([&writer](const cv::Mat& frame) { writer.write(frame); });
+  }
+  const AviFrames frames = CheckAviFrames(path, kSmallFrame);
+  EXPECT_EQ(frames.chunks, kLongVideoFrames);
+  EXPECT_GT(frames.warned, 0);
+  EXPECT_THAT(frames.first_warning, ::testing::HasSubstr("premature end of data segment"));
+  std::filesystem::remove(path);
+}
+
+TEST(VideoFileWriter, WithoutFfmpegTheBuiltInWriterIsUsedWithANote) {
+  const VideoBackendChoice with = ChooseVideoBackend({cv::CAP_GSTREAMER, cv::CAP_FFMPEG, cv::CAP_OPENCV_MJPEG});
+  EXPECT_EQ(with.api, cv::CAP_FFMPEG);
+  EXPECT_TRUE(with.note.empty());
+  const VideoBackendChoice without = ChooseVideoBackend({cv::CAP_GSTREAMER, cv::CAP_OPENCV_MJPEG});
+  EXPECT_EQ(without.api, cv::CAP_OPENCV_MJPEG);
+  EXPECT_THAT(without.note, ::testing::HasSubstr("no FFmpeg video writer"));
+  EXPECT_THAT(without.note, ::testing::HasSubstr("may not decode"));
+  EXPECT_EQ(ChooseVideoBackend(cv::videoio_registry::getWriterBackends()).api, cv::CAP_FFMPEG);
 }
 
 TEST(FrameToBgr, DecodesYuyvBgrAndJpegAndRefusesWhatDoesNotFit) {
@@ -117,6 +266,28 @@ TEST(RunVideo, OneFramePerChosenTickOfTheCanvasSizeReadableBack) {
   const std::vector<cv::Mat> frames = ReadVideo(run.video);
   ASSERT_EQ(frames.size(), 14u);
   EXPECT_EQ(frames[0].size(), cv::Size(520, 360));  // (720 + 320) × 720, halved
+  std::filesystem::remove(run.video);
+}
+
+TEST(RunVideo, EveryFrameOfALongRunsVideoDecodesWithoutAWarning) {
+  // 15 s of ticks (300 video frames) of two robots with camera frames, on a
+  // small canvas: the product's whole path, log to file.
+  testing::LineRunSpec spec;
+  spec.duration = 15.0;
+  spec.robots = 2;
+  spec.frames = {LineFrames::kYuyv, LineFrames::kYuyv};
+  VideoOptions options;
+  options.scale = 0.25;
+  const VideoRun run = MakeVideo(spec, "long_run", options);
+  EXPECT_EQ(run.summary.frames_written, 300);
+  EXPECT_EQ(run.summary.backend, "FFMPEG");
+  const cv::Size size(260, 180);  // (720 + 320) × 720 px, a quarter
+  const AviFrames frames = CheckAviFrames(run.video, size);
+  EXPECT_EQ(frames.chunks, 300);
+  EXPECT_EQ(frames.decoded, 300);
+  EXPECT_EQ(frames.whole, 300);
+  EXPECT_EQ(frames.warned, 0) << frames.first_warning;
+  EXPECT_EQ(ReadVideo(run.video).size(), 300u);
   std::filesystem::remove(run.video);
 }
 

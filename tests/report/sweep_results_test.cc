@@ -7,11 +7,14 @@
 #include <opencv2/core/persistence.hpp>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <regex>
 #include <string>
 
 #include "omniform/report/run_metrics.h"
 #include "omniform/report/sweep_results.h"
+#include "report/strict_json.h"
 #include "report_test_util.h"
 
 namespace omniform::report {
@@ -109,6 +112,41 @@ TEST(SweepResults, SweepJsonKeepsEveryKeyAndTheCorruption) {
   EXPECT_EQ(static_cast<int>(run["R2_fault_recovered"]), 0);
   fs.release();
   std::filesystem::remove(path);
+}
+
+TEST(SweepResults, SweepJsonIsStrictJsonWithBooleans) {
+  SweepResults results = TwoRuns();
+  results.runs[2].error = "formation_sim can't start: \"x\"\n\x01";
+  const std::string path = TempPath("strict_sweep.json");
+  ASSERT_TRUE(WriteSweepJson(results, path));
+  std::ifstream in(path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  testing::JsonValue json;
+  std::string error;
+  ASSERT_TRUE(testing::ParseStrictJson(text, &json, &error)) << error << "\n" << text;
+  using Type = testing::JsonValue::Type;
+  const auto& runs = json.Find("runs")->items;
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].Find("ran")->type, Type::kBool);
+  EXPECT_TRUE(runs[0].Find("ran")->boolean);
+  EXPECT_FALSE(runs[2].Find("ran")->boolean);
+  EXPECT_EQ(runs[2].Find("error")->text, results.runs[2].error);
+  EXPECT_EQ(runs[0].Find("success")->type, Type::kBool);
+  EXPECT_TRUE(runs[0].Find("success")->boolean);  // seed 7 is back in formation
+  EXPECT_EQ(runs[1].Find("R2_fault_recovered")->type, Type::kBool);
+  EXPECT_FALSE(runs[1].Find("R2_fault_recovered")->boolean);
+  EXPECT_TRUE(runs[0].Find("R2_mode_switches") == nullptr || runs[0].Find("R2_mode_switches")->IsInteger());
+  EXPECT_TRUE(json.Find("runs_total")->IsInteger());
+  EXPECT_EQ(json.Find("runs_total")->number, 3.0);
+  std::filesystem::remove(path);
+  // sweep.csv keeps a boolean a number: 1 or 0.
+  const std::string csv_path = TempPath("strict_sweep.csv");
+  ASSERT_TRUE(WriteSweepCsv(results, csv_path));
+  std::ifstream csv(csv_path);
+  std::string header, first;
+  ASSERT_TRUE(std::getline(csv, header) && std::getline(csv, first));
+  EXPECT_THAT(first, ::testing::StartsWith("7,1,"));
+  std::filesystem::remove(csv_path);
 }
 
 }  // namespace

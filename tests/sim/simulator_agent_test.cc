@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstddef>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 #include <map>
 #include <mutex>
@@ -276,6 +277,64 @@ TEST(SimulatorAgent, FramesRenderedInParallelAreTheSerialOnesToTheByte) {
   for (const auto& [key, data] : frames[0]) {
     ASSERT_EQ(1u, frames[1].count(key)) << "robot " << key.first << " tick " << key.second;
     EXPECT_TRUE(data == frames[1].at(key)) << "robot " << key.first << " tick " << key.second;
+  }
+}
+
+// Real-time mode keeps pace with the wall clock over a run: 3 s simulated,
+// each step's frame taking 12 ms to draw (a quarter of the period, as the
+// renderer's frames do on the target machine), in 3 s of wall time ± 1 %.
+// Scheduling each step a period after the previous one was published would
+// take 3 s · 62/50 (ratio 1.24). A machine too loaded to keep up shows as
+// overruns, each giving up its lateness once (RealtimePacer): the wall time
+// less what they gave up must still be the simulated time; the plain ratio
+// is judged only when there were none (and the overruns are reported).
+TEST(SimulatorAgent, RealtimeKeepsPaceWithTheWallClock) {
+  const config::ScenarioConfig scenario = Scenario(1, config::TimeMode::kRealtime, 3.0);
+  const FrameRenderer slow_renderer = [](int, const SimWorld&, omniform_msgs::frame_t* frame) -> int8_t {
+    std::this_thread::sleep_for(std::chrono::milliseconds(12));
+    frame->width = 2;
+    frame->height = 1;
+    frame->size = 4;
+    frame->data.assign(4, 128);
+    return omniform_msgs::pose_truth_t::FRAME_CLEAN;
+  };
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  FakeNode node(bus, clock, 1, 0.4);
+  std::atomic<bool> done{false};
+  std::atomic<int64_t> finished_ns{0};
+  SimulatorAgent simulator(bus, clock, scenario, slow_renderer, [&] {
+    finished_ns = std::chrono::steady_clock::now().time_since_epoch().count();
+    done = true;
+  });
+  bus.Start();
+  node.Start();
+  const auto started = std::chrono::steady_clock::now();
+  simulator.Start();
+  ASSERT_TRUE(WaitFor([&] { return done.load(); }, 60));
+  simulator.Stop();
+  node.Stop();
+  bus.Stop();
+  const SimulatorStats stats = simulator.stats();
+  ASSERT_EQ(60, stats.ticks);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::time_point(std::chrono::steady_clock::duration(
+                                        finished_ns.load())) - started).count();
+  const double simulated_s = static_cast<double>(stats.ticks) * scenario.run.control_period;
+  const double ratio = wall_s / simulated_s;
+  std::printf("[ figures  ] realtime: %.3f s wall for %.3f s simulated (ratio %.4f), %llu overruns giving up %.3f s, "
+              "latest step %.1f ms late\n",
+              wall_s, simulated_s, ratio, static_cast<unsigned long long>(stats.realtime_overruns),
+              stats.realtime_dropped_lateness_s, 1e3 * stats.realtime_max_lateness_s);
+  EXPECT_NEAR((wall_s - stats.realtime_dropped_lateness_s) / simulated_s, 1.0, 0.01)
+      << stats.realtime_overruns << " overruns gave up " << stats.realtime_dropped_lateness_s << " s";
+  if (stats.realtime_overruns == 0) {
+    EXPECT_NEAR(ratio, 1.0, 0.01) << "wall / simulated";
+  } else {
+    // The machine could not keep up: the ratio is the load's, not the pacing's
+    // (which the assertion above still checks).
+    std::printf("[ figures  ] realtime: %llu steps a whole period late (an overloaded machine): ratio %.4f not judged\n",
+                static_cast<unsigned long long>(stats.realtime_overruns), ratio);
   }
 }
 

@@ -58,3 +58,11 @@ if(TARGET formation_sweep)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(closed_loop_sweep_test formation_sweep formation_sim)
 endif()
+# Every tool's JSON through a strict RFC 8259 parser (tests/report/strict_json.h).
+if(TARGET formation_sim AND TARGET formation_report AND TARGET formation_replay AND TARGET formation_sweep
+   AND TARGET formation_bench)
+  omniform_test(tools_json_test SOURCES tools_json_test.cc LABELS threaded TIMEOUT 900)
+  target_compile_definitions(tools_json_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(tools_json_test formation_sim formation_report formation_replay formation_sweep formation_bench)
+endif()

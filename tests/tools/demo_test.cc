@@ -71,9 +71,14 @@ TEST(Demo, LeavesEveryOutputOfAShortRun) {
   }
   EXPECT_LT(static_cast<double>(metrics["robots"][1]["bearing_tracking_error_mean_deg"]), 4.0);
   // Log, CSVs, figures and video exist and are what they say they are.
-  // 240 ticks of three raw 614 KB frames, but for those the analog link
-  // dropped (about 3.5 %: a fifth of the 17.5 % corrupted ones).
-  EXPECT_GT(fs::file_size(out + "/run.lcm"), 0.9 * 240 * 3 * 614400);
+  // The log keeps the frames JPEG-encoded by default (DEMO_LOG_FRAMES):
+  // 240 ticks of three frames, 614 KB raw, about 70 KB as JPEG, every one
+  // encoded (none logged raw because the encoders were behind), less those
+  // the analog link dropped (about 3.5 %).
+  EXPECT_THAT(result.stderr_text, HasSubstr("frames JPEG-encoded (quality 90), 0 logged raw"));
+  EXPECT_LT(fs::file_size(out + "/run.lcm"), 240 * 3 * 614400 / 5);
+  EXPECT_GT(fs::file_size(out + "/run.lcm"), 0.9 * 240 * 3 * 20000);
+  EXPECT_THAT(summary, HasSubstr("frames jpeg;"));
   for (int r = 1; r <= 3; ++r) {
     const std::string csv = ReadText(out + "/robot_" + std::to_string(r) + ".csv");
     EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 240) << "robot_" << r << ".csv";

@@ -101,7 +101,7 @@ TEST(SourceHygiene, TheDesignIsInTheRepository) {
   EXPECT_EQ(std::string::npos, design.find("original brief"));
   // The contract that scripts outside the code rely on.
   EXPECT_NE(std::string::npos, design.find("## Contract of the tools"));
-  EXPECT_NE(std::string::npos, design.find("t,x,y,theta,v_cmd,omega_cmd,mode"));
+  EXPECT_NE(std::string::npos, design.find("t_s,x_m,y_m,theta_deg,v_cmd_mps,omega_cmd_deg_s,mode"));
   EXPECT_NE(std::string::npos, design.find("`R<i>.<NAME>`"));
   EXPECT_NE(std::string::npos, design.find("\"separation_estimate_error_mean_pct\""));
 }

@@ -15,6 +15,8 @@ if(TARGET omniform_sim)
     DEPS omniform::vision omniform::sim omniform::estimators ${OpenCV_LIBS})
   omniform_test(corrupt_frame_detector_test SOURCES corrupt_frame_detector_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
+  omniform_test(frozen_frame_detector_test SOURCES frozen_frame_detector_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
   omniform_test(rendered_teammates_test SOURCES rendered_teammates_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
   omniform_test(perception_agents_test SOURCES perception_agents_test.cc

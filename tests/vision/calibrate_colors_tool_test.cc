@@ -12,6 +12,7 @@
 #include <string>
 
 #include "omniform/config/scenario_config.h"
+#include "omniform/vision/color_calibration.h"
 #include "omniform/sim/omni_renderer.h"
 #include "omniform/sim/sim_world.h"
 #include "tools/tool_runner.h"
@@ -97,6 +98,128 @@ TEST_F(CalibrateColorsTool, WritesTheLearnedColourIntoACopyOfTheConfig) {
   EXPECT_NE(ReadText(out).find("corruption_fraction: 0.175  # paper: 15-20 % of frames"), std::string::npos)
       << "comments kept";
   EXPECT_NE(result.stderr_text.find("% of the colour's pixels"), std::string::npos) << "the separation report";
+}
+
+// Calibrated on the renderer's own noisy frames (robot 1's view at the start
+// of paper_switching, four ticks: four draws of the noise and of the ±5 %
+// brightness; the green collar's pixels as the mask, its edge pairs
+// included), the learned box must (1) leave what the renderer paints as it
+// was, (2) hold >= 99 % of the collar's pixels in held-out frames — the
+// robots driven elsewhere, other ticks' noise and brightness, the raw YUYV
+// the simulator's perception reads — and (3) detect no less than the box in
+// force, there and on the sample frames (the tool's own report).
+TEST_F(CalibrateColorsTool, ACalibrationOnRenderedFramesKeepsThePaintAndDetectsNoWorse) {
+  const config::ScenarioConfig scenario = config::LoadScenarioConfig(kConfig);
+  const int green = 79;  // the paint's U and V (the default palette)
+  const auto collar_mask = [&](const sim::SimWorld& world, sim::OmniRenderer& renderer, bool pure_pairs) {
+    cv::Mat yuv;
+    renderer.RenderYuv(1, world, &yuv);
+    cv::Mat mask(yuv.size(), CV_8UC1, cv::Scalar(0));
+    for (int r = 0; r < yuv.rows; ++r) {
+      for (int c = 0; c < yuv.cols; ++c) {
+        const cv::Vec3b p = yuv.at<cv::Vec3b>(r, c);
+        if (p[1] == green && p[2] == green) mask.at<std::uint8_t>(r, c) = 255;
+      }
+    }
+    if (pure_pairs) {  // a pair half collar, half background shows neither's chroma
+      for (int r = 0; r < mask.rows; ++r) {
+        for (int c = 0; c + 1 < mask.cols; c += 2) {
+          if (mask.at<std::uint8_t>(r, c) != mask.at<std::uint8_t>(r, c + 1)) {
+            mask.at<std::uint8_t>(r, c) = mask.at<std::uint8_t>(r, c + 1) = 0;
+          }
+        }
+      }
+    }
+    return mask;
+  };
+  sim::OmniRenderer renderer(scenario);
+  std::string frames;
+  {
+    sim::SimWorld world(scenario);
+    int written = 0;
+    for (int64_t tick = 0; written < 4; ++tick) {
+      if (renderer.CorruptionOf(1, tick) != sim::Corruption::kNone) continue;
+      omniform_msgs::frame_t frame;
+      renderer.Render(1, world, tick, &frame);
+      cv::Mat bgr;
+      cv::cvtColor(cv::Mat(frame.height, frame.width, CV_8UC2, frame.data.data()), bgr, cv::COLOR_YUV2BGR_YUYV);
+      const std::string path = dir_ + "/noisy_" + std::to_string(written++) + ".png";
+      ASSERT_TRUE(cv::imwrite(path, bgr));
+      frames += (frames.empty() ? "" : ",") + path;
+    }
+    ASSERT_TRUE(cv::imwrite(dir_ + "/noisy_green.png", collar_mask(world, renderer, false)));
+  }
+  const std::string out = dir_ + "/noisy_green.yaml";
+  const ToolResult result =
+      RunTool({kTool, kConfig, "--color", "green", "--frames", frames, "--mask", dir_ + "/noisy_green.png", "--out", out});
+  ASSERT_EQ(result.exit_code, 0) << result.stderr_text;
+  const config::ScenarioConfig after = config::LoadScenarioConfig(out);
+  // (1) What the renderer paints: every colour's yuv, and who wears what.
+  ASSERT_EQ(after.colors.size(), scenario.colors.size());
+  for (std::size_t i = 0; i < scenario.colors.size(); ++i) {
+    EXPECT_EQ(after.colors[i].yuv, scenario.colors[i].yuv) << scenario.colors[i].name << ": the paint changed";
+  }
+  for (std::size_t i = 0; i < scenario.robots.size(); ++i) EXPECT_EQ(after.robots[i].color, scenario.robots[i].color);
+  const config::ColorConfig& learned = after.colors[1];
+  ASSERT_EQ(learned.name, "green");
+  // (2) and (3) on held-out frames: the robots driven for 2 s.
+  sim::SimWorld world(scenario);
+  world.SetCommand(1, {0.3, 0.3});
+  world.SetCommand(2, {0.3, -0.2});
+  world.SetCommand(3, {0.2, 0.1});
+  vision::ColorCalibrator held_out;
+  int frames_judged = 0;
+  for (int64_t tick = 100; frames_judged < 6; ++tick) {
+    world.Step(0.05);
+    if (tick % 7 != 0 || renderer.CorruptionOf(1, tick) != sim::Corruption::kNone) continue;
+    omniform_msgs::frame_t frame;
+    renderer.Render(1, world, tick, &frame);
+    const cv::Mat mask = collar_mask(world, renderer, true);
+    held_out.AddSample({frame.data.data(), frame.data.size(), frame.width, frame.height, vision::PixelFormat::kYuyv},
+                       std::vector<std::uint8_t>(mask.datastart, mask.dataend));
+    ++frames_judged;
+  }
+  const vision::CalibrationQuality before_q = held_out.Evaluate(scenario.colors[1]);
+  const vision::CalibrationQuality after_q = held_out.Evaluate(learned);
+  ASSERT_GT(after_q.mask_pixels, 300);
+  std::printf("[ figures  ] green learned %s y [%d, %d] u [%d, %d] v [%d, %d]; held-out collar pixels inside: %.2f %% "
+              "(the box in force: %.2f %%), false positives %.4f %% (%.4f %%)\n",
+              "from 4 noisy frames:", learned.y[0], learned.y[1], learned.u[0], learned.u[1], learned.v[0],
+              learned.v[1], 100 * after_q.DetectedFraction(), 100 * before_q.DetectedFraction(),
+              100 * after_q.FalsePositiveFraction(), 100 * before_q.FalsePositiveFraction());
+  EXPECT_GE(after_q.DetectedFraction(), 0.99);
+  EXPECT_GE(after_q.DetectedFraction(), before_q.DetectedFraction() - 0.005);
+  EXPECT_LE(after_q.FalsePositiveFraction(), 0.001);
+  // The tool's report on the sample frames: robot 2 found in as many of them.
+  const std::string report = "robot 2 (wearing green) detected in ";
+  const std::size_t at = result.stderr_text.find(report);
+  ASSERT_NE(at, std::string::npos) << result.stderr_text;
+  int before_frames = -1, sample_frames = -1, after_frames = -1;
+  ASSERT_EQ(std::sscanf(result.stderr_text.c_str() + at + report.size(), "%d of %d sample frames before, %d after",
+                        &before_frames, &sample_frames, &after_frames),
+            3)
+      << result.stderr_text;
+  EXPECT_EQ(sample_frames, 4);
+  EXPECT_GE(after_frames, before_frames);
+  EXPECT_NE(result.stderr_text.find("% of the colour's pixels before (the box in force"), std::string::npos);
+  // The preview: the frame, the collar's pixels highlighted, the mask outlined.
+  const cv::Mat preview = cv::imread(dir_ + "/noisy_green_preview.png", cv::IMREAD_COLOR);
+  const cv::Mat first = cv::imread(dir_ + "/noisy_0.png", cv::IMREAD_COLOR);
+  ASSERT_FALSE(preview.empty()) << result.stderr_text;
+  ASSERT_EQ(preview.size(), first.size());
+  const cv::Mat pure = collar_mask(sim::SimWorld(scenario), renderer, true);
+  int collar = 0, highlighted = 0, outline = 0;
+  for (int r = 0; r < preview.rows; ++r) {
+    for (int c = 0; c < preview.cols; ++c) {
+      const cv::Vec3b p = preview.at<cv::Vec3b>(r, c);
+      outline += p == cv::Vec3b(0, 255, 255);
+      if (pure.at<std::uint8_t>(r, c) == 0) continue;
+      ++collar;
+      highlighted += p != first.at<cv::Vec3b>(r, c);
+    }
+  }
+  EXPECT_GT(outline, 20) << "the mask outlined";
+  EXPECT_GE(highlighted, collar * 95 / 100) << "the collar's pixels highlighted";
 }
 
 TEST_F(CalibrateColorsTool, LearnsTheFloor) {

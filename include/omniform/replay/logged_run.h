@@ -26,6 +26,12 @@
 // A tick is `closed` when a later SIM.CLOCK follows it in the log: the
 // simulator stepped, so every command of the tick had come in (or its
 // deadline passed). A log cut inside a tick leaves that tick open.
+//
+// Frames logged lossy: a log of formation_sim --log-frames jpeg holds JPEG
+// frames while the robots saw the raw ones (SIM.RUN_INFO's frame_format says
+// what the bus carried). The replayed perception then works on the decoded
+// JPEG, not on what the live perception saw, so the replay's outputs are not
+// comparable with the log's bit for bit (DESIGN.md "Logs and replay").
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -71,6 +77,10 @@ struct LoggedRun {
 
   int64_t events_read = 0;
   int64_t rejected = 0;                 ///< messages GuardedDecode refused, on channels replay reads
+  std::map<std::string, int64_t> rejected_by_channel;  ///< the same, by channel
+  int64_t jpeg_frames = 0;              ///< R<i>.IMAGE messages logged as FORMAT_JPEG
+  /// JPEG frames logged of a run whose bus carried raw frames (see the top).
+  bool frames_lossy = false;
   /// robot → ticks of R<i>.IMAGE messages that decode but are damaged: the
   /// tick they name is not in the log, or their utime is not that tick's
   /// SIM.CLOCK time (the simulator stamps a frame with its tick's time).

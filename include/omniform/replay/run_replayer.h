@@ -23,9 +23,23 @@
 //     R<j>.DETECTIONS(k):                 every other robot's, as logged (robot 1's team
 //                                         localizer; a follower's observer: its leaders' view of it)
 //     R<i>.IMAGE(k)                       read back from the log
-//   then wait until every fed robot's R<i>.CMD of tick k is in, or
-//   answer_timeout_s passes (counted as unanswered; after three in a row the
-//   replayer stops waiting for that robot, but still feeds it).
+//   then wait until every fed robot's answer to tick k is in, or
+//   answer_timeout_s passes (counted as unanswered).
+//
+// What the replayer waits for costs wall time only where an answer can come
+// (DESIGN.md "Logs and replay"): a robot fed tick k with every input is waited
+// for until its R<i>.CMD of k is in. A robot whose inputs of tick k the log
+// lacks — another robot's R<j>.DETECTIONS of k did not decode or is not
+// there, which a follower's observer waits for (leader_observer.h) — is
+// waited for until its own R<i>.DETECTIONS of k is in (its perception took
+// the frame, so the next tick's inputs find it in step), not for a command
+// that may come only with the next tick's inputs; such ticks are listed in
+// ReplayResult::inputs_missing. A frame the log refuses (LoggedRun::
+// refused_frames, or one GuardedDecode rejects) is not fed and not waited
+// for. A robot that still leaves kUnansweredBeforeUnresponsive ticks
+// unanswered (in all, not in a row) is declared unresponsive and not waited
+// for again, though still fed: a robot that never answers costs at most that
+// many timeouts, whatever the length of the log.
 //
 // Heartbeats: since commit 9a583e2 a follower drops a leader it has not heard
 // on R<i>.HEARTBEAT for run.teammate_lost_after seconds of the *wall* clock
@@ -52,10 +66,13 @@
 
 namespace omniform::replay {
 
+/// Unanswered ticks after which a robot is not waited for any more.
+inline constexpr int kUnansweredBeforeUnresponsive = 3;
+
 struct ReplayOptions {
   std::vector<int> robots;          ///< robots to re-run; empty: every robot of the scenario
   int64_t max_ticks = -1;           ///< at most this many ticks; ≤ 0: all
-  double answer_timeout_s = 10.0;   ///< wall seconds to wait for a robot's CMD of a tick
+  double answer_timeout_s = 10.0;   ///< wall seconds to wait for a robot's answer to a tick
   /// Called after each tick with (ticks done, ticks in the log), on the calling thread.
   std::function<void(int64_t, int64_t)> progress;
 };
@@ -63,8 +80,17 @@ struct ReplayOptions {
 struct ReplayResult {
   RunOutputs outputs;               ///< what the replayed nodes published
   ComparisonScope scope;            ///< per robot, the ticks fed to it
-  /// Robot → ticks whose CMD did not come within answer_timeout_s.
+  /// Robot → ticks whose awaited answer did not come within answer_timeout_s.
   std::map<int, std::vector<int64_t>> unanswered;
+  /// Robot → the tick from which it was not waited for (kUnansweredBeforeUnresponsive).
+  std::map<int, int64_t> unresponsive_from;
+  /// Robot → ticks fed without some other robot's R<j>.DETECTIONS (not in the
+  /// log or not decodable): their CMD was not waited for.
+  std::map<int, std::vector<int64_t>> inputs_missing;
+  /// Robot → ticks whose logged JPEG frame does not decode, in a log whose
+  /// frames the recorder encoded (LoggedRun::frames_lossy): damage, since the
+  /// recorder writes decodable JPEG only.
+  std::map<int, std::vector<int64_t>> undecodable_frames;
   int64_t ticks_replayed = 0;
   int64_t first_open_tick = -1;     ///< the tick the log ends inside of (not replayed), -1 if none
   int64_t frames_fed = 0;

@@ -70,7 +70,14 @@
 //                                       in force
 //   longest_recovery_s                  the longest continuous stretch of the whole run in CollisionRecovery
 //                                       or AutonNavig (consecutive intervals of either are one stretch), 0
-//                                       when none; only for a follower with R<i>.MODE
+//                                       when none, not counting the acquisition; only for a follower with
+//                                       R<i>.MODE
+//   acquisition_s                       the AutonNavig the follower starts in (no leader estimated yet: the
+//                                       first frames, or a first frame rejected) up to its first formation
+//                                       mode; omitted when it never reaches one (then that stretch is its
+//                                       longest_recovery_s) or starts in CollisionRecovery (then the stretch
+//                                       from the start is recovery)
+//   reversing_s                         the time its truck drove backwards (truth v < −kReversingSpeed)
 //   fault_recovery_s                    for each restrain fault of the config on the follower or on one of its
 //                                       leaders that ended within the run (end ≤ duration), the time from the
 //                                       fault's end to the first row t_r ≥ end from which every row of
@@ -82,16 +89,16 @@
 //                                       the restraint"). Of a fault it never comes back from, the time from
 //                                       its end to the end of the run. The maximum over the faults; measured
 //                                       to the row (the control tick). Omitted without such a fault
-//   fault_recovered                     1 when the follower came back from every such fault, else 0; with
+//   fault_recovered                     true when the follower came back from every such fault, else false; with
 //                                       fault_recovery_s only
 // and per run:
-//   success                             1 when no collision (robot_robot and robot_obstacle 0 where known),
+//   success                             true when no collision (robot_robot and robot_obstacle 0 where known),
 //                                       every follower's final_separation_error_pct ≤
 //                                       kSuccessMaxFinalSeparationErrorPct (a follower without one fails) and
 //                                       no follower's longest_recovery_s > kSuccessMaxRecovery and no
 //                                       follower failed to come back from a restraint that ended at least
 //                                       kFaultRecoveryGrace + kRecoveryHold before the end of the run (a run
-//                                       that ends sooner is not judged on it); else 0.
+//                                       that ends sooner is not judged on it); else false.
 //                                       Omitted for a run without truth
 //   verdict                             "success", or "failed: " and every failed criterion, "; "-separated
 //                                       (e.g. "failed: R2 final_separation_error_pct 7.2 > 5"; "R2 not back
@@ -125,6 +132,9 @@ inline constexpr double kRecoveryHold = 1.0;
 inline constexpr double kFinalWindow = 5.0;                     ///< [s]
 inline constexpr double kSuccessMaxFinalSeparationErrorPct = 5.0;
 inline constexpr double kSuccessMaxRecovery = 3.0;              ///< [s]
+/// [m/s] a truck slower than −kReversingSpeed (truth) is reversing: above
+/// the speed noise of the simulator's contacts.
+inline constexpr double kReversingSpeed = 0.05;
 
 /// Whether `mode` is one the switching strategy chooses to leave the formation
 /// for an obstacle (SDoC, eqs. 12–13): its last '/'-separated component starts
@@ -171,6 +181,8 @@ struct RobotMetrics {
   std::optional<double> planned_excursion_s;
   std::optional<double> final_separation_error_pct;
   std::optional<double> longest_recovery_s;
+  std::optional<double> acquisition_s;
+  std::optional<double> reversing_s;
   std::optional<double> fault_recovery_s;
   std::optional<bool> fault_recovered;  ///< with fault_recovery_s
 };
@@ -213,11 +225,19 @@ struct RunMetrics {
 /// finite start < end (a validated config has none).
 RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const ReportOptions& options);
 
-/// Writes `metrics` as the contract's JSON with cv::FileStorage. Empty
-/// optionals (and empty groups) are omitted. cv::FileStorage allows keys of
-/// [A-Za-z0-9_ -] only: any other character of a mode name is written as '_'
-/// ("formation/SBC" -> "formation_SBC"). Returns false when the file
+/// Writes `metrics` as the contract's JSON with JsonWriter (json_writer.h).
+/// Empty optionals (and empty groups) are omitted, and so is an optional
+/// number that is not finite (it does not apply), so that the file never
+/// holds a null. `success` and `fault_recovered` are JSON booleans
+/// (kMetricsBooleanKeys). The keys of time_in_mode_s keep [A-Za-z0-9_ -]
+/// only, as they always had: any other character of a mode name is written
+/// as '_' ("formation/SBC" -> "formation_SBC"). Returns false when the file
 /// cannot be written.
 bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path);
+
+/// The keys of the metrics JSON whose values are booleans, wherever they sit
+/// (the run's "success", a robot's "fault_recovered"): a reader that sees
+/// them as 1 / 0 (cv::FileStorage) can tell them from counts.
+inline constexpr const char* kMetricsBooleanKeys[] = {"success", "fault_recovered"};
 
 }  // namespace omniform::report

@@ -1,7 +1,8 @@
 #pragma once
 // The run seen from above with each robot's camera inset (formation_report
 // --video; docs/DESIGN.md "Contract of the tools"): an MJPG .avi of
-// VideoCanvas frames (video_canvas.h).
+// VideoCanvas frames (video_canvas.h), written by VideoFileWriter
+// (video_file_writer.h: OpenCV's FFmpeg backend, every frame decodable).
 //
 // Time base: one video frame per `every`-th tick of the simulator's truth
 // (the distinct R<i>.POSE_TRUTH utimes; the R<i>.IMAGE utimes for a log
@@ -43,6 +44,7 @@ struct VideoOptions {
 struct VideoSummary {
   int frames_written = 0;
   double fps = 0.0;                 ///< as written in the file
+  std::string backend;              ///< OpenCV's writer backend ("FFMPEG"; video_file_writer.h)
   int insets_shown = 0;             ///< insets with a camera frame, over all video frames
   int insets_without_frame = 0;     ///< "no frame": none yet, too old, not readable, or undecodable
   int frames_undecodable = 0;       ///< needed camera frames FrameToBgr could not decode
@@ -53,7 +55,7 @@ struct VideoSummary {
 /// and the scene of `options`. Throws std::invalid_argument for bad `video`
 /// options or a log with neither truth nor frames (nothing to show),
 /// ReportInputError when log.path cannot be opened, std::runtime_error naming
-/// video.path when cv::VideoWriter cannot write it.
+/// video.path when no cv::VideoWriter backend can write it.
 VideoSummary WriteRunVideo(const RunLog& log, const RunSeries& series, const ReportOptions& options,
                            const VideoOptions& video);
 

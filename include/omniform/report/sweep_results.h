@@ -7,12 +7,12 @@
 //                 "corruption": num (formation_sweep --corruption only),
 //                 "seeds": [int], "runs_total": int, "successes": int,
 //                 "runs_failed_to_run": int, "success_fraction": num,
-//                 "runs": [ { "seed": int, "ran": 0|1, "wall_s": num,
+//                 "runs": [ { "seed": int, "ran": bool, "wall_s": num,
 //                             "error": str (ran = 0 only),
 //                             …every key of the run's metrics, flattened } ] }
 //   sweep.csv   one row per seed: seed,ran,wall_s,error, then every flattened
 //               key seen in any run (first-seen order); a value a run does not
-//               have is an empty field
+//               have is an empty field, a boolean is 1 or 0
 //   sweep.png   per follower, final_separation_error_pct and
 //               formation_held_fraction against the seed (dots, the median
 //               dashed, the 5 % success threshold), the success fraction in
@@ -33,10 +33,13 @@
 
 namespace omniform::report {
 
-/// One flattened value: a number (an int stays one in sweep.json) or a string.
+/// One flattened value: a number (an int stays one in sweep.json, a boolean
+/// of the metrics, kMetricsBooleanKeys, one too; both are 1 / 0 in sweep.csv
+/// and `number`) or a string.
 struct SweepValue {
   bool is_text = false;
   bool is_integer = false;
+  bool is_boolean = false;
   double number = 0.0;
   std::string text;
 };

@@ -15,7 +15,10 @@
 //    seconds) passes. A robot that missed tick k is counted; its truck keeps
 //    its last command for that one step, and stops if it misses the next
 //    one too. Deterministic for a given seed when no deadline passes.
-//  - realtime: steps every control period of wall time with the commands in.
+//  - realtime: steps with the commands in at absolute deadlines of the
+//    monotonic clock, start + k·control_period (RealtimePacer: the time a
+//    step takes does not add up; a step a whole period late is an overrun,
+//    counted in SimulatorStats).
 //  - fast: steps as fast as it can without waiting (open-loop tests).
 // Faults (config faults): restrain holds a truck in place; kill_link ignores
 // a robot's commands and withholds its frames; drop drops each of its
@@ -44,6 +47,7 @@
 #include "omniform/config/scenario_config.h"
 #include "omniform/messages/messages.h"
 #include "omniform/sim/parallel_for.h"
+#include "omniform/sim/realtime_pacer.h"
 #include "omniform/sim/sim_world.h"
 
 namespace omniform::sim {
@@ -63,6 +67,9 @@ struct SimulatorStats {
   uint64_t stale_commands = 0;             ///< stamped with another tick (lockstep)
   std::vector<bool> lost;                  ///< per robot: its node's heartbeat is lost now
   double real_time_factor = 0.0;
+  uint64_t realtime_overruns = 0;        ///< realtime: steps a whole period or more late (RealtimePacer)
+  double realtime_dropped_lateness_s = 0.0;  ///< realtime: wall time given up at those overruns
+  double realtime_max_lateness_s = 0.0;  ///< realtime: the latest step's lateness
 };
 
 struct SimulatorOptions {
@@ -97,6 +104,8 @@ class SimulatorAgent final : public agents::LiveObject {
   void OnStart() override;
   void OnCommand(const omniform_msgs::command_t& command);
   void CheckDeadline();
+  void ArmRealtimeStep();
+  void OnRealtimeDeadline();
   void Advance();
   void PublishTick();
   void PublishRobotTruth(int robot, int64_t utime, int8_t frame_corruption);
@@ -121,6 +130,8 @@ class SimulatorAgent final : public agents::LiveObject {
   int64_t tick_ = 0;
   int64_t published_at_wall_us_ = 0;
   int64_t started_at_wall_us_ = 0;
+  RealtimePacer pacer_;
+  TimerId realtime_timer_ = 0;
   std::vector<bool> answered_;             // lockstep: CMD of tick_ in
   std::vector<int> consecutive_misses_;
   std::vector<controllers::VelocityCommand> latest_;

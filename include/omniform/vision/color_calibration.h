@@ -14,8 +14,19 @@
 // colour and one of the background, and shares their mean chroma — neither
 // colour, and 5–10 % of a small collar's mask — so those pixels (and a
 // stray click) must not stretch the box toward the background; Y is each
-// pixel's own and has no such outliers. The paint colour `yuv` is the
-// per-channel median.
+// pixel's own and has no such outliers. The margins are never narrower than
+// the pixel noise calls for: noise_sigmas · σ, with σ measured in the mask
+// (per channel, from the differences of neighbouring pixels — neighbouring
+// pairs for U and V — by their median absolute deviation, so that the
+// shading across a collar and the mixed edge pairs do not count as noise),
+// and for Y at least noise_sigmas · min_luma_noise (the noise the renderer's
+// model, sensing.pixel_noise, adds to every frame, which a few sample frames
+// may underrepresent). Y's interval is then widened by brightness_variation
+// (the frame-to-frame gain, sensing.brightness_variation): a box learned on
+// one frame must hold on the next, brighter or darker one.
+// The `yuv` of the result is the per-channel median of the mask: what was
+// measured. It is not the colour the simulator paints (a `colors:` entry's
+// `yuv`); formation_calibrate_colors keeps that one as it was.
 // Evaluate says how well a box separates the colour from the rest of the
 // sample frames: the fraction of mask pixels inside it (detected) and of
 // the other pixels inside it (false positives).
@@ -38,6 +49,9 @@ struct CalibrationParams {
   int luma_margin = 12;            ///< [grey levels] added to both ends of Y's interval, 0..255
   int chroma_margin = 4;           ///< [grey levels] added to both ends of U's and V's, 0..255
   int min_pixels = 20;      ///< fewer mask pixels than this: nothing is learned (>= 1)
+  double noise_sigmas = 3.0;   ///< margins at least this many σ of the pixel noise, in [0, 10]
+  double min_luma_noise = 0.0; ///< [grey levels] σ of Y's noise assumed at least, in [0, 64]
+  double brightness_variation = 0.0;  ///< Y's interval scaled by 1 ∓ this at its ends, in [0, 1)
 };
 
 enum class CalibrationStatus {
@@ -61,6 +75,11 @@ struct CalibrationResult {
   CalibrationStatus status = CalibrationStatus::kTooFewPixels;
   config::ColorConfig color;   ///< the learned box (when kOk)
   CalibrationQuality quality;  ///< of that box on the samples (when kOk)
+  /// [grey levels] σ of the pixel noise measured in the masks: Y, U, V.
+  std::array<double, 3> noise_sigma{};
+  /// [grey levels] the margins the box was widened by: Y (before the
+  /// brightness scaling), U, V.
+  std::array<int, 3> margins{};
 };
 
 class ColorCalibrator {
@@ -97,6 +116,9 @@ class ColorCalibrator {
   CalibrationParams params_;
   std::vector<Sample> samples_;
   std::array<std::array<std::int64_t, 256>, 3> histograms_{};  // Y, U, V of the mask pixels
+  // Differences of neighbours in the masks, offset by 255: Y of adjacent
+  // pixels, U and V of adjacent pairs both wholly in the mask.
+  std::array<std::array<std::int64_t, 511>, 3> differences_{};
   std::int64_t mask_pixels_ = 0;
 };
 

@@ -14,13 +14,24 @@
 // - snow: bright specks everywhere, the black band too;
 // - colour bleeding (chroma smeared sideways and amplified): the rim's
 //   colour in the black band to its right.
+// - line shifts (horizontal sync lost for a few lines, damage the renderer
+//   does not make): a few rows' picture pushed sideways into the band.
 // So the detector reads only the pixels at least rim_margin_px outside the
 // image circle (precomputed once from the camera: where cv::omnidir's model
 // gives no ray, or one above the mirror's max_elevation) and counts those
 // that are not black: Y above black_luma_max, or a pair's chroma further
 // than black_chroma_max (|U − 128| + |V − 128|) from grey. The frame is
-// corrupt when more than max_picture_fraction of them are. A dropped frame
-// never gets here (FrameDecoder gives kEmpty).
+// corrupt when more than max_picture_fraction of them are, or when more than
+// max_row_run_px of them lie one after the other in one row (the line
+// shifts, which hit too few rows for the fraction). A dropped frame never
+// gets here (FrameDecoder gives kEmpty); nor does a JPEG cut short
+// (FrameDecoder: kUndecodable). A frozen frame — the previous picture
+// again — is clean to this detector: FrozenFrameDetector judges it.
+// Measured (corrupt_frame_detector_test, on the renderer's frames): every
+// kind above rejected, line shifts of 8–40 px in 1–3 bursts of 2–8 rows
+// 99 %, salt noise (white specks on 0.5–3 % of the pixels) 97 % — the
+// sparsest salt, under max_picture_fraction of the band and in runs of one
+// or two specks, is not told from a clean frame — and no clean frame.
 //
 // Limitation: a calibration whose image circle covers the whole frame
 // leaves no black band to read: then every frame passes (HasReference()
@@ -46,6 +57,15 @@ struct CorruptFrameParams {
   /// pixels above 6 and none above 12).
   int black_chroma_max = 6;
   double max_picture_fraction = 0.005; ///< of the band's pixels, in [0, 1)
+  /// More picture pixels than this one after the other in one row of the
+  /// band is corrupt too, whatever the fraction (0: no such rule). 3: a
+  /// clean frame's band has no picture pixel at all (raw or JPEG quality
+  /// 90, measured on the renderer's frames), while a few lines shifted
+  /// sideways put their shift, less rim_margin_px, of picture in one row —
+  /// far under the fraction when only a few lines are hit. A hot pixel
+  /// (a run of one) does not trip it; a bright feature 4 px wide in the band
+  /// (a mount screw in view) would, on every frame.
+  int max_row_run_px = 3;
   int min_band_pixels = 1000;          ///< fewer band pixels than this: no reference (>= 1)
 };
 
@@ -60,6 +80,7 @@ struct FrameCheck {
   FrameProblem problem = FrameProblem::kNone;
   int picture_pixels = 0;  ///< band pixels that were not black
   int band_pixels = 0;     ///< band pixels read
+  int longest_row_run = 0; ///< the most picture pixels one after the other in a row of the band
   bool rejected() const { return problem != FrameProblem::kNone; }
 };
 

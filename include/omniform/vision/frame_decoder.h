@@ -25,7 +25,7 @@ enum class FrameStatus {
   kWrongSize,          ///< width x height is not the camera's
   kBadBuffer,          ///< size does not match the format's byte count (or the data's length)
   kUnsupportedFormat,  ///< not one of frame_t's FORMAT_*
-  kUndecodable,        ///< JPEG bytes cv::imdecode cannot read
+  kUndecodable,        ///< JPEG bytes cv::imdecode cannot read, or cut short (no end-of-image marker)
 };
 
 /// A short English name of `status`, e.g. "wrong size".

@@ -1,6 +1,7 @@
 #pragma once
 // What a robot's perception does first with every camera frame, once: decode
 // it (FrameDecoder), check it for link corruption (CorruptFrameDetector) and
+// for a frozen link (FrozenFrameDetector: the previous frame's pixels again) and
 // find the teammates in it (TeammateDetector: segmentation, blobs, rays).
 // The result is a PerceivedFrame, immutable once made, that the robot's two
 // perception agents share in-process as a shared_ptr<const PerceivedFrame>:
@@ -27,6 +28,7 @@
 #include "omniform/messages/messages.h"
 #include "omniform/vision/corrupt_frame_detector.h"
 #include "omniform/vision/frame_decoder.h"
+#include "omniform/vision/frozen_frame_detector.h"
 #include "omniform/vision/image_view.h"
 #include "omniform/vision/teammate_detector.h"
 
@@ -49,7 +51,7 @@ struct FrameCounters {
 enum class FrameVerdict {
   kAccepted,   ///< decoded, clean: `image` and `teammates` hold it
   kMalformed,  ///< unreadable (empty, wrong size, bad buffer, unknown format, undecodable JPEG)
-  kCorrupt,    ///< the link corrupted it (CorruptFrameDetector)
+  kCorrupt,    ///< the link corrupted it (CorruptFrameDetector) or froze (FrozenFrameDetector)
 };
 
 /// One frame as perceived once. Immutable after FramePerception::Perceive.
@@ -96,6 +98,7 @@ class FramePerception {
 
   FrameDecoder decoder_;
   CorruptFrameDetector corrupt_;
+  FrozenFrameDetector frozen_;
   TeammateDetector detector_;
   std::shared_ptr<BufferPool> pool_;
 };
