@@ -30,7 +30,14 @@ formations:
       edges:
         - {from: 1, to: 2, controller: SBC, l_m: 0.6, psi_deg: 180}
 
-gains: {k1: 1.0, k2: 1.0, ko: 1.0, d_m: 0.1}
+# k1 sets eq. 4's separation time constant 1/k1 (the paper gives no gains).
+# The restraint leaves the follower 1.5 m beyond its 0.6 m with the leader far
+# off its bearing; under the truck's limits (1 m/s, 1 m/s^2, 30 deg steering)
+# the separation is back within 10 % after 4.9 s at k1 = 1, 3.4 s at k1 = 2
+# and 2.85 s at k1 = 4 (the truck's floor) in an exact truck model. k1 = 2
+# keeps 1/k1 = 0.5 s well above the truck's lag plus the frame period
+# (0.15 + 0.05 s) and tracks the circle to 0.25 % instead of 1.5 % (sweep).
+gains: {k1: 2.0, k2: 1.0, ko: 1.0, d_m: 0.1}
 
 leader:
   segments:

@@ -195,9 +195,11 @@ void FollowerController::TryFrame(int64_t tick) {
   for (const auto& [leader, e] : frame.estimates) {
     LeaderView view;
     view.leader = leader;
+    // A prediction is used until the estimator itself calls the track lost
+    // (its lost_after): its covariance, not a second clock here, says how far
+    // it has drifted.
     const bool fresh = e.status == omniform_msgs::leader_estimate_t::STATUS_TRACKING ||
-                       (e.status == omniform_msgs::leader_estimate_t::STATUS_PREDICTING &&
-                        e.seconds_since_measurement < params_.stale_input_age);
+                       e.status == omniform_msgs::leader_estimate_t::STATUS_PREDICTING;
     view.usable = fresh && lost.count(leader) == 0 && std::isfinite(e.rho) && std::isfinite(e.beta);
     view.range = e.rho;
     view.bearing = e.beta;

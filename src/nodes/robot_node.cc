@@ -20,7 +20,6 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
   scenario.RobotOrThrow(robot);
   formation::ControllerAgentParams control;
   control.use_obstacles = options.use_obstacles;
-  control.stale_input_age = scenario.estimators.stale_input_age;
   if (options.watch_teammates) {
     control.wall_clock = &wall_clock;
     control.teammate_lost_after = scenario.run.teammate_lost_after;

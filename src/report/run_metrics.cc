@@ -129,19 +129,42 @@ void MeasureVerdictOf(const RobotSeries& robot, const std::vector<double>& forma
   if (measured > 0) metrics->formation_held_fraction = held / measured;
   metrics->planned_excursion_s = planned;
   metrics->final_separation_error_pct = final_error.Get(100.0);
+  double reversing = 0.0;
+  for (size_t k = 0; k < robot.rows.size(); ++k) {
+    const double next = k + 1 < robot.rows.size() ? robot.rows[k + 1].t : duration;
+    if (robot.rows[k].v < -kReversingSpeed) reversing += std::clamp(next - robot.rows[k].t, 0.0, kMaxSampleAge);
+  }
+  metrics->reversing_s = reversing;
   if (robot.has_modes) {
-    // Consecutive intervals in either recovery mode are one stretch.
-    double longest = 0.0, stretch_start = 0.0;
-    bool in_stretch = false;
+    // Consecutive intervals in either recovery mode are one stretch. The
+    // AutonNavig the follower starts in, before it has estimated a leader,
+    // is its acquisition when a formation mode follows it.
+    double longest = 0.0, stretch_start = 0.0, acquisition = 0.0;
+    bool in_stretch = false, acquiring = true;
     for (const ModeInterval& interval : robot.modes) {
+      if (acquiring && Leaf(interval.mode) == "AutonNavig") {
+        acquisition = interval.end - robot.modes.front().start;
+        continue;
+      }
+      if (acquiring && !IsRecoveryMode(interval.mode)) {
+        acquiring = false;
+        metrics->acquisition_s = acquisition;
+      }
       if (!IsRecoveryMode(interval.mode)) {
         in_stretch = false;
         continue;
+      }
+      if (acquiring) {
+        // CollisionRecovery before any formation mode: the start-up stretch is recovery after all.
+        acquiring = false;
+        in_stretch = true;
+        stretch_start = robot.modes.front().start;
       }
       if (!in_stretch) stretch_start = interval.start;
       in_stretch = true;
       longest = std::max(longest, interval.end - stretch_start);
     }
+    if (acquiring) longest = std::max(longest, acquisition);  // it never acquired a leader
     metrics->longest_recovery_s = longest;
   }
 }

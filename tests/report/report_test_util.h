@@ -97,6 +97,8 @@ struct CircleRunSpec {
   bool repeat_formation_seq = false;
   int8_t edge_controller = omniform_msgs::formation_edge_t::CONTROLLER_SBC;  ///< of the edge 1 → 2
   bool team_pose = true;           ///< triangulation (2 % long) before 10 s, pair-wise (4 %) after
+  /// [start, end) [s] in which R2's truth speed is −0.2 m/s (it reverses).
+  std::vector<std::pair<double, double>> reversing;
 };
 
 inline constexpr double kLeaderSpeed = 0.4, kLeaderRadius = 1.05, kTick = 0.05;
@@ -168,6 +170,9 @@ inline void WriteCircleRun(const std::string& path, const CircleRunSpec& spec = 
       truth.y = pose.y;
       truth.theta = pose.theta;
       truth.v = kLeaderSpeed;
+      for (const auto& [start, end] : spec.reversing) {
+        if (robot == 2 && t >= start - 1e-9 && t < end - 1e-9) truth.v = -0.2;
+      }
       truth.omega = omega;
       log.Add(messages::RobotChannel(robot, messages::kPoseTruth), truth);
       omniform_msgs::frame_t frame{};

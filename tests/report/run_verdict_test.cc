@@ -128,6 +128,38 @@ TEST(RunVerdict, CollisionRecoveryThenAutonomousNavigationIsOneStretch) {
   EXPECT_FALSE(*m.success);
 }
 
+// The AutonNavig a follower starts in (no leader estimated yet) is its
+// acquisition, not a recovery; one that never ends is.
+TEST(RunVerdict, TheStartUpAutonomousNavigationIsAcquisitionNotRecovery) {
+  testing::CircleRunSpec spec;
+  spec.episodes = {{"AutonNavig", 0.0, 0.1}, {"CollisionRecovery", 8.0, 10.0}};
+  const RunMetrics m = MetricsOf(spec, "verdict_acquisition.lcm");
+  ASSERT_TRUE(Follower(m).acquisition_s);
+  EXPECT_NEAR(*Follower(m).acquisition_s, 0.1, kTime);
+  EXPECT_NEAR(*Follower(m).longest_recovery_s, 2.0, kTime);
+
+  spec.episodes = {{"AutonNavig", 0.0, 20.0}};
+  const RunMetrics never = MetricsOf(spec, "verdict_never_acquired.lcm");
+  EXPECT_FALSE(Follower(never).acquisition_s);
+  EXPECT_NEAR(*Follower(never).longest_recovery_s, 19.95, kTime);
+  EXPECT_FALSE(*never.success);
+
+  spec.episodes = {{"CollisionRecovery", 0.0, 1.0}, {"AutonNavig", 1.0, 4.5}};
+  const RunMetrics collided = MetricsOf(spec, "verdict_start_collision.lcm");
+  EXPECT_FALSE(Follower(collided).acquisition_s);
+  EXPECT_NEAR(*Follower(collided).longest_recovery_s, 4.5, kTime);
+}
+
+TEST(RunVerdict, ReversingIsTheTimeTheTruckDroveBackwards) {
+  testing::CircleRunSpec spec;
+  const RunMetrics forwards = MetricsOf(spec, "verdict_forwards.lcm");
+  ASSERT_TRUE(Follower(forwards).reversing_s);
+  EXPECT_NEAR(*Follower(forwards).reversing_s, 0.0, kTime);
+  spec.reversing = {{6.0, 7.0}, {12.0, 12.5}};
+  const RunMetrics backwards = MetricsOf(spec, "verdict_reversing.lcm");
+  EXPECT_NEAR(*Follower(backwards).reversing_s, 1.5, kTime);
+}
+
 TEST(RunVerdict, FinalSeparationErrorIsTheLastFiveSecondsMean) {
   testing::CircleRunSpec spec;
   spec.separation_episodes = {{0.64, 14.9, 100.0}};  // 6.7 % long from before the final window on

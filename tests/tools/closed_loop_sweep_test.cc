@@ -88,7 +88,12 @@ TEST(ClosedLoopSweep, PaperSwitchingHoldsTheTrianglePastTheBoxOnTenSeeds) {
   EXPECT_LT(Worst(sweep.Values("R3_final_separation_error_pct")), 5.0);
   EXPECT_GE(Least(sweep.Values("R3_formation_held_fraction")), 0.85);
   EXPECT_GT(Least(sweep.Values("R3_planned_excursion_s")), 1.0) << "R3 never avoided the box";
-  EXPECT_LE(Worst(sweep.Values("R3_longest_recovery_s")), 3.0);
+  // R3's detour without a recovery episode and without reversing: the
+  // obstacle memory keeps the box passed in the detector's blind band from
+  // reading as a collision (obstacle_memory.h); R2 has none either.
+  EXPECT_EQ(Worst(sweep.Values("R3_longest_recovery_s")), 0.0);
+  EXPECT_EQ(Worst(sweep.Values("R2_longest_recovery_s")), 0.0);
+  EXPECT_LE(Worst(sweep.Values("R3_reversing_s")), 0.1);
 }
 
 TEST(ClosedLoopSweep, PaperLeaderFollowingTracksAndRecoversFromTheRestraintOnTenSeeds) {
@@ -103,8 +108,11 @@ TEST(ClosedLoopSweep, PaperLeaderFollowingTracksAndRecoversFromTheRestraintOnTen
   EXPECT_LT(Mean(sweep.Values("R2_bearing_tracking_error_nominal_mean_deg")), 5.0);
   EXPECT_LT(Mean(sweep.Values("leader_velocity_R2_v_error_nominal_mean_pct")), 10.0);
   EXPECT_LT(Mean(sweep.Values("leader_velocity_R2_omega_error_nominal_mean_pct")), 10.0);
-  // Back in formation after the release, every seed.
+  // Back in formation after the release, every seed, and within "a few
+  // seconds" (Fig. 17): 3.4 s is the exact truck model's figure at k1 = 2
+  // (configs/paper_leader_following.yaml), the loop's median 3.55 s.
   EXPECT_EQ(Least(sweep.Values("R2_fault_recovered")), 1.0);
+  EXPECT_LE(Worst(sweep.Values("R2_fault_recovery_s")), 4.0);
   EXPECT_EQ(sweep.Values("R2_fault_recovered").size(), 10u);
 }
 

@@ -41,8 +41,12 @@
 // in the order they arrive, by their tick, not by seq: one coordinator's
 // messages come in order; a reordering network could bring an older one
 // back until the next once-a-second repeat.)
-// An estimate that is not TRACKING, or PREDICTING for longer than
-// stale_input_age, is not used: the mode logic sees that leader as lost.
+// An estimate that is neither TRACKING nor PREDICTING (uninitialized, or
+// LOST: the estimator's lost_after without a measurement) is not used: the
+// mode logic sees that leader as lost. A prediction is used: a few frames
+// rejected or gated in a row are the loop's normal lot (15-20 % corrupted
+// frames), and falling to autonomous navigation for each such gap costs
+// more than the prediction's drift, which the EKF bounds.
 // So is a leader whose process is lost (no heartbeat, see
 // ControllerAgentParams): its truck may still be in view, standing where its
 // last command left it, but it no longer keeps the formation.
@@ -66,7 +70,6 @@ namespace omniform::formation {
 
 struct ControllerAgentParams {
   bool use_obstacles = false;      ///< wait for, and use, R<i>.OBSTACLE of each frame
-  double stale_input_age = 0.25;   ///< [s]
   /// Followers: watch each leader's R<i>.HEARTBEAT on `wall_clock`; a leader
   /// silent for longer than `teammate_lost_after` [s] (or never heard for
   /// that long since the start) is dropped as a leader — the mode logic
