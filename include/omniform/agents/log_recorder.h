@@ -1,5 +1,5 @@
 // LogRecorder: writes every message on the bus to an LCM log file, in the
-// standard format that lcm-logplayer and lcm-spy read (`--log FILE`).
+// standard format that lcm-logplayer and formation_replay read (`--log FILE`).
 //
 // @system LogRecorder
 // @input  every channel (raw bytes, as received)
