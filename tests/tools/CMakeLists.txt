@@ -66,3 +66,25 @@ if(TARGET formation_sim AND TARGET formation_report AND TARGET formation_replay 
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(tools_json_test formation_sim formation_report formation_replay formation_sweep formation_bench)
 endif()
+# The README's quick output blocks (replay, report, bridge) are the current
+# code's output, numbers masked (tools/readme-output --check).
+if(TARGET formation_sim AND TARGET formation_report AND TARGET formation_replay AND TARGET formation_bridge)
+  add_test(NAME readme_output_test COMMAND ${PROJECT_SOURCE_DIR}/tools/readme-output --check)
+  set_tests_properties(readme_output_test PROPERTIES ENVIRONMENT "BUILD_DIR=${PROJECT_BINARY_DIR}"
+                       LABELS threaded TIMEOUT 300)
+endif()
+if(TARGET formation_sim AND TARGET formation_view)
+  # The live view's arguments, without a display.
+  omniform_test(formation_view_test SOURCES formation_view_test.cc DEPS ${OpenCV_LIBS} LABELS threaded TIMEOUT 300)
+  target_compile_definitions(formation_view_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(formation_view_test formation_sim formation_view)
+  # The live view in a window on an X server of the test's own (Xvfb); skips
+  # without Xvfb (kNoXvfb) or, for formation_view over udpm://, without unshare -n.
+  omniform_test(live_view_xvfb_test SOURCES live_view_xvfb_test.cc DEPS ${OpenCV_LIBS} LABELS threaded TIMEOUT 600)
+  target_compile_definitions(live_view_xvfb_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(live_view_xvfb_test formation_sim formation_view)
+  set_tests_properties(live_view_xvfb_test PROPERTIES
+    SKIP_REGULAR_EXPRESSION "live_view_xvfb_test: Xvfb is not installed;live_view_xvfb_test: unshare -n is not permitted here")
+endif()
