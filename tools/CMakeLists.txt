@@ -43,10 +43,22 @@ if(TARGET omniform_report)
     DEPS omniform::report omniform_cli)
 endif()
 
+if(TARGET omniform_report)
+  # The live view's window (report/live_view.h in an OpenCV window), for
+  # formation_view and formation_sim --view.
+  add_library(omniform_live_view_window STATIC cli/live_view_window.cc)
+  target_include_directories(omniform_live_view_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(omniform_live_view_window PRIVATE ${OMNIFORM_WARNINGS})
+  target_link_libraries(omniform_live_view_window PUBLIC omniform::report ${OpenCV_LIBS})
+  omniform_tool(formation_view SOURCES formation_view.cc
+    DEPS omniform_live_view_window omniform::agents omniform::config omniform_cli)
+endif()
+
 if(TARGET omniform_nodes AND TARGET omniform_sim AND TARGET omniform_report)
-  # --metrics computes the report's metrics in the process (src/report).
+  # --metrics computes the report's metrics in the process (src/report); --view draws the live view.
   omniform_tool(formation_sim SOURCES formation_sim.cc
-    DEPS omniform::nodes omniform::sim omniform::config omniform::report omniform_cli ${OpenCV_LIBS})
+    DEPS omniform::nodes omniform::sim omniform::config omniform::report omniform_live_view_window omniform_cli
+         ${OpenCV_LIBS})
   # Runs formation_sim once per seed, several at a time, and summarises the verdicts.
   omniform_tool(formation_sweep SOURCES formation_sweep.cc
     DEPS omniform::report omniform::config omniform_cli ${OpenCV_LIBS})

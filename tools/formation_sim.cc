@@ -6,6 +6,7 @@
 //                 [--realtime] [--lcm-url URL] [--quiet] [--wait-nodes S] [--frames raw|jpeg]
 //                 [--log-frames raw|jpeg|none] [--log-channels REGEX]
 //                 [--metrics FILE] [--vary-start X_M,Y_M,THETA_DEG] [--corruption F]
+//                 [--view] [--view-snapshot FILE.png]
 //
 // --metrics FILE: the run's metrics JSON (report/run_metrics.h, the same as
 // formation_report --json of its log) without a log: a RunLogCollector keeps
@@ -59,6 +60,7 @@
 #include <vector>
 
 #include "cli/command_line.h"
+#include "cli/live_view_window.h"
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
 #include "omniform/agents/log_recorder.h"
@@ -91,7 +93,9 @@ const char* kKeys =
     "{allow-missing-nodes | false | without --inproc: start even if some node's heartbeat did not come within --wait-nodes (default: exit 1)}"
     "{metrics   |        | write the run's metrics JSON (as formation_report --json) to this file, without a log}"
     "{vary-start |       | X_M,Y_M,THETA_DEG: draw each follower's start uniformly within +-X m, +-Y m, +-THETA deg of the config's, from the seed (Remark 6)}"
-    "{corruption |       | F in [0, 1]: the fraction of corrupted frames (default: the config's sensing.corruption_fraction)}";
+    "{corruption |       | F in [0, 1]: the fraction of corrupted frames (default: the config's sensing.corruption_fraction)}"
+    "{view      | false  | show the run live in a window (formation_view's view, in this process; the run does not wait for it)}"
+    "{view-snapshot |    | with --view: write the view's last image to this PNG at the end (and draw without a display)}";
 
 /// Seeds the start-pose generator of --vary-start apart from the run's other
 /// random sources ("START" in ASCII).
@@ -377,6 +381,17 @@ int main(int argc, char** argv) {
     for (const auto& robot : scenario.robots) ids.push_back(robot.id);
     collector = std::make_unique<report::RunLogCollector>(*bus, wall_clock, ids);
   }
+  // --view: the live view, a live object on this bus that never holds the run up (cli/live_view_window.h).
+  std::unique_ptr<cli::LiveViewWindow> view;
+  if (command_line.Get<bool>("view") || command_line.Has("view-snapshot")) {
+    try {
+      view = cli::MakeScenarioLiveView(*bus, wall_clock, scenario,
+                                       command_line.Has("view-snapshot") ? command_line.Get<std::string>("view-snapshot") : "");
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "formation_sim: %s\n", e.what());
+      return cli::kExitBadInput;
+    }
+  }
   // --log-frames jpeg in lockstep: the run waits for the log's encoders when
   // they fall behind (log_recorder.h), so that no frame is logged raw; in
   // real time it does not wait (a frame the encoders have no room for is
@@ -419,6 +434,7 @@ int main(int argc, char** argv) {
   bus->Start();
   if (recorder) recorder->Start();
   if (collector) collector->Start();
+  if (view) view->StartThread();
   if (!inproc && wait_nodes > 0) {
     // Tick 0 goes out when every node listens: a frame published before a
     // node subscribed would be lost and, in lockstep, cost a deadline.
@@ -505,6 +521,8 @@ int main(int argc, char** argv) {
     metrics_complete = collector->Drain();
     collector->Stop();
   }
+  const bool view_written = !view || view->Stop();
+  if (view && !quiet) std::fprintf(stderr, "formation_sim: %s\n", view->Summary().c_str());
   bus->Stop();
   const sim::SimulatorStats stats = simulator->stats();
   uint64_t missed = 0;
@@ -543,6 +561,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "\n");
   }
   int exit_code = request.exit_code;
+  if (!view_written) {
+    std::fprintf(stderr, "formation_sim: --view-snapshot: cannot be written\n");
+    exit_code = cli::kExitRunFailed;
+  }
   if (collector) {
     if (!metrics_complete) std::fprintf(stderr, "formation_sim: --metrics: the last messages could not be taken in time\n");
     const report::ReportOptions options = report::ReportOptionsFromConfig(scenario);

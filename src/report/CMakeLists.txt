@@ -1,7 +1,8 @@
 # formation_report's library (DESIGN.md "Contract of the tools"): an LCM log
 # -> time series -> metrics JSON, per-robot CSV, PNG figures and the top-view video;
 # the same RunLog collected in memory from a running bus (formation_sim --metrics);
-# and the files of a seed sweep (formation_sweep).
+# the files of a seed sweep (formation_sweep); and the live view's state and
+# drawing (formation_view, formation_sim --view).
 omniform_library(report
   SOURCES
     log_event_walker.cc
@@ -21,4 +22,6 @@ omniform_library(report
     run_video.cc
     run_log_collector.cc
     sweep_results.cc
+    live_view.cc
+    live_view_agent.cc
   DEPS omniform::messages omniform::agents omniform::controllers omniform::config ${OpenCV_LIBS})

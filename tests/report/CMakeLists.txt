@@ -9,3 +9,5 @@ if(TARGET formation_report)
   target_compile_definitions(formation_report_test PRIVATE OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(formation_report_test formation_report)
 endif()
+# The live view's core (formation_view, formation_sim --view), drawn without a display.
+omniform_test(live_view_test SOURCES live_view_test.cc DEPS omniform::report LABELS threaded)
