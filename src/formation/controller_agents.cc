@@ -329,6 +329,13 @@ void Coordinator::OnStart() { PublishFormation(0); }
 
 void Coordinator::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
   last_tick_ = obstacle.tick;
+  if (!announced_) {
+    // The formation in force, again on the run's first frame: a node started
+    // before the simulator published it at its start to nobody (no log, no
+    // follower node yet), and would otherwise repeat it only a second later.
+    announced_ = true;
+    PublishFormation(obstacle.tick);
+  }
   try {
     const FormationCoordinator::Decision decision =
         coordinator_.Update(static_cast<double>(obstacle.utime) * 1e-6, ObservationOf(obstacle));

@@ -112,6 +112,10 @@ class ReplayLogs : public ::testing::Test {
     }
     sims_["jpeg_bus"] = RunCaptured({kBinary + "/formation_sim", "--inproc", kConfig, "--duration", "2", "--quiet",
                                      "--frames", "jpeg", "--log", dir_ + "/jpeg_bus.lcm", "--log-frames", "jpeg"});
+    // A run paced by the wall clock (--realtime): the simulator does not wait
+    // for the robots' commands, so what it logs depends on the threads' timing.
+    sims_["realtime"] = RunCaptured({kBinary + "/formation_sim", "--inproc", kConfig, "--duration", "2", "--quiet",
+                                     "--realtime", "--log", dir_ + "/realtime.lcm", "--log-frames", "raw"});
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
 
@@ -181,6 +185,18 @@ TEST_F(ReplayLogs, AJpegFramedLogIsSmallAndReplaysAndReports) {
 // not encoded again: that log replays bit for bit.
 TEST_F(ReplayLogs, TheJpegFramesOfAJpegRunReplayBitIdentically) {
   const ToolRun replay = Replay(Log("jpeg_bus"));
+  EXPECT_EQ(replay.result.exit_code, 0) << replay.out;
+  EXPECT_NE(replay.out.find("identical: every output of every replayed tick is bit for bit the logged one"),
+            std::string::npos)
+      << replay.out;
+}
+
+// A realtime run's log: the replay hands each robot the logged frames and
+// waits for its answers, and the agents take the same frames in the same
+// order as in the live run, so its outputs are the logged ones bit for bit
+// (formation_replay compares by tick).
+TEST_F(ReplayLogs, ARealtimeLogReplaysBitIdentically) {
+  const ToolRun replay = Replay(Log("realtime"));
   EXPECT_EQ(replay.result.exit_code, 0) << replay.out;
   EXPECT_NE(replay.out.find("identical: every output of every replayed tick is bit for bit the logged one"),
             std::string::npos)
@@ -317,7 +333,7 @@ TEST_F(ReplayLogs, GarbageBetweenEventsIsSkippedAndNamed) {
 // (DESIGN.md "Time"): simulated time, each frame at its tick's time — with
 // frames raw, JPEG-encoded by the recorder's encoders, or JPEG already.
 TEST_F(ReplayLogs, EventTimesNeverDecreaseInEveryLog) {
-  for (const char* name : {"raw", "jpeg", "jpeg_bus"}) {
+  for (const char* name : {"raw", "jpeg", "jpeg_bus", "realtime"}) {
     lcm::LogFile log(Log(name), "r");
     ASSERT_TRUE(log.good()) << name;
     int64_t previous = 0;

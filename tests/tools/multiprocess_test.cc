@@ -91,10 +91,11 @@ std::string Node(int robot, const std::string& log_dir) {
          "' --quiet 2>" + log_dir + "/node" + r + ".err & node" + r + "=$!; ";
 }
 
-// Frames travel as over any udpm:// deployment: JPEG (formation_sim's default there).
-std::string Sim(double duration, const std::string& log) {
+// Frames travel as over any udpm:// deployment: JPEG (formation_sim's default
+// there); `log_frames` jpeg keeps them in the log as they went.
+std::string Sim(double duration, const std::string& log, const std::string& log_frames = "none") {
   return "timeout 300 " + kBin + "/formation_sim " + kConfig + " --duration " + std::to_string(duration) +
-         " --lcm-url '" + kUrl + "' --log " + log + " --log-frames none";
+         " --lcm-url '" + kUrl + "' --log " + log + " --log-frames " + log_frames;
 }
 
 // Under ThreadSanitizer four processes run at a tenth of real time: the run
@@ -115,7 +116,7 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
   // 40 s: past R3's detour round the box (t ≈ 25–36 s, Figs. 11–12).
   const int ticks = kUdpmRunSeconds * 20;
   const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) +
-                             Sim(kUdpmRunSeconds, log) +
+                             Sim(kUdpmRunSeconds, log, "jpeg") +
                              "; status=$?; " + WaitForNodes({1, 2, 3}, dir) + "exit $status";
   const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 600);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
@@ -146,6 +147,13 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
   EXPECT_LT(r2.bearing, 5.0 * 3.14159265358979323846 / 180);
   EXPECT_LT(WorstTriangleError(run, ticks - 80), 0.10);
   EXPECT_EQ(0, ContactTicks(run)) << "ticks with a truck touching something";
+  // The multi-process log replays in one process, bit for bit: each node
+  // took the same JPEG frames, and the teammates' messages it waited for,
+  // tick by tick (its first 10 s: the replay's own time stays small).
+  const ToolResult replay =
+      RunTool({"/bin/sh", "-c", kBin + "/formation_replay " + log + " --max-ticks 200 1>&2"}, -1, 0, 300);
+  EXPECT_EQ(0, replay.exit_code) << replay.stderr_text;
+  EXPECT_THAT(replay.stderr_text, HasSubstr("identical: every output of every replayed tick is bit for bit the logged one"));
 }
 
 TEST(MultiProcess, NoNodeAfterTheWaitFailsTheRunUnlessAllowed) {

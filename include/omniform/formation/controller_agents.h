@@ -188,6 +188,7 @@ class Coordinator final : public agents::LiveObject {
   FormationCoordinator coordinator_;
   std::atomic<int> seq_{0};
   int64_t last_tick_ = 0;
+  bool announced_ = false;  // the formation published on the run's first frame
 };
 
 /// The formation_t of a config's formation (shape vectors and edges with
