@@ -52,8 +52,8 @@ class PerceptionAgents : public ::testing::Test {
   }
 
   // A frame of robot 1 with the corruption `wanted`, stamped.
-  omniform_msgs::frame_t Frame(sim::Corruption wanted) {
-    for (int64_t tick = 0; tick < 1000; ++tick) {
+  omniform_msgs::frame_t Frame(sim::Corruption wanted, int64_t from_tick = 0) {
+    for (int64_t tick = from_tick; tick < from_tick + 1000; ++tick) {
       if (renderer_.CorruptionOf(1, tick) != wanted) continue;
       omniform_msgs::frame_t frame;
       renderer_.Render(1, world_, tick, &frame);
@@ -77,12 +77,28 @@ class PerceptionAgents : public ::testing::Test {
       EXPECT_TRUE(WaitFor([&] { return collector_.obstacles().size() > obstacles; }));
     } else {
       EXPECT_TRUE(WaitFor([&] { return obstacles_.counters().frames.load() > seen; }));
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      EXPECT_EQ(collector_.obstacles().size(), obstacles) << "nothing published from a rejected frame";
+      // Nothing published from the rejected frame: the agent handles frames
+      // one at a time, in order, so when a clean frame sent after it is the
+      // next obstacle_t to arrive, none came before it (however slow the
+      // delivery).
+      const omniform_msgs::detections_t of_frame = collector_.detections().back();
+      const std::size_t detections_then = collector_.detections().size();
+      // A clean frame of a tick not sent before (a frame with the pixels of
+      // the last one checked would be rejected as frozen).
+      const omniform_msgs::frame_t control =
+          Frame(sim::Corruption::kNone, std::max<int64_t>(frame.tick + 1, next_control_tick_));
+      next_control_tick_ = control.tick + 1;
+      EXPECT_TRUE(bus_.Publish("R1.IMAGE", control));
+      EXPECT_TRUE(WaitFor([&] { return collector_.obstacles().size() > obstacles; }));
+      EXPECT_EQ(collector_.obstacles().size(), obstacles + 1) << "nothing published from a rejected frame";
+      EXPECT_EQ(collector_.obstacles().back().tick, control.tick) << "nothing published from a rejected frame";
+      EXPECT_TRUE(WaitFor([&] { return collector_.detections().size() > detections_then; }));
+      return of_frame;
     }
     return collector_.detections().back();
   }
 
+  int64_t next_control_tick_ = 0;
   config::ScenarioConfig scenario_;
   sim::SimWorld world_;
   sim::OmniRenderer renderer_;
