@@ -22,9 +22,10 @@ namespace {
 using ::testing::HasSubstr;
 
 const std::string kSim = std::string(OMNIFORM_BINARY_DIR) + "/formation_sim";
-// Wall-time bounds are the product build's; ThreadSanitizer runs the same
-// process (renderer, vision, every agent) several times slower.
-#if defined(__SANITIZE_THREAD__)
+// Wall-time bounds are the product build's; ThreadSanitizer and
+// AddressSanitizer run the same process (renderer, vision, every agent)
+// several times slower.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
 constexpr double kSanitizerSlowdown = 3.0;
 #else
 constexpr double kSanitizerSlowdown = 1.0;
