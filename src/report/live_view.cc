@@ -125,6 +125,14 @@ void LiveViewModel::TakeFrame(std::shared_ptr<const omniform_msgs::frame_t> fram
   Refresh(&slot.fresh_frame);
 }
 
+void LiveViewModel::TakeFormation(const omniform_msgs::formation_t& formation) {
+  auto kept = std::make_shared<const omniform_msgs::formation_t>(formation);
+  const std::lock_guard<std::mutex> lock(mutex_);
+  formation_ = std::move(kept);
+  news_ = true;
+  See(formation.utime);
+}
+
 void LiveViewModel::TakeTeamPose(const omniform_msgs::team_pose_t& team) {
   const std::lock_guard<std::mutex> lock(mutex_);
   const size_t count = std::min(static_cast<size_t>(std::max<int16_t>(team.num_robots, 0)), team.poses.size());
@@ -209,6 +217,7 @@ LiveViewSnapshot LiveViewModel::Take() {
     }
     snapshot.robots.push_back(slot.robot);
   }
+  snapshot.formation = formation_;
   snapshot.counters = counters_;
   return snapshot;
 }
@@ -303,6 +312,16 @@ cv::Mat LiveViewRenderer::Draw(const LiveViewSnapshot& snapshot) {
       inset = insets_[robot.id];
     }
     insets.push_back(inset);
+  }
+  // The formation's desired places where the leader's pose is drawn (the
+  // crosses of formation_report's video).
+  if (snapshot.formation) {
+    for (const VideoRobotState& robot : state.robots) {
+      if (robot.id == 1 && robot.pose) {
+        SetDesiredPositions(*snapshot.formation, *robot.pose, &state);
+        break;
+      }
+    }
   }
   cv::Mat image = canvas_->Draw(state, insets);
   if (team_poses) {

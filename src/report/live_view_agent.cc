@@ -27,6 +27,9 @@ LiveViewAgent::LiveViewAgent(agents::Bus& bus, agents::Clock& clock, LiveViewMod
       messages::kSimRunInfoChannel, [this](const omniform_msgs::run_info_t& m) { model_.TakeRunInfo(m); }, small));
   subscriptions_.push_back(Subscribe<omniform_msgs::team_pose_t>(
       messages::kTeamPoseChannel, [this](const omniform_msgs::team_pose_t& m) { model_.TakeTeamPose(m); }, small));
+  subscriptions_.push_back(Subscribe<omniform_msgs::formation_t>(
+      messages::kTeamFormationChannel, [this](const omniform_msgs::formation_t& m) { model_.TakeFormation(m); },
+      small));
   for (const int robot : robots) {
     subscriptions_.push_back(Subscribe<omniform_msgs::pose_truth_t>(
         messages::RobotChannel(robot, messages::kPoseTruth),

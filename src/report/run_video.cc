@@ -157,7 +157,7 @@ class VideoPass {
       if (robot.id == 1 && robot.pose) leader_pose = &*robot.pose;
     }
     if (const auto* formation = formations_.At(utime); formation != nullptr && leader_pose != nullptr) {
-      AddDesiredPositions(*formation, *leader_pose, &state);
+      SetDesiredPositions(*formation, *leader_pose, &state);
     }
     for (auto& [index, samples] : objects_) {
       auto& cursor = object_cursor_[index];
@@ -176,22 +176,6 @@ class VideoPass {
     writer_->Write(canvas_.Draw(state, insets));
     ++video_.frames_written;
     Evict(n);
-  }
-
-  /// Desired position of robot k + 1: p₁ + R(θ₁) · scale · (r_k − r_1), r in the formation frame.
-  static void AddDesiredPositions(const omniform_msgs::formation_t& formation, const controllers::Pose& leader,
-                                  VideoState* state) {
-    const size_t count = std::min({static_cast<size_t>(std::max<int16_t>(formation.num_robots, 0)),
-                                   formation.shape_x.size(), formation.shape_y.size()});
-    if (count == 0) return;
-    const double c = std::cos(leader.theta), s = std::sin(leader.theta);
-    for (VideoRobotState& robot : state->robots) {
-      const auto k = static_cast<size_t>(robot.id - 1);
-      if (robot.id <= 1 || k >= count) continue;
-      const double dx = formation.scale * (formation.shape_x[k] - formation.shape_x[0]);
-      const double dy = formation.scale * (formation.shape_y[k] - formation.shape_y[0]);
-      robot.desired = controllers::BodyPoint{leader.x + c * dx - s * dy, leader.y + s * dx + c * dy};
-    }
   }
 
   /// Drops the insets no later video frame needs.

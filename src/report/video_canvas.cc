@@ -208,4 +208,19 @@ cv::Rect2d VideoWorldBounds(const RunLog& log, const ReportOptions& options) {
   return {cx - side / 2, cy - side / 2, side, side};
 }
 
+void SetDesiredPositions(const omniform_msgs::formation_t& formation, const controllers::Pose& leader,
+                         VideoState* state) {
+  const size_t count = std::min({static_cast<size_t>(std::max<int16_t>(formation.num_robots, 0)),
+                                 formation.shape_x.size(), formation.shape_y.size()});
+  if (count == 0) return;
+  const double c = std::cos(leader.theta), s = std::sin(leader.theta);
+  for (VideoRobotState& robot : state->robots) {
+    const auto k = static_cast<size_t>(robot.id - 1);
+    if (robot.id <= 1 || k >= count) continue;
+    const double dx = formation.scale * (formation.shape_x[k] - formation.shape_x[0]);
+    const double dy = formation.scale * (formation.shape_y[k] - formation.shape_y[0]);
+    robot.desired = controllers::BodyPoint{leader.x + c * dx - s * dy, leader.y + s * dx + c * dy};
+  }
+}
+
 }  // namespace omniform::report

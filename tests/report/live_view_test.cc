@@ -104,6 +104,31 @@ TEST(LiveView, DrawsEachRobotInItsColourAtItsPose) {
   EXPECT_TRUE(Near(BodyPixel(image, *renderer.canvas(), 0.3, -0.6), cv::Vec3b(255, 255, 255)));
 }
 
+// The formation's desired places (TEAM.FORMATION, from the leader's pose) are
+// drawn as the report video's crosses, in each follower's colour.
+TEST(LiveView, DrawsTheFormationsDesiredPlaces) {
+  const auto draw = [](bool with_formation) {
+    LiveViewModel model(ThreeRobots());
+    model.TakeTruth(Truth(1, 0.0, 0.0, 0.0), 1);
+    model.TakeTruth(Truth(2, 1.2, 1.4, 0.0), 2);  // far from its place: the cross stands alone
+    if (with_formation) {
+      omniform_msgs::formation_t formation{};
+      formation.num_robots = 3;
+      formation.shape_x = {0.0, -0.8, -0.8};
+      formation.shape_y = {0.0, 0.6, -0.6};
+      formation.scale = 1.0;
+      formation.utime = 1'000'000;
+      model.TakeFormation(formation);
+    }
+    LiveViewRenderer renderer;
+    const cv::Mat image = renderer.Draw(model.Take());
+    const cv::Point p = renderer.canvas()->ToPixel(-0.8, 0.6);
+    return CountColor(image, cv::Rect(p.x - 8, p.y - 8, 17, 17), Bgr(PaletteColor(1)));
+  };
+  EXPECT_EQ(draw(false), 0);
+  EXPECT_GT(draw(true), 8) << "R2's cross at (-0.8, 0.6)";
+}
+
 TEST(LiveView, ShowsEachRobotsModeText) {
   LiveViewRenderer renderer;
   LiveViewModel without(ThreeRobots());

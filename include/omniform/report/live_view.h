@@ -83,6 +83,7 @@ struct LiveViewSnapshot {
   uint64_t scene_version = 0;                  ///< changes whenever `scene` does
   double t = 0.0;                              ///< [s] the newest run time seen (SIM.CLOCK, else any utime)
   std::vector<LiveRobot> robots;               ///< by id, ascending: the scene's, or those seen
+  std::shared_ptr<const omniform_msgs::formation_t> formation;  ///< the newest TEAM.FORMATION, or null
   bool news = false;                           ///< something changed since the previous snapshot
   LiveViewCounters counters;                   ///< after this snapshot
 };
@@ -98,6 +99,8 @@ class LiveViewModel {
   void TakeFrame(std::shared_ptr<const omniform_msgs::frame_t> frame, int channel_robot);
   /// Poses of robots that have no truth; the others' are ignored.
   void TakeTeamPose(const omniform_msgs::team_pose_t& team);
+  /// The formation in force (TEAM.FORMATION): the followers' desired places.
+  void TakeFormation(const omniform_msgs::formation_t& formation);
   /// `running` false ends the run (Ended()).
   void TakeClock(const omniform_msgs::sim_clock_t& clock);
   /// The first one sets the scene from its config_text unless the model has
@@ -133,6 +136,7 @@ class LiveViewModel {
   uint64_t scene_version_ = 0;
   bool run_info_seen_ = false;
   std::map<int, Slot> slots_;
+  std::shared_ptr<const omniform_msgs::formation_t> formation_;
   LiveViewCounters counters_;
   bool news_ = false;
   int64_t newest_utime_ = 0;

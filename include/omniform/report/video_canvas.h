@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "omniform/controllers/controller_types.h"
+#include "omniform/messages/messages.h"
 #include "omniform/report/run_metrics.h"
 
 namespace omniform::report {
@@ -48,6 +49,13 @@ struct VideoState {
   std::vector<VideoRobotState> robots;  ///< in the canvas's robot order
   std::vector<VideoObjectState> objects;
 };
+
+/// Sets each follower's `desired` in `state` from the formation in force:
+/// robot k's place is p₁ + R(θ₁) · scale · (r_k − r_1), r in the formation's
+/// frame, p₁, θ₁ the leader's pose. Robots the formation does not hold are
+/// left as they are. Shared by formation_report's video and the live view.
+void SetDesiredPositions(const omniform_msgs::formation_t& formation, const controllers::Pose& leader,
+                         VideoState* state);
 
 class VideoCanvas {
  public:
