@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <mutex>
@@ -371,7 +372,17 @@ TEST(ControllerAgents, LeaderWaitsForTheCoordinatorsDecisionOnItsFrame) {
     bus.Publish("R1.OBSTACLE", o);
   };
   frame(1, false);
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  // The bus posts a message straight into each subscriber's mailbox, which
+  // runs in order: once a marker posted after frame 1 has run on the leader,
+  // the leader has taken the frame; once one has run on the collector after
+  // that, any command the leader sent for it has been collected.
+  const auto drained = [](agents::LiveObject& object) {
+    auto done = std::make_shared<std::atomic<bool>>(false);
+    object.Post([done] { done->store(true); });
+    return WaitFor([&] { return done->load(); });
+  };
+  ASSERT_TRUE(drained(leader));
+  ASSERT_TRUE(drained(commands));
   EXPECT_TRUE(commands.messages().empty()) << "answered before the coordinator decided";
   leader.CoordinatorDecided(1);
   ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 1; }));
