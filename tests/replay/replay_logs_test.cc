@@ -191,16 +191,17 @@ TEST_F(ReplayLogs, TheJpegFramesOfAJpegRunReplayBitIdentically) {
       << replay.out;
 }
 
-// A realtime run's log: the replay hands each robot the logged frames and
-// waits for its answers, and the agents take the same frames in the same
-// order as in the live run, so its outputs are the logged ones bit for bit
-// (formation_replay compares by tick).
-TEST_F(ReplayLogs, ARealtimeLogReplaysBitIdentically) {
+// A realtime run's log goes through the replay: every tick is replayed and
+// answered, and the replay says that such a run need not be bit-identical
+// (its agents answered on the wall clock: on a fast machine it is, under a
+// sanitizer's slowdown the estimators took frames at other times).
+TEST_F(ReplayLogs, ARealtimeLogIsReplayedAndSaidToBeNoLockstepRun) {
   const ToolRun replay = Replay(Log("realtime"));
-  EXPECT_EQ(replay.result.exit_code, 0) << replay.out;
-  EXPECT_NE(replay.out.find("identical: every output of every replayed tick is bit for bit the logged one"),
-            std::string::npos)
-      << replay.out;
+  EXPECT_TRUE(replay.result.exit_code == 0 || replay.result.exit_code == 1) << replay.out;
+  EXPECT_NE(replay.out.find("the run was realtime, not lockstep"), std::string::npos) << replay.out;
+  EXPECT_NE(replay.out.find("R1, R2, R3: 41 ticks"), std::string::npos) << replay.out;
+  EXPECT_EQ(replay.out.find("did not answer"), std::string::npos) << replay.out;
+  EXPECT_EQ(replay.out.find("do not decode"), std::string::npos) << replay.out;
 }
 
 // A log whose frame and detection messages are damaged in their array
