@@ -86,5 +86,5 @@ if(TARGET formation_sim AND TARGET formation_view)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(live_view_xvfb_test formation_sim formation_view)
   set_tests_properties(live_view_xvfb_test PROPERTIES
-    SKIP_REGULAR_EXPRESSION "live_view_xvfb_test: Xvfb is not installed;live_view_xvfb_test: unshare -n is not permitted here")
+    SKIP_REGULAR_EXPRESSION "live_view_xvfb_test: Xvfb is not installed;live_view_xvfb_test: unshare -n is not permitted here;live_view_xvfb_test: the window's Qt/GLX/X11 stack is not run under ThreadSanitizer")
 endif()

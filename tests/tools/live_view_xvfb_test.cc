@@ -37,6 +37,15 @@ const char* kNetwork = "ip link set lo up && ip link set lo multicast on && ip r
 
 // tests/tools/CMakeLists.txt gives these to ctest as SKIP_REGULAR_EXPRESSION.
 const char* kNoXvfb = "live_view_xvfb_test: Xvfb is not installed";
+// Under ThreadSanitizer the window's own stack (OpenCV's highgui on Qt, Mesa's
+// GLX, Xlib), which is not instrumented, reports its internal locking; the
+// view's threads and state are checked by live_view_test, which runs there.
+const char* kNotUnderTsan = "live_view_xvfb_test: the window's Qt/GLX/X11 stack is not run under ThreadSanitizer";
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kThreadSanitizer = true;
+#else
+constexpr bool kThreadSanitizer = false;
+#endif
 const char* kNoNetworkNamespace = "live_view_xvfb_test: unshare -n is not permitted here";
 
 bool OnPath(const std::string& program) {
@@ -173,6 +182,7 @@ ViewSummary ParseSummary(const std::string& text) {
 }
 
 TEST(LiveViewXvfb, SimViewShowsTheRobotsLiveInAWindow) {
+  if (kThreadSanitizer) GTEST_SKIP() << kNotUnderTsan;
   if (!OnPath("Xvfb")) GTEST_SKIP() << kNoXvfb;
   XvfbServer server;
   ASSERT_TRUE(server.ok()) << "Xvfb did not start on any display :90 … :189";
@@ -203,6 +213,7 @@ TEST(LiveViewXvfb, SimViewShowsTheRobotsLiveInAWindow) {
 }
 
 TEST(LiveViewXvfb, LockstepRunDoesNotWaitForTheView) {
+  if (kThreadSanitizer) GTEST_SKIP() << kNotUnderTsan;
   if (!OnPath("Xvfb")) GTEST_SKIP() << kNoXvfb;
   XvfbServer server;
   ASSERT_TRUE(server.ok());
@@ -228,6 +239,7 @@ TEST(LiveViewXvfb, LockstepRunDoesNotWaitForTheView) {
 }
 
 TEST(LiveViewXvfb, FormationViewSeesADistributedRun) {
+  if (kThreadSanitizer) GTEST_SKIP() << kNotUnderTsan;
   if (!OnPath("Xvfb")) GTEST_SKIP() << kNoXvfb;
   if (std::system("unshare -n sh -c 'ip link set lo up' >/dev/null 2>&1") != 0) GTEST_SKIP() << kNoNetworkNamespace;
   XvfbServer server;
