@@ -57,6 +57,8 @@ if(TARGET formation_sweep)
   target_compile_definitions(closed_loop_sweep_test PRIVATE
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(closed_loop_sweep_test formation_sweep formation_sim)
+  set_tests_properties(closed_loop_sweep_test PROPERTIES
+    SKIP_REGULAR_EXPRESSION "closed_loop_sweep_test: too long under ThreadSanitizer")
 endif()
 # Every tool's JSON through a strict RFC 8259 parser (tests/report/strict_json.h).
 if(TARGET formation_sim AND TARGET formation_report AND TARGET formation_replay AND TARGET formation_sweep

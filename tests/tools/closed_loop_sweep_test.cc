@@ -69,7 +69,18 @@ void RunSweep(const std::string& config, const std::vector<std::string>& extra, 
   std::filesystem::remove_all(std::filesystem::path(out).parent_path());
 }
 
+// Twenty runs of 40-80 simulated seconds at ThreadSanitizer's tenth of real
+// time pass any CI budget; the same processes are checked under it by
+// formation_sim_test and multiprocess_test.
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kThreadSanitizer = true;
+#else
+constexpr bool kThreadSanitizer = false;
+#endif
+const char* kNotUnderTsan = "closed_loop_sweep_test: too long under ThreadSanitizer";
+
 TEST(ClosedLoopSweep, PaperSwitchingHoldsTheTrianglePastTheBoxOnTenSeeds) {
+  if (kThreadSanitizer) GTEST_SKIP() << kNotUnderTsan;
   Sweep sweep;
   RunSweep("paper_switching.yaml", {"--duration", "40"}, &sweep);
   // The target is 98 % of 50 seeds; of 10, at most one may fail.
@@ -97,6 +108,7 @@ TEST(ClosedLoopSweep, PaperSwitchingHoldsTheTrianglePastTheBoxOnTenSeeds) {
 }
 
 TEST(ClosedLoopSweep, PaperLeaderFollowingTracksAndRecoversFromTheRestraintOnTenSeeds) {
+  if (kThreadSanitizer) GTEST_SKIP() << kNotUnderTsan;
   Sweep sweep;
   RunSweep("paper_leader_following.yaml", {"--duration", "80"}, &sweep);
   EXPECT_GE(sweep.success_fraction, 0.9);
