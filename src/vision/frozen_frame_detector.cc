@@ -6,16 +6,30 @@ namespace omniform::vision {
 
 std::uint64_t FrozenFrameDetector::PixelHash(const std::uint8_t* data, std::size_t size) {
   // Eight bytes a step, each word mixed in by a multiply and a rotation (the
-  // core of the xxHash/Murmur family): a 614 KB frame in about 0.1 ms, and
-  // every byte reaches every bit of the result.
+  // core of the xxHash/Murmur family), on four independent lanes so that the
+  // multiplies overlap (one lane's chain of dependent multiplies is what
+  // bounds the speed): a 614 KB frame in a few tens of µs — this runs on every
+  // frame — and every byte still reaches every bit of the result.
   constexpr std::uint64_t kPrime1 = 0x9E3779B185EBCA87ULL, kPrime2 = 0xC2B2AE3D27D4EB4FULL;
-  std::uint64_t hash = 0x27D4EB2F165667C5ULL ^ (size * kPrime1);
+  const auto mix = [](std::uint64_t lane, std::uint64_t word) {
+    lane ^= word * kPrime2;
+    return ((lane << 31) | (lane >> 33)) * kPrime1;
+  };
+  std::uint64_t lanes[4] = {0x27D4EB2F165667C5ULL ^ (size * kPrime1), kPrime1, kPrime2, 0x165667B19E3779F9ULL};
   std::size_t i = 0;
+  for (; i + 32 <= size; i += 32) {
+    for (int k = 0; k < 4; ++k) {
+      std::uint64_t word;
+      std::memcpy(&word, data + i + 8 * k, sizeof word);
+      lanes[k] = mix(lanes[k], word);
+    }
+  }
+  std::uint64_t hash = lanes[0];
+  for (int k = 1; k < 4; ++k) hash = mix(hash, lanes[k]);
   for (; i + 8 <= size; i += 8) {
     std::uint64_t word;
     std::memcpy(&word, data + i, sizeof word);
-    hash ^= word * kPrime2;
-    hash = ((hash << 31) | (hash >> 33)) * kPrime1;
+    hash = mix(hash, word);
   }
   for (; i < size; ++i) hash = (hash ^ data[i]) * kPrime1;
   hash ^= hash >> 33;
