@@ -43,8 +43,15 @@ TeamLocalizerConfig ReadTeamLocalizerConfig(const ConfigNode& n) {
 
 }  // namespace
 
+const EnumNames<ControllerInput>& ControllerInputNames() {
+  static const EnumNames<ControllerInput> kNames = {{"leader_observer", ControllerInput::kLeaderObserver},
+                                                    {"team_localizer", ControllerInput::kTeamLocalizer}};
+  return kNames;
+}
+
 EstimatorConfig ReadEstimatorConfig(const ConfigNode& n) {
   EstimatorConfig c;
+  c.controller_input = n.Enum("controller_input", c.controller_input, ControllerInputNames());
   c.stale_input_age = n.Double("stale_input_age_s", c.stale_input_age, Range::OpenClosed(0, 10));
   c.leader_observer = ReadLeaderObserverConfig(n.Map("leader_observer"));
   c.team_localizer = ReadTeamLocalizerConfig(n.Map("team_localizer"));

@@ -57,6 +57,7 @@ GainsParams ReadGainsParams(const ConfigNode& n) {
   p.k2 = n.Double("k2", p.k2, Range::Positive());
   p.ko = n.Double("ko", p.ko, Range::Positive());
   p.d = n.Double("d_m", p.d, Range::Positive());
+  p.feed_forward = n.Bool("feed_forward", p.feed_forward);
   return p;
 }
 

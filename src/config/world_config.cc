@@ -76,6 +76,8 @@ ObjectConfig ReadObjectConfig(const ConfigNode& n) {
   o.height = n.Double("height_m", o.height, Range::Positive());
   o.mass = n.Double("mass_kg", o.mass, Range::Positive());
   o.friction = n.Double("friction", o.friction, Range::NonNegative());
+  o.carried = n.Bool("carried", o.carried);
+  o.grasp_margin = n.Double("grasp_margin_m", o.grasp_margin, Range::NonNegative());
   return o;
 }
 

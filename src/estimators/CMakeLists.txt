@@ -14,5 +14,6 @@ omniform_library(estimators
     team_localizer.cc
     leader_observer.cc
     team_localizer_agent.cc
+    team_leader_estimates.cc
     estimator_config_adapters.cc
   DEPS Eigen3::Eigen omniform::hybrid omniform::agents omniform::messages omniform::config omniform::controllers)

@@ -102,7 +102,9 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
   Subscribe<omniform_msgs::formation_t>(messages::kTeamFormationChannel,
                                         [this](const omniform_msgs::formation_t& f) { OnFormation(f); });
   if (Watching()) {
-    for (int leader : leaders_) {
+    std::set<int> watched = leaders_;
+    if (params_.estimate_source != 0 && params_.estimate_source != robot_) watched.insert(params_.estimate_source);
+    for (int leader : watched) {
       Subscribe<omniform_msgs::heartbeat_t>(
           RobotChannel(leader, messages::kHeartbeat), [this, leader](const omniform_msgs::heartbeat_t& h) {
             liveness_.Heard(leader, params_.wall_clock->NowMicros(),
@@ -135,6 +137,11 @@ std::set<int> FollowerController::LostLeaders() {
   }
   lost_ = lost;
   return lost;
+}
+
+bool FollowerController::EstimateSourceLost() const {
+  if (!Watching() || params_.estimate_source == 0 || params_.estimate_source == robot_) return false;
+  return liveness_.Lost(params_.estimate_source, params_.wall_clock->NowMicros());
 }
 
 void FollowerController::OnDetections(const omniform_msgs::detections_t& detections) {
@@ -185,7 +192,9 @@ void FollowerController::TryFrame(int64_t tick) {
   auto it = pending_.find(tick);
   if (it == pending_.end()) return;
   const Frame& frame = it->second;
-  if (!frame.rejected || frame.estimates.size() < leaders_.size()) return;
+  if (!frame.rejected) return;
+  // The estimates of a lost estimate source will not come (see the top).
+  if (frame.estimates.size() < leaders_.size() && !EstimateSourceLost()) return;
   if (params_.use_obstacles && !*frame.rejected && !frame.obstacle) return;
   if (frame.obstacle) last_obstacle_ = frame.obstacle;
   ApplyFormationFor(tick);
@@ -208,6 +217,13 @@ void FollowerController::TryFrame(int64_t tick) {
     view.omega = e.leader_omega;
     view.velocity_valid = view.usable && std::isfinite(e.leader_v) && std::isfinite(e.leader_omega);
     inputs.leaders.push_back(view);
+  }
+  for (int leader : leaders_) {
+    if (frame.estimates.count(leader) == 0) {
+      LeaderView missing;  // not usable: lost for the mode logic
+      missing.leader = leader;
+      inputs.leaders.push_back(missing);
+    }
   }
   if (last_obstacle_) inputs.obstacle = ObservationOf(*last_obstacle_);
   const FollowerStep step = control_.Step(inputs);

@@ -57,6 +57,7 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
     : robot_(robot),
       formation_(formation),
       gains_(controllers::GainsFromConfig(scenario.gains)),
+      feed_forward_(scenario.gains.feed_forward),
       delta_o_(scenario.switching.delta_o),
       control_period_(scenario.run.control_period),
       selector_(robot, scenario.switching),
@@ -155,8 +156,10 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
   const auto state_of = [&](const LeaderView& view) {
     return controllers::SeparationBearingFromFollowerView(view.range, view.bearing, view.relative_heading, gains_.d);
   };
-  const auto velocity_of = [](const LeaderView& view) -> std::optional<controllers::VelocityCommand> {
-    if (!view.velocity_valid) return std::nullopt;
+  // Without feed-forward (gains.feed_forward false) every law runs on
+  // v_i = ω_i = 0: pure feedback on the estimated relative state.
+  const auto velocity_of = [this](const LeaderView& view) -> std::optional<controllers::VelocityCommand> {
+    if (!feed_forward_ || !view.velocity_valid) return std::nullopt;
     return controllers::VelocityCommand{view.v, view.omega};
   };
   const auto desired = [&](int leader) {
@@ -180,7 +183,9 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
       const LeaderView* second = view_of(choice.second_leader);
       if (first == nullptr || second == nullptr) return stop;
       const SeparationBearing a = desired(choice.leader), b = desired(choice.second_leader);
-      const controllers::VelocityCommand middle{second->v, second->omega};
+      const controllers::VelocityCommand middle =
+          feed_forward_ && second->velocity_valid ? controllers::VelocityCommand{second->v, second->omega}
+                                                     : controllers::VelocityCommand{};
       const auto sa = state_of(*first), sb = state_of(*second);
       // V3 of eq. 23 without its orientation term: the separation errors.
       *lyapunov = 0.5 * (std::pow(a.separation - sa.separation, 2) + std::pow(b.separation - sb.separation, 2));

@@ -10,6 +10,8 @@ FormationCoordinator::FormationCoordinator(const config::FormationsConfig& forma
       on_obstacle_(formations.on_obstacle),
       ahead_half_angle_(formations.ahead_half_angle),
       clear_time_(formations.clear_time),
+      switch_distance_(formations.switch_distance),
+      hysteresis_(std::max(hysteresis, 1e-9)),
       obstacle_ahead_(formations.switch_distance, formations.switch_distance + std::max(hysteresis, 1e-9),
                       hybrid::HysteresisSense::kOnBelowLow) {
   current_.formation = initial_;
@@ -25,7 +27,16 @@ FormationCoordinator::Decision FormationCoordinator::Update(double time_s,
                      std::abs(std::remainder(leader_obstacle.direction, 2.0 * 3.14159265358979323846)) <=
                          ahead_half_angle_;
   const bool near = ahead ? obstacle_ahead_.Update(leader_obstacle.distance) : (obstacle_ahead_.Reset(false), false);
-  if (near) clear_since_ = time_s;
+  // In on_obstacle the team is passing what it switched for: its walls are
+  // abeam of R1 inside a passage and behind it on the way out, never ahead.
+  // Any obstacle point within switch_distance + hysteresis, in any direction,
+  // keeps the clear timer from starting; otherwise R1 would call the passage
+  // clear while it is still in it, and the followers would spread into the
+  // triangle between its walls.
+  const bool valid = leader_obstacle.valid && std::isfinite(leader_obstacle.distance);
+  const bool still_passing = current_.formation == on_obstacle_ && valid &&
+                             leader_obstacle.distance <= switch_distance_ + hysteresis_;
+  if (near || still_passing) clear_since_ = time_s;
   if (current_.formation == initial_ && near) {
     current_.formation = on_obstacle_;
     current_.guard = "obstacle ahead of R1 within switch_distance";

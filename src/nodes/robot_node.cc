@@ -1,12 +1,14 @@
 #include "omniform/nodes/robot_node.h"
 
 #include <cmath>
+#include <map>
 #include <set>
 #include <stdexcept>
 
 #include "omniform/agents/heartbeat_agent.h"
 #include "omniform/estimators/estimator_config_adapters.h"
 #include "omniform/estimators/leader_observer.h"
+#include "omniform/estimators/team_leader_estimates.h"
 #include "omniform/estimators/team_localizer_agent.h"
 #include "omniform/formation/controller_agents.h"
 #include "omniform/vision/color_blob_extractor.h"
@@ -24,6 +26,10 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     control.wall_clock = &wall_clock;
     control.teammate_lost_after = scenario.run.teammate_lost_after;
   }
+  // estimators.controller_input: team_localizer — robot 1's node turns
+  // TEAM.POSE into every follower's leader estimates; no follower runs its EKF.
+  const bool centralized = scenario.estimators.controller_input == config::ControllerInput::kTeamLocalizer;
+  if (centralized) control.estimate_source = 1;
   if (robot == 1) {
     auto leader = std::make_unique<formation::LeaderController>(bus, run_clock, scenario, control);
     auto coordinator = std::make_unique<formation::Coordinator>(bus, run_clock, scenario);
@@ -36,7 +42,16 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     }
     agents_.push_back(std::move(leader));
     agents_.push_back(std::move(coordinator));
-    if (options.team_localizer && scenario.robots.size() >= 2) {
+    if (centralized) {
+      // Every follower's leader estimates, from TEAM.POSE (consumer first).
+      std::map<int, std::set<int>> leaders;
+      for (int follower = 2; follower <= static_cast<int>(scenario.robots.size()); ++follower) {
+        const std::vector<int> of = estimators::LeadersOf(scenario, follower);
+        if (!of.empty()) leaders[follower] = std::set<int>(of.begin(), of.end());
+      }
+      agents_.push_back(std::make_unique<estimators::TeamLeaderEstimates>(bus, run_clock, std::move(leaders)));
+    }
+    if ((options.team_localizer || centralized) && scenario.robots.size() >= 2) {
       agents_.push_back(std::make_unique<estimators::TeamLocalizerAgent>(
           bus, run_clock, estimators::TeamLocalizerAgentParamsFromConfig(scenario)));
     }
@@ -44,6 +59,8 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     const std::vector<int> leaders = estimators::LeadersOf(scenario, robot);
     agents_.push_back(std::make_unique<formation::FollowerController>(
         bus, run_clock, scenario, robot, std::set<int>(leaders.begin(), leaders.end()), control));
+  }
+  if (robot != 1 && !centralized) {
     estimators::LeaderObserverParams observer = estimators::LeaderObserverParamsFromConfig(scenario, robot);
     if (options.watch_teammates) {
       // A leader's process lost is not waited for (its detections never come).

@@ -10,6 +10,7 @@ omniform_library(report
     run_series.cc
     collision_counter.cc
     run_metrics.cc
+    lyapunov_monitor.cc
     json_writer.cc
     metrics_json.cc
     csv_export.cc

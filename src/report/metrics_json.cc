@@ -48,6 +48,7 @@ void WriteRobot(JsonWriter& json, const RobotMetrics& robot) {
   WriteIf(json, "separation_tracking_error_mean_pct", robot.separation_tracking_error_mean_pct);
   WriteIf(json, "separation_estimate_error_mean_pct", robot.separation_estimate_error_mean_pct);
   WriteIf(json, "bearing_tracking_error_mean_deg", robot.bearing_tracking_error_mean_deg);
+  WriteIf(json, "separation_error_moving_signed_mean_pct", robot.separation_error_moving_signed_mean_pct);
   WriteIf(json, "separation_tracking_error_nominal_mean_pct", robot.separation_tracking_error_nominal_mean_pct);
   WriteIf(json, "bearing_tracking_error_nominal_mean_deg", robot.bearing_tracking_error_nominal_mean_deg);
   WriteIf(json, "mode_switches", robot.mode_switches);
@@ -64,6 +65,14 @@ void WriteRobot(JsonWriter& json, const RobotMetrics& robot) {
   WriteIf(json, "reversing_s", robot.reversing_s);
   WriteIf(json, "fault_recovery_s", robot.fault_recovery_s);
   WriteIf(json, "fault_recovered", robot.fault_recovered);
+  WriteIf(json, "lyapunov_switches_judged", robot.lyapunov_switches_judged);
+  WriteIf(json, "lyapunov_switches_at_formation_change", robot.lyapunov_switches_at_formation_change);
+  WriteIf(json, "lyapunov_rises_at_switches", robot.lyapunov_rises_at_switches);
+  WriteIf(json, "lyapunov_rises_in_obstacles", robot.lyapunov_rises_in_obstacles);
+  WriteIf(json, "lyapunov_rises_outside_obstacles", robot.lyapunov_rises_outside_obstacles);
+  WriteIf(json, "lyapunov_largest_rise_outside_obstacles", robot.lyapunov_largest_rise_outside_obstacles);
+  WriteIf(json, "obstacle_encounters", robot.obstacle_encounters);
+  WriteIf(json, "obstacle_encounter_switches_max", robot.obstacle_encounter_switches_max);
   json.EndObject();
 }
 
@@ -79,10 +88,11 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
     json.Member("success", *metrics.success);
     json.Member("verdict", metrics.verdict);
   }
-  if (metrics.collisions_robot_robot || metrics.collisions_robot_obstacle) {
+  if (metrics.collisions_robot_robot || metrics.collisions_robot_obstacle || metrics.collisions_robot_object) {
     json.Key("collisions").BeginObject();
     WriteIf(json, "robot_robot", metrics.collisions_robot_robot);
     WriteIf(json, "robot_obstacle", metrics.collisions_robot_obstacle);
+    WriteIf(json, "robot_object", metrics.collisions_robot_object);
     json.EndObject();
   }
   if (metrics.frames_rendered || metrics.frames_corrupted || metrics.frames_rejected) {
@@ -97,6 +107,16 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
   if (!metrics.robots.empty()) {
     json.Key("robots").BeginArray();
     for (const RobotMetrics& robot : metrics.robots) WriteRobot(json, robot);
+    json.EndArray();
+  }
+  if (!metrics.formation_changes.empty()) {
+    json.Key("formation_changes").BeginArray();
+    for (const FormationChange& change : metrics.formation_changes) {
+      json.BeginObject();
+      json.Member("t_s", change.t);
+      json.Member("formation", change.formation);
+      json.EndObject();
+    }
     json.EndArray();
   }
   if (metrics.triangulation || metrics.pairwise) {
@@ -121,6 +141,7 @@ bool WriteMetricsJson(const RunMetrics& metrics, const std::string& path) {
   if (metrics.object_contact_fraction || metrics.object_path_error_max_m) {
     json.Key("object").BeginObject();
     WriteIf(json, "contact_fraction", metrics.object_contact_fraction);
+    WriteIf(json, "contact_all_fraction", metrics.object_contact_all_fraction);
     WriteIf(json, "path_error_max_m", metrics.object_path_error_max_m);
     json.EndObject();
   }

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "omniform/report/collision_counter.h"
+#include "omniform/report/lyapunov_monitor.h"
 #include "omniform/report/plot_canvas.h"
 
 namespace omniform::report {
@@ -96,6 +97,46 @@ PlotSeries Line(const std::string& label, const cv::Scalar& color, bool dashed =
   return series;
 }
 
+/// One panel per follower with R<i>.MODE: V(t) from the truth
+/// (lyapunov_monitor.h), each mode switch a vertical line, the judged ones
+/// marked at V before the switch (red: V rose), the unjudged ones at a
+/// formation change dashed.
+std::vector<PlotPanel> LyapunovPanels(const RunSeries& series) {
+  std::vector<PlotPanel> panels;
+  for (const FollowerLyapunov& monitor : MonitorLyapunov(series)) {
+    PlotSeries v = Line("V", PaletteColor(monitor.id - 1));
+    double top = 0.0;
+    std::string functions;
+    for (const LyapunovSample& sample : monitor.samples) {
+      v.Add(sample.t, sample.v);
+      if (sample.v) top = std::max(top, *sample.v);
+      if (!sample.function.empty() && functions.find(sample.function) == std::string::npos) {
+        functions += (functions.empty() ? "" : ", ") + sample.function;
+      }
+    }
+    if (functions.empty()) continue;
+    top = top > 0 ? top : 1.0;
+    PlotSeries switches = Line("mode switch", cv::Scalar(120, 120, 120));
+    PlotSeries formation = Line("formation change", cv::Scalar(120, 120, 120), true);
+    PlotSeries held = Line("V did not rise", cv::Scalar(40, 40, 40));
+    PlotSeries rose = Line("V rose", cv::Scalar(40, 39, 214));
+    switches.thickness = formation.thickness = 1;
+    for (const LyapunovSwitch& s : monitor.switches) {
+      (s.at_formation_change ? formation : switches).segments.push_back({{s.t, 0.0}, {s.t, top}});
+      if (s.judged) (s.rose ? rose : held).marks.emplace_back(s.t, *s.v_before);
+    }
+    PlotPanel panel;
+    panel.title = "R" + std::to_string(monitor.id) + ": V (" + functions + ") from truth, " +
+                  std::to_string(monitor.switches.size()) + " switches, " + std::to_string(monitor.rises) +
+                  " rises (" + std::to_string(monitor.rises_outside_obstacles) + " outside obstacles)";
+    panel.x_label = "t [s]";
+    panel.y_label = "V";
+    panel.series = {v, switches, formation, held, rose};
+    panels.push_back(panel);
+  }
+  return panels;
+}
+
 }  // namespace
 
 std::vector<std::string> WriteReportFigures(const RunSeries& series,
@@ -105,6 +146,8 @@ std::vector<std::string> WriteReportFigures(const RunSeries& series,
   if (!series.robots.empty()) writer.Write("trajectories.png", {Trajectories(series, obstacles)});
   const std::vector<PlotPanel> modes = ModeTimeline(series);
   if (!modes.empty()) writer.Write("mode_timeline.png", modes);
+  const std::vector<PlotPanel> lyapunov = LyapunovPanels(series);
+  if (!lyapunov.empty()) writer.Write("lyapunov.png", lyapunov);
 
   for (const RobotSeries& robot : series.robots) {
     for (size_t k = 0; k < robot.leaders.size(); ++k) {

@@ -3,11 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
+#include <set>
 #include <stdexcept>
 #include <utility>
 
 #include "omniform/controllers/config_adapters.h"
 #include "omniform/controllers/controller_types.h"
+#include "omniform/report/lyapunov_monitor.h"
 #include "omniform/report/object_path.h"
 
 namespace omniform::report {
@@ -55,17 +58,40 @@ bool IsNominal(double t, double settle, const std::vector<config::FaultConfig>& 
 
 /// [s] the times of the formation changes: every TEAM.FORMATION whose seq or
 /// shape differs from the one before it (in time order; the first is none).
-std::vector<double> FormationChangeTimes(const RunLog& log, int64_t start_utime) {
+std::vector<FormationChange> FormationChangesOf(const RunLog& log, int64_t start_utime) {
   std::vector<const omniform_msgs::formation_t*> sorted;
   for (const auto& formation : log.formations) sorted.push_back(&formation);
   std::stable_sort(sorted.begin(), sorted.end(), [](const auto* a, const auto* b) { return a->utime < b->utime; });
-  std::vector<double> changes;
+  std::vector<FormationChange> changes;
   for (size_t k = 1; k < sorted.size(); ++k) {
     if (sorted[k]->seq != sorted[k - 1]->seq || sorted[k]->shape != sorted[k - 1]->shape) {
-      changes.push_back(1e-6 * static_cast<double>(sorted[k]->utime - start_utime));
+      changes.push_back({1e-6 * static_cast<double>(sorted[k]->utime - start_utime), sorted[k]->shape});
     }
   }
   return changes;
+}
+
+std::vector<double> FormationChangeTimes(const RunLog& log, int64_t start_utime) {
+  std::vector<double> times;
+  for (const FormationChange& change : FormationChangesOf(log, start_utime)) times.push_back(change.t);
+  return times;
+}
+
+/// The stability monitor's counts of each follower (lyapunov_monitor.h).
+void MeasureLyapunov(const RunSeries& series, RunMetrics* metrics) {
+  for (const FollowerLyapunov& monitor : MonitorLyapunov(series)) {
+    for (RobotMetrics& robot : metrics->robots) {
+      if (robot.id != monitor.id) continue;
+      robot.lyapunov_switches_judged = monitor.judged;
+      robot.lyapunov_switches_at_formation_change = monitor.at_formation_change;
+      robot.lyapunov_rises_at_switches = monitor.rises;
+      robot.lyapunov_rises_in_obstacles = monitor.rises_in_obstacles;
+      robot.lyapunov_rises_outside_obstacles = monitor.rises_outside_obstacles;
+      robot.lyapunov_largest_rise_outside_obstacles = monitor.largest_rise_outside_obstacles;
+      robot.obstacle_encounters = static_cast<int>(monitor.encounters.size());
+      robot.obstacle_encounter_switches_max = monitor.encounter_switches_max;
+    }
+  }
 }
 
 /// Whether the edge's controller holds ψ (SB_ijC, eqs. 2–3; the dilation's
@@ -233,6 +259,9 @@ void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>&
   if (metrics->collisions_robot_obstacle.value_or(0) > 0) {
     failures.push_back("collisions robot_obstacle " + std::to_string(*metrics->collisions_robot_obstacle));
   }
+  if (metrics->collisions_robot_object.value_or(0) > 0) {
+    failures.push_back("collisions robot_object " + std::to_string(*metrics->collisions_robot_object));
+  }
   for (size_t k = 0; k < series.robots.size(); ++k) {
     if (series.robots[k].leaders.empty()) continue;
     const RobotMetrics& robot = metrics->robots[k];
@@ -257,6 +286,25 @@ void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>&
   metrics->success = failures.empty();
   metrics->verdict = failures.empty() ? "success" : "failed: ";
   for (size_t k = 0; k < failures.size(); ++k) metrics->verdict += (k > 0 ? "; " : "") + failures[k];
+}
+
+/// separation_error_moving_signed_mean_pct (run_metrics.h): robot 1's speed
+/// at a row is that of its latest row at or before it.
+void MeasureMovingSeparationOf(const RobotSeries& robot, const std::map<double, double>& leader_speed, double settle,
+                               RobotMetrics* metrics) {
+  Mean signed_error;
+  for (const RobotRow& row : robot.rows) {
+    if (row.t < settle) continue;
+    auto at = leader_speed.upper_bound(row.t);
+    if (at == leader_speed.begin()) continue;
+    if (std::prev(at)->second < kMovingSpeed) continue;
+    for (const LeaderSample& leader : row.leaders) {
+      if (leader.separation && leader.separation_desired && *leader.separation_desired > 0) {
+        signed_error.Add((*leader.separation - *leader.separation_desired) / *leader.separation_desired);
+      }
+    }
+  }
+  metrics->separation_error_moving_signed_mean_pct = signed_error.Get(100.0);
 }
 
 RobotMetrics RobotMetricsOf(const RobotSeries& robot, const ReportOptions& options, double duration) {
@@ -405,15 +453,35 @@ void CountFrames(const RunLog& log, RunMetrics* metrics) {
   if (clean_seen > 0) metrics->frames_clean_rejected_pct = 100.0 * clean_rejected / clean_seen;
 }
 
-/// contact_fraction (t ≥ settle) and path_error_max_m (whole run) of SIM.OBJECT_TRUTH.
+/// contact_fraction and contact_all_fraction (t ≥ settle), path_error_max_m
+/// (whole run) of SIM.OBJECT_TRUTH, and the onsets of contact with objects the
+/// team does not carry (collisions robot_object).
 void MeasureObjects(const RunLog& log, const RunSeries& series, const ReportOptions& options, RunMetrics* metrics) {
-  int after_settle = 0, in_contact = 0;
+  int after_settle = 0, in_contact = 0, all_in_contact = 0;
   std::optional<double> path_error_max;
+  std::set<int> team;  // every robot of the run (its truth, else its footprint)
+  for (const RobotSeries& robot : series.robots) team.insert(robot.id);
+  if (team.empty()) {
+    for (const auto& [id, footprint] : options.footprints) team.insert(id);
+  }
+  std::map<std::pair<int, int>, bool> touching;  // (object, robot) of an object not carried
+  int robot_object = 0;
   for (const omniform_msgs::object_truth_t& object : log.object_truths) {
     const double t = 1e-6 * static_cast<double>(object.utime - series.start_utime);
+    const std::set<int> touched(object.contact_robots.begin(), object.contact_robots.end());
     if (t >= options.settle) {
       ++after_settle;
       in_contact += object.in_contact ? 1 : 0;
+      all_in_contact += !team.empty() && std::includes(touched.begin(), touched.end(), team.begin(), team.end()) ? 1 : 0;
+    }
+    const bool known = object.object >= 0 && static_cast<size_t>(object.object) < options.objects.size();
+    if (known && !options.objects[static_cast<size_t>(object.object)].carried) {
+      for (const int robot : team) {
+        bool& was = touching[{object.object, robot}];
+        const bool now = touched.count(robot) != 0;
+        robot_object += now && !was ? 1 : 0;
+        was = now;
+      }
     }
     if (object.object < 0 || static_cast<size_t>(object.object) >= options.object_paths.size()) continue;
     const auto& path = options.object_paths[static_cast<size_t>(object.object)];
@@ -421,8 +489,12 @@ void MeasureObjects(const RunLog& log, const RunSeries& series, const ReportOpti
     const double error = DistanceToPolyline({object.x, object.y}, path);
     path_error_max = std::max(path_error_max.value_or(0.0), error);
   }
-  if (after_settle > 0) metrics->object_contact_fraction = static_cast<double>(in_contact) / after_settle;
+  if (after_settle > 0) {
+    metrics->object_contact_fraction = static_cast<double>(in_contact) / after_settle;
+    metrics->object_contact_all_fraction = static_cast<double>(all_in_contact) / after_settle;
+  }
   metrics->object_path_error_max_m = path_error_max;
+  if (!options.objects.empty() && !log.object_truths.empty()) metrics->collisions_robot_object = robot_object;
 }
 
 }  // namespace
@@ -480,8 +552,16 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
   MeasureObjects(log, series, options, &metrics);
   const std::vector<double> formation_changes = FormationChangeTimes(log, series.start_utime);
   std::map<int, std::vector<double>> unrecovered_faults;  // by follower id
+  std::map<double, double> leader_speed;  // robot 1's truth |v| by row time
+  for (const RobotSeries& robot : series.robots) {
+    if (robot.id != 1) continue;
+    for (const RobotRow& row : robot.rows) leader_speed[row.t] = std::abs(row.v);
+  }
   for (const RobotSeries& robot : series.robots) {
     metrics.robots.push_back(RobotMetricsOf(robot, options, series.duration));
+    if (!robot.leaders.empty() && !leader_speed.empty()) {
+      MeasureMovingSeparationOf(robot, leader_speed, options.settle, &metrics.robots.back());
+    }
     if (!robot.leaders.empty()) {
       MeasureVerdictOf(robot, formation_changes, options.settle, series.duration, &metrics.robots.back());
       std::vector<double> unrecovered =
@@ -490,6 +570,8 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
     }
   }
   JudgeRun(series, unrecovered_faults, &metrics);
+  MeasureLyapunov(series, &metrics);
+  metrics.formation_changes = FormationChangesOf(log, series.start_utime);
   metrics.triangulation =
       LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_TRIANGULATION, options.settle);
   metrics.pairwise = LocalizerMetricsOf(series.localizer, omniform_msgs::team_pose_t::MODE_PAIRWISE, options.settle);

@@ -47,6 +47,7 @@ struct SimWorld::TruckBody {
 struct SimWorld::ObjectBody {
   b2Body* body = nullptr;
   int touching = 0;  // truck contacts in progress
+  std::vector<int> touching_by_truck;  // contacts in progress, by truck index (robot id − 1)
 };
 
 class SimWorld::ContactRecorder final : public b2ContactListener {
@@ -65,6 +66,11 @@ class SimWorld::ContactRecorder final : public b2ContactListener {
     for (uintptr_t tag : {a, b}) {
       if (KindOf(tag) == Kind::kRobot) world_.trucks_[IndexOf(tag)]->touching += delta;
       if (KindOf(tag) == Kind::kObject) world_.objects_[IndexOf(tag)]->touching += delta;
+    }
+    if (ka == Kind::kObject || kb == Kind::kObject) {  // a truck and an object: which truck
+      const uintptr_t object = ka == Kind::kObject ? a : b;
+      const uintptr_t truck = ka == Kind::kObject ? b : a;
+      world_.objects_[IndexOf(object)]->touching_by_truck[IndexOf(truck)] += delta;
     }
     if (delta < 0) return;
     const Kind other = ka == Kind::kRobot ? kb : ka;
@@ -174,6 +180,7 @@ SimWorld::SimWorld(const config::ScenarioConfig& scenario)
   for (size_t i = 0; i < scenario.objects.size(); ++i) {
     const config::ObjectConfig& o = scenario.objects[i];
     auto object = std::make_unique<ObjectBody>();
+    object->touching_by_truck.assign(trucks_.size(), 0);
     b2BodyDef def;
     def.type = b2_dynamicBody;
     def.position = Vec(o.x, o.y);
@@ -284,6 +291,9 @@ ObjectState SimWorld::Object(int index) const {
   state.pose = {body.GetPosition().x, body.GetPosition().y, body.GetAngle()};
   state.speed = body.GetLinearVelocity().Length();
   state.in_contact = object.touching > 0;
+  for (size_t i = 0; i < object.touching_by_truck.size(); ++i) {
+    if (object.touching_by_truck[i] > 0) state.contact_robots.push_back(static_cast<int>(i) + 1);
+  }
   return state;
 }
 

@@ -285,6 +285,8 @@ void SimulatorAgent::PublishObjectTruth(int64_t utime) {
     truth.theta = object.pose.theta;
     truth.speed = object.speed;
     truth.in_contact = object.in_contact;
+    truth.contact_robots.assign(object.contact_robots.begin(), object.contact_robots.end());
+    truth.num_contacts = static_cast<int32_t>(truth.contact_robots.size());
     Publish(messages::kSimObjectTruthChannel, truth);
   }
 }

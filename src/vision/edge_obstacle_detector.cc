@@ -8,6 +8,19 @@
 
 namespace omniform::vision {
 
+namespace {
+
+// The caller's parameters, plus the grasp regions of the objects the config
+// declares carried (ObstacleDetectorParams::carried_regions), unless the
+// caller gave regions of its own.
+ObstacleDetectorParams WithCarriedObjects(ObstacleDetectorParams params, const config::ScenarioConfig& scenario,
+                                          int robot) {
+  if (params.carried_regions.empty()) params.carried_regions = CarriedObjectRegions(scenario, robot);
+  return params;
+}
+
+}  // namespace
+
 EdgeObstacleDetector::EdgeObstacleDetector(agents::Bus& bus, agents::Clock& clock,
                                            const config::ScenarioConfig& scenario, int robot,
                                            const ObstacleDetectorParams& obstacle_params,
@@ -17,7 +30,7 @@ EdgeObstacleDetector::EdgeObstacleDetector(agents::Bus& bus, agents::Clock& cloc
       robot_(robot),
       source_(source),
       output_channel_(messages::RobotChannel(robot, messages::kObstacle)),
-      obstacles_(scenario.RobotOrThrow(robot), obstacle_params),
+      obstacles_(scenario.RobotOrThrow(robot), WithCarriedObjects(obstacle_params, scenario, robot)),
       commands_(std::llround(scenario.estimators.stale_input_age * 1e6)),
       motion_(controllers::TruckLimitsFromConfig(scenario.RobotOrThrow(robot).truck)) {
   Subscribe<omniform_msgs::command_t>(messages::RobotChannel(robot, messages::kCommand),

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "omniform/vision/catadioptric_camera.h"
 
@@ -31,6 +32,39 @@ ObstacleDetectorParams ObstacleDetectorParamsFromConfig(const config::VisionConf
   return params;
 }
 
+std::vector<std::vector<Eigen::Vector2d>> CarriedObjectRegions(const config::ScenarioConfig& scenario, int robot) {
+  const config::RobotConfig& self = scenario.RobotOrThrow(robot);
+  const double c0 = std::cos(self.start.theta), s0 = std::sin(self.start.theta);
+  std::vector<std::vector<Eigen::Vector2d>> regions;
+  for (const config::ObjectConfig& object : scenario.objects) {
+    if (!object.carried) continue;
+    const double hl = object.length / 2 + object.grasp_margin, hw = object.width / 2 + object.grasp_margin;
+    const double c = std::cos(object.theta), s = std::sin(object.theta);
+    std::vector<Eigen::Vector2d> region;
+    for (const auto& [bx, by] : {std::pair{hl, hw}, std::pair{-hl, hw}, std::pair{-hl, -hw}, std::pair{hl, -hw}}) {
+      // The corner in the world, then in the robot's start frame.
+      const double wx = object.x + c * bx - s * by - self.start.x;
+      const double wy = object.y + s * bx + c * by - self.start.y;
+      region.emplace_back(c0 * wx + s0 * wy, -s0 * wx + c0 * wy);
+    }
+    regions.push_back(std::move(region));
+  }
+  return regions;
+}
+
+bool InConvexRegion(const std::vector<Eigen::Vector2d>& region, const Eigen::Vector2d& point) {
+  if (region.size() < 3) return false;
+  bool any_positive = false, any_negative = false;
+  for (std::size_t i = 0; i < region.size(); ++i) {
+    const Eigen::Vector2d& a = region[i];
+    const Eigen::Vector2d& b = region[(i + 1) % region.size()];
+    const double cross = (b.x() - a.x()) * (point.y() - a.y()) - (b.y() - a.y()) * (point.x() - a.x());
+    any_positive = any_positive || cross > 0.0;
+    any_negative = any_negative || cross < 0.0;
+  }
+  return !(any_positive && any_negative);
+}
+
 ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const ObstacleDetectorParams& params)
     : self_(self), params_(params), floor_(params.floor_colors) {
   const auto fail = [](const std::string& what) { throw std::invalid_argument("ObstacleDetector: " + what); };
@@ -46,6 +80,9 @@ ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const Obstac
   if (!(params.body_margin_px >= 0.0)) fail("body_margin_px must be >= 0");
   if (!(params.collision_margin >= 0.0)) fail("collision_margin must be >= 0");
   if (!(params.teammate_mask_radius >= 0.0)) fail("teammate_mask_radius must be >= 0");
+  for (const auto& region : params.carried_regions) {
+    if (region.size() < 3) fail("a carried region needs at least 3 vertices");
+  }
   if (!(self.truck.length > 0.0 && self.truck.width > 0.0)) fail("truck length and width must be > 0");
   if (camera.width <= 0 || camera.height <= 0 || camera.width % 2 != 0 || camera.width > kMaxImageSide ||
       camera.height > kMaxImageSide) {
@@ -159,13 +196,19 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
     }
     return false;
   };
+  const auto carried = [&](const Eigen::Vector2d& point) {
+    for (const auto& region : params_.carried_regions) {
+      if (InConvexRegion(region, point)) return true;
+    }
+    return false;
+  };
   const std::uint8_t* data = image.data;
   double nearest = std::numeric_limits<double>::infinity();
   double least_clearance = std::numeric_limits<double>::infinity();
   bool hidden_base = false;
   for (std::size_t r = 0; r < rays_.size(); ++r) {
     const Ray& ray = rays_[r];
-    bool in_teammate = false;  // inside a run that is a teammate's truck
+    bool in_teammate = false;  // inside a run that is a teammate's truck or the carried object
     int run = 0;               // non-floor samples in a row (outside a teammate), or floor ones (inside)
     std::size_t run_start = ray.begin;
     for (std::size_t i = ray.begin; i < ray.end; ++i) {
@@ -194,18 +237,21 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
         // ahead hides the floor up to the own bumper's view), it is the
         // teammate, as for any other run.
         const Sample& first = samples_[ray.begin];
-        if (near_teammate(Eigen::Vector2d(static_cast<double>(first.x), static_cast<double>(first.y)))) {
+        const Eigen::Vector2d first_point(static_cast<double>(first.x), static_cast<double>(first.y));
+        contact = ray.footprint_range * Eigen::Vector2d(std::cos(ray.azimuth), std::sin(ray.azimuth));
+        // The carried object pressed against the own body hides the floor
+        // from the first sample on, as an obstacle there would.
+        if (near_teammate(first_point) || carried(first_point) || carried(contact)) {
           in_teammate = true;
           run = 0;
           continue;
         }
-        contact = ray.footprint_range * Eigen::Vector2d(std::cos(ray.azimuth), std::sin(ray.azimuth));
       } else {
         const Sample& before = samples_[run_start - 1];
         const Sample& after = samples_[run_start];
         contact = 0.5 * Eigen::Vector2d(static_cast<double>(before.x) + static_cast<double>(after.x),
                                         static_cast<double>(before.y) + static_cast<double>(after.y));
-        if (near_teammate(contact)) {
+        if (near_teammate(contact) || carried(contact)) {
           in_teammate = true;
           run = 0;
           continue;

@@ -146,6 +146,23 @@ TEST(ScenarioConfig, RejectsAnOutOfRangeGain) {
             "s.yaml: gains.k1: expected a number > 0, got -1");
 }
 
+TEST(ScenarioConfig, ReadsTheControllerInputAndFeedForward) {
+  const ScenarioConfig defaults = Load(Scenario());
+  EXPECT_EQ(defaults.estimators.controller_input, ControllerInput::kLeaderObserver);
+  EXPECT_TRUE(defaults.gains.feed_forward);
+  const ScenarioConfig c =
+      Load(Scenario({}, "estimators: {controller_input: team_localizer}\ngains: {feed_forward: false}\n"));
+  EXPECT_EQ(c.estimators.controller_input, ControllerInput::kTeamLocalizer);
+  EXPECT_FALSE(c.gains.feed_forward);
+}
+
+TEST(ScenarioConfig, RejectsAnUnknownControllerInputAndANonBooleanFeedForward) {
+  EXPECT_EQ(ErrorOf([] { Load(Scenario({}, "estimators: {controller_input: ekf}\n")); }),
+            "s.yaml: estimators.controller_input: expected one of leader_observer|team_localizer, got \"ekf\"");
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "gains: {feed_forward: maybe}\n")); }),
+              HasSubstr("s.yaml: gains.feed_forward: expected"));
+}
+
 TEST(ScenarioConfig, RejectsAMissingRequiredKey) {
   EXPECT_THAT(ErrorOf([] { Load(Scenario({{"leader", "leader: {mode: path}\n"}})); }),
               HasSubstr("s.yaml: leader.segments: required key is missing"));

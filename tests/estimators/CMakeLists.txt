@@ -8,3 +8,6 @@ omniform_test(leader_observer_test SOURCES leader_observer_test.cc DEPS omniform
 omniform_test(team_localizer_agent_test SOURCES team_localizer_agent_test.cc DEPS omniform::estimators LABELS threaded)
 # The observer in the closed loop: car-like trucks, SB12C on its own estimate.
 omniform_test(leader_ekf_loop_test SOURCES leader_ekf_loop_test.cc DEPS omniform::estimators omniform::controllers)
+# The followers' estimates from the team localizer (estimators.controller_input: team_localizer).
+omniform_test(team_leader_estimates_test SOURCES team_leader_estimates_test.cc DEPS omniform::estimators
+              LABELS threaded)

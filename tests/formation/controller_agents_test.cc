@@ -395,5 +395,60 @@ TEST(ControllerAgents, LeaderWaitsForTheCoordinatorsDecisionOnItsFrame) {
   bus.Stop();
 }
 
+// estimators.controller_input: team_localizer — the estimates come from
+// robot 1's node (ControllerAgentParams::estimate_source): the follower
+// waits for them while that node beats, and answers without them (its
+// leaders lost for the mode logic) once its heartbeat is lost, instead of
+// hanging on a frame whose estimates will never come.
+TEST(ControllerAgents, FollowerDoesNotWaitForTheEstimatesOfALostEstimateSource) {
+  const config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  agents::SimulatedClock liveness_clock;
+  liveness_clock.Advance(1000000);
+  ControllerAgentParams params;
+  params.wall_clock = &liveness_clock;
+  params.teammate_lost_after = 0.3;
+  params.estimate_source = 1;
+  FollowerController two(bus, clock, scenario, 2, {1}, params);
+  Collector<omniform_msgs::command_t> commands(bus, clock, "R2.CMD");
+  Collector<omniform_msgs::mode_t> modes(bus, clock, "R2.MODE");
+  bus.Start();
+  two.Start();
+  commands.Start();
+  modes.Start();
+  omniform_msgs::heartbeat_t h{};
+  h.robot = 1;
+  h.state = omniform_msgs::heartbeat_t::STATE_RUNNING;
+  bus.Publish("R1.HEARTBEAT", h);
+  const auto detections = [&](int64_t tick) {
+    omniform_msgs::detections_t d{};
+    d.robot = 2;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    bus.Publish("R2.DETECTIONS", d);
+  };
+  // Frame 1: detections first, the estimate later: one answer, in formation
+  // (had it not waited, the first mode would be AutonNavig).
+  detections(1);
+  omniform_msgs::leader_estimate_t e = Estimate(2, 1, 1, 1.0, kPi - 0.5);
+  e.leader_v = NAN;  // the team localizer's: no velocity
+  e.leader_omega = NAN;
+  bus.Publish("R2.LEADER_ESTIMATE", e);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 1; }));
+  ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 1; }));
+  EXPECT_EQ("SB12C", modes.messages()[0].mode);
+  EXPECT_EQ(1, commands.messages()[0].tick);
+  // Robot 1's node falls silent for 0.5 s (> 0.3 s): frame 2 has no estimate
+  // and is answered anyway, its leader lost.
+  liveness_clock.Advance(1500000);  // the time, not a step
+  detections(2);
+  ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == 2; }));
+  EXPECT_EQ(2, commands.messages()[1].tick);
+  EXPECT_TRUE(std::isfinite(commands.messages()[1].v));
+  ASSERT_TRUE(WaitFor([&] { return modes.messages().size() == 2; }));
+  EXPECT_EQ("AutonNavig", modes.messages()[1].mode);
+}
+
 }  // namespace
 }  // namespace omniform::formation

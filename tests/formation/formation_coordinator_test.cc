@@ -49,6 +49,23 @@ TEST(FormationCoordinator, ObstaclesBesideOrBehindDoNotSwitch) {
   EXPECT_EQ(0, coordinator.current().seq);
 }
 
+// §VI-B.3: inside the passage its walls are abeam of R1 and, on the way out,
+// behind it: the team stays in line until none is within switch_distance +
+// hysteresis for clear_s, and only then goes back to the triangle.
+TEST(FormationCoordinator, StaysInLineWhileThePassageIsBesideOrBehind) {
+  FormationCoordinator coordinator(Formations(), 0.05);
+  EXPECT_EQ("in_line", coordinator.Update(0.0, {true, 1.2, 0.0, false}).formation);
+  for (int k = 1; k <= 100; ++k) {  // 5 s between the walls, 0.45 m abeam
+    EXPECT_EQ("in_line", coordinator.Update(0.05 * k, {true, 0.45, (k % 2 ? 1 : -1) * kPi / 2, false}).formation);
+  }
+  EXPECT_EQ("in_line", coordinator.Update(6.0, {true, 1.5, kPi, false}).formation);  // leaving: behind
+  EXPECT_EQ("in_line", coordinator.Update(7.0, {true, 1.6, kPi, false}).formation);  // beyond 1.55 m: timer runs
+  EXPECT_EQ("in_line", coordinator.Update(7.9, {false, 0, 0, false}).formation);
+  const auto d = coordinator.Update(8.0, {false, 0, 0, false});  // clear_s after it was last near (6.0 s)
+  EXPECT_EQ("triangle", d.formation);
+  EXPECT_EQ(2, d.seq);
+}
+
 TEST(FormationCoordinator, NoiseAtTheSwitchDistanceDoesNotChatter) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> noise(0.0, 0.01);

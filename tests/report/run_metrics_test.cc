@@ -56,6 +56,17 @@ TEST(RunMetrics, SeparationAndBearingOffsetsAreMeasuredInTheirUnits) {
   EXPECT_NEAR(*m.robots[1].bearing_tracking_error_mean_deg, 10.0, kExact);
 }
 
+// §VI-B.2 (Fig. 15): the signed offset while robot 1 moves, > 0 trailing farther.
+TEST(RunMetrics, SignedSeparationErrorWhileTheLeaderMovesKeepsItsSign) {
+  testing::CircleRunSpec spec;
+  spec.follower_l = 0.66;  // 10 % long
+  EXPECT_NEAR(*MetricsOf(spec, "long.lcm").robots[1].separation_error_moving_signed_mean_pct, 10.0, kExact);
+  spec.follower_l = 0.54;  // 10 % short
+  const RunMetrics shorter = MetricsOf(spec, "short.lcm");
+  EXPECT_NEAR(*shorter.robots[1].separation_error_moving_signed_mean_pct, -10.0, kExact);
+  EXPECT_FALSE(shorter.robots[0].separation_error_moving_signed_mean_pct);  // the leader has no leader
+}
+
 TEST(RunMetrics, MeansExcludeTheSettlingTime) {
   testing::CircleRunSpec spec;
   spec.early_follower_l = 1.2;  // 100 % long for t < 5 s

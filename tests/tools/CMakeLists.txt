@@ -16,6 +16,22 @@ if(TARGET formation_sim)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(formation_sim_test formation_sim)
 endif()
+if(TARGET formation_sim)
+  # §VI-B.2 with the centralized observer and pure feedback (paper_triangle_line.yaml, 15 s).
+  omniform_test(paper_triangle_test SOURCES paper_triangle_test.cc DEPS omniform::messages omniform::controllers
+                ${OpenCV_LIBS} LABELS threaded TIMEOUT 600)
+  target_compile_definitions(paper_triangle_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(paper_triangle_test formation_sim)
+endif()
+if(TARGET formation_sim)
+  # §VI-B.4 distributed manipulation (configs/paper_box.yaml, 15 s).
+  omniform_test(paper_box_test SOURCES paper_box_test.cc DEPS omniform::messages omniform::controllers
+                ${OpenCV_LIBS} LABELS threaded TIMEOUT 600)
+  target_compile_definitions(paper_box_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(paper_box_test formation_sim)
+endif()
 if(TARGET formation_render)
   omniform_test(formation_render_test SOURCES formation_render_test.cc DEPS ${OpenCV_LIBS})
   target_compile_definitions(formation_render_test PRIVATE
@@ -59,6 +75,17 @@ if(TARGET formation_sweep)
   add_dependencies(closed_loop_sweep_test formation_sweep formation_sim)
   set_tests_properties(closed_loop_sweep_test PROPERTIES
     SKIP_REGULAR_EXPRESSION "closed_loop_sweep_test: too long under ThreadSanitizer")
+endif()
+# The short subset of tools/reproduce (the paper's §VI-B.2 triangles and the
+# §VI-B.3 passage: three seeds each, the triangles at 20 s) with its targets
+# as assertions (--check: exit 1 on a target not met). Not labelled threaded:
+# its runs are the same agents as closed_loop_sweep_test's, at a tenth of real
+# time under ThreadSanitizer.
+if(TARGET formation_sweep AND TARGET formation_sim AND TARGET formation_report)
+  add_test(NAME reproduce_quick_test
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/reproduce --quick --check --only 2,5 --jobs 2
+                   --bin ${PROJECT_BINARY_DIR} --out ${PROJECT_BINARY_DIR}/reproduce_quick)
+  set_tests_properties(reproduce_quick_test PROPERTIES TIMEOUT 900)
 endif()
 # Every tool's JSON through a strict RFC 8259 parser (tests/report/strict_json.h).
 if(TARGET formation_sim AND TARGET formation_report AND TARGET formation_replay AND TARGET formation_sweep

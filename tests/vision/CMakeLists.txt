@@ -11,6 +11,9 @@ omniform_test(vision_test
 if(TARGET omniform_sim)
   omniform_test(obstacle_detector_test SOURCES obstacle_detector_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
+  # The carried box of §VI-B.4 (paper_box.yaml) masked by its grasp region.
+  omniform_test(carried_object_test SOURCES carried_object_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
   omniform_test(obstacle_memory_test SOURCES obstacle_memory_test.cc
     DEPS omniform::vision omniform::sim omniform::estimators ${OpenCV_LIBS})
   omniform_test(corrupt_frame_detector_test SOURCES corrupt_frame_detector_test.cc

@@ -34,7 +34,15 @@ struct TeamLocalizerConfig {
   double wait = 0.025;                              ///< [s] run time to wait for a tick's missing robots
 };
 
+/// Where every follower's controller takes its leaders' relative state from
+/// (DESIGN.md "Processes and data flow"): its own EKF (§V-A, with the
+/// leader's estimated (v, ω) as feed-forward), or the centralized team
+/// localizer (§V-B, TEAM.POSE of robot 1's node; relative state only, no
+/// leader velocity: pure feedback, the runs of §VI-B.2, Figs. 14–15).
+enum class ControllerInput { kLeaderObserver, kTeamLocalizer };
+
 struct EstimatorConfig {
+  ControllerInput controller_input = ControllerInput::kLeaderObserver;
   /// [s] a robot's detections older than this are not used (the localizer
   /// treats that robot as seeing nothing; the observer predicts on its own
   /// timer and drops late frames); a command older than this is no longer in
@@ -48,5 +56,7 @@ struct EstimatorConfig {
 /// an unknown, mistyped or out-of-range key, and when
 /// min_interior_angle_deg + angle_hysteresis_deg is not below 60°.
 EstimatorConfig ReadEstimatorConfig(const ConfigNode& node);
+/// YAML spellings of controller_input: leader_observer, team_localizer.
+const EnumNames<ControllerInput>& ControllerInputNames();
 
 }  // namespace omniform::config

@@ -61,6 +61,10 @@ struct GainsParams {
   double k2 = 1.0;  ///< [1/s] bearing gain, > 0
   double ko = 1.0;  ///< [1/s] obstacle-distance gain of SDoC, > 0
   double d = 0.1;   ///< [m] offset of the reference point P_j, > 0
+  /// Feed the leaders' estimated velocities forward (u_i in F of eqs. 2–3,
+  /// 12–13, 15–16, 20–21); false: v_i = ω_i = 0 there, pure feedback on the
+  /// estimated relative state (the "feed-forward on vs off" runs, Figs. 16–17).
+  bool feed_forward = true;
 };
 
 /// Switching boundaries of §IV (Figs. 6–7) and anti-chatter settings.

@@ -35,6 +35,17 @@ struct ObjectConfig {
   double height = 0.3;                   ///< [m]
   double mass = 1.0;                     ///< [kg]
   double friction = 0.5;                 ///< ground friction coefficient μ
+  /// The team carries it (the grasped box of §VI-B.4): each robot knows it
+  /// is there, where it was at the start in the robot's own frame (the
+  /// grasp that the formation's shape keeps, Remark 4), so its obstacle
+  /// detector does not take it for an obstacle, and touching it is no
+  /// collision in the run's verdict. A movable object that is not carried
+  /// is an obstacle to the robots, and touching it is a collision.
+  bool carried = false;
+  /// [m] the grasp region: the object's footprint at the start, in each
+  /// robot's start frame, grown by this on every side (what the object may
+  /// shift or turn against the trucks while carried).
+  double grasp_margin = 0.10;
 };
 
 /// What the renderer does to frames.

@@ -47,6 +47,12 @@
 // rejected or gated in a row are the loop's normal lot (15-20 % corrupted
 // frames), and falling to autonomous navigation for each such gap costs
 // more than the prediction's drift, which the EKF bounds.
+// With the team localizer as input (estimators.controller_input:
+// team_localizer) the estimates of frame k come from robot 1's node
+// (estimators/team_leader_estimates.h), from TEAM.POSE of frame k, and
+// carry no leader velocity (pure feedback); if robot 1's node is lost (no
+// heartbeat) the frame is answered without them (ControllerAgentParams::
+// estimate_source).
 // So is a leader whose process is lost (no heartbeat, see
 // ControllerAgentParams): its truck may still be in view, standing where its
 // last command left it, but it no longer keeps the formation.
@@ -77,6 +83,13 @@ struct ControllerAgentParams {
   /// heard again. Off when wall_clock is null or teammate_lost_after ≤ 0.
   const agents::Clock* wall_clock = nullptr;
   double teammate_lost_after = 0.0;
+  /// Followers: the robot whose node publishes this follower's leader
+  /// estimates, 0 for its own node (its LeaderObserver). With the team
+  /// localizer as input (estimators.controller_input) it is robot 1; when
+  /// watching teammates and that robot's heartbeat is lost, a frame is
+  /// answered without waiting for the estimates that will not come: the
+  /// leaders whose estimate is missing are lost for the mode logic.
+  int estimate_source = 0;
 };
 
 class FollowerController final : public agents::LiveObject {
@@ -108,6 +121,9 @@ class FollowerController final : public agents::LiveObject {
   bool Watching() const { return params_.wall_clock != nullptr && params_.teammate_lost_after > 0; }
   /// The leaders lost now; says so on stderr when the set changes.
   std::set<int> LostLeaders();
+  /// The node publishing the estimates (params_.estimate_source, not this
+  /// robot's own) is lost: its heartbeat stopped.
+  bool EstimateSourceLost() const;
 
   config::ScenarioConfig scenario_;
   int robot_;

@@ -13,7 +13,9 @@
 //     collision recovery runs its whole manoeuvre; every transition is
 //     recorded with the guard that fired and the Lyapunov value;
 //  3. the active mode's law gives (v, ω) — SB_ijC (eqs. 2–3) with the
-//     leader's estimated velocity as feed-forward, S_ij S_kj C (eqs. 20–21,
+//     leader's estimated velocity as feed-forward (none with
+//     gains.feed_forward false, nor for a view without a velocity: the
+//     team localizer's, §V-B), S_ij S_kj C (eqs. 20–21,
 //     R_j's rows), the dilation bearings (eqs. 15–16, R_j's rows), SD_oC
 //     (eqs. 12–13), autonomous navigation, or collision recovery (away
 //     from the contact latched at entry, then turn; bounded); a singular
@@ -106,6 +108,7 @@ class FollowerControl {
   int robot_;
   FormationShape formation_;
   controllers::ControllerGains gains_;
+  bool feed_forward_ = true;  ///< gains.feed_forward: the leaders' (v, ω) enter the laws
   controllers::TruckLimits limits_;
   controllers::CollisionRecoveryParams recovery_;
   double delta_o_;

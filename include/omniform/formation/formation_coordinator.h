@@ -6,8 +6,12 @@
 // nothing is ahead of the leader; when R_1's obstacle detector sees an
 // obstacle ahead (within ahead_half_angle of its heading) nearer than
 // switch_distance, the team switches to `on_obstacle` (an in-line convoy, to
-// negotiate a narrow passage); once nothing has been ahead, nearer than
-// switch_distance + hysteresis, for clear_time seconds, it switches back.
+// negotiate a narrow passage); once no obstacle has been nearer than
+// switch_distance + hysteresis for clear_time seconds — ahead, and, while in
+// `on_obstacle`, in any direction: the passage's walls are abeam of R_1 while
+// it is in it and behind it on the way out — it switches back. clear_time
+// must cover the rest of the convoy's way out (its length beyond
+// switch_distance, at the leader's speed).
 // Each change increments `seq` (formation_t.seq). Units: metres, radians,
 // seconds of the run's clock.
 
@@ -42,6 +46,8 @@ class FormationCoordinator {
   std::string on_obstacle_;
   double ahead_half_angle_;
   double clear_time_;
+  double switch_distance_;
+  double hysteresis_;
   hybrid::Hysteresis obstacle_ahead_;
   double clear_since_ = -1.0;  // time the obstacle was last seen ahead (or -1)
   Decision current_;

@@ -12,6 +12,9 @@
 //   LeaderController      R1.DETECTIONS + R1.OBSTACLE -> R1.CMD, R1.MODE        (robot 1)
 //   Coordinator           R1.OBSTACLE -> TEAM.FORMATION                        (robot 1)
 //   TeamLocalizerAgent    all DETECTIONS -> TEAM.POSE                          (robot 1, optional)
+//   TeamLeaderEstimates   TEAM.POSE -> R<j>.LEADER_ESTIMATE of every follower j (robot 1, with
+//                         estimators.controller_input: team_localizer, which also forces the
+//                         localizer on; the followers then run no LeaderObserver)
 //   HeartbeatAgent        -> R<i>.HEARTBEAT (run.heartbeat_period_s); followers drop a
 //                         leader whose heartbeat stops (run.teammate_lost_after_s)
 //

@@ -4,6 +4,8 @@
 //   trajectories.png                 every robot's truth path, start poses
 //                                    circled, obstacles filled (Figs. 11, 14, 19)
 //   mode_timeline.png                each robot's active mode over time (Fig. 12)
+//   lyapunov.png                     each follower's V (eq. 8 / eq. 23's V3) from the
+//                                    truth with its mode switches (§IV-B; lyapunov_monitor.h)
 //   separation_<i>_<j>.png           l_ij truth vs. estimate vs. desired (Figs. 15, 20)
 //   leader_velocity_<i>_<j>.png      follower j's estimate of leader i's v and ω
 //                                    vs. the truth (Fig. 16)

@@ -10,6 +10,12 @@
 //   separation_tracking_error_mean_pct  100 · |l − l_des| / l_des          (Figs. 15, 17)
 //   separation_estimate_error_mean_pct  100 · |l_est − l| / l              (paper: 3.2, 5.5 %)
 //   bearing_tracking_error_mean_deg     |wrap(ψ − ψ_des)| in degrees         (Fig. 17)
+//   separation_error_moving_signed_mean_pct
+//                                       100 · (l − l_des) / l_des, signed, over the rows whose robot 1 truth
+//                                       speed is ≥ kMovingSpeed: > 0 when the follower trails farther than
+//                                       desired while the leader moves (§VI-B.2, Fig. 15: "the actual
+//                                       separation distance is always greater than that desired during
+//                                       motion", the pure feedback's offset). Followers only, with robot 1's truth
 //   separation_tracking_error_nominal_mean_pct, bearing_tracking_error_nominal_mean_deg
 //                                       the same two means over the nominal rows only: t ≥ settle and t
 //                                       outside [start, end + kFaultRecoveryGrace) of every fault of the
@@ -42,10 +48,35 @@
 //   frames clean_rejected_pct           the same over the clean frames: what the vision threw away for nothing
 //   object contact_fraction             fraction of SIM.OBJECT_TRUTH samples with t ≥ settle that have
 //                                       in_contact (a truck touches the object), over every object
+//   object contact_all_fraction         the same fraction of samples whose contact_robots hold every robot of
+//                                       the run (every truck touches the object: the grasp of §VI-B.4)
+//   collisions robot_object             onsets of contact (SIM.OBJECT_TRUTH contact_robots) between a truck
+//                                       and a movable object the config does not declare `carried`, whole
+//                                       run; touching a carried object is not a collision. Present when the
+//                                       config lists objects and the run has their truth
 //   object path_error_max_m             max over the whole run and every object of the distance of its
 //                                       centre from the path it should follow: g(t) carrying the object's
 //                                       initial offset from robot 1 (object_path.h). Needs the config
 //                                       (objects and a leader of mode path); omitted otherwise
+//   formation_changes                   every TEAM.FORMATION change (a seq or shape that differs from the one
+//                                       before it, in time order): t_s and the formation it switched to (Figs. 18–20)
+// The stability monitor (lyapunov_monitor.h: V of eq. 8 for a follower with one edge in force, V3 of eq. 23
+// with two, from the truth at every row; its definitions of a rise and of an obstacle encounter), per follower
+// with R<i>.MODE:
+//   lyapunov_switches_judged            mode switches at which V could be compared (same function before and
+//                                       after, V at both ends, the window within the run)
+//   lyapunov_switches_at_formation_change  switches not judged because the function changed (a formation change)
+//   lyapunov_rises_at_switches          judged switches at which V rose (max V over the kLyapunovRiseWindow after
+//                                       the switch > V at the row before it + max(kLyapunovRiseFloor,
+//                                       kLyapunovRiseRelative · V before))
+//   lyapunov_rises_in_obstacles, lyapunov_rises_outside_obstacles
+//                                       the same split by obstacle encounter (inside: an obstacle-avoidance mode
+//                                       on either side or within kObstacleEncounterMargin of an encounter); the
+//                                       paper's target (§IV-B) is 0 outside
+//   lyapunov_largest_rise_outside_obstacles  max of V after − V before over the judged switches outside encounters
+//   obstacle_encounters                 maximal stretches of obstacle-avoidance modes with gaps < kObstacleEncounterGap
+//   obstacle_encounter_switches_max     most mode switches within one encounter, entry and exit included (no
+//                                       chattering: at most 2); omitted without an encounter
 //
 // The verdict of a run (the closed loop's robustness, paper Remark 6), per
 // follower (a robot with a leader in RobotSeries::leaders):
@@ -92,7 +123,8 @@
 //   fault_recovered                     true when the follower came back from every such fault, else false; with
 //                                       fault_recovery_s only
 // and per run:
-//   success                             true when no collision (robot_robot and robot_obstacle 0 where known),
+//   success                             true when no collision (robot_robot, robot_obstacle and robot_object 0
+//                                       where known),
 //                                       every follower's final_separation_error_pct ≤
 //                                       kSuccessMaxFinalSeparationErrorPct (a follower without one fails) and
 //                                       no follower's longest_recovery_s > kSuccessMaxRecovery and no
@@ -130,6 +162,8 @@ inline constexpr double kFaultRecoveryGrace = 3.0;
 /// desired separation to count as back in formation after a restraint.
 inline constexpr double kRecoveryHold = 1.0;
 inline constexpr double kFinalWindow = 5.0;                     ///< [s]
+/// [m/s] robot 1 "moves" for separation_error_moving_signed_mean_pct.
+inline constexpr double kMovingSpeed = 0.05;
 inline constexpr double kSuccessMaxFinalSeparationErrorPct = 5.0;
 inline constexpr double kSuccessMaxRecovery = 3.0;              ///< [s]
 /// [m/s] a truck slower than −kReversingSpeed (truth) is reversing: above
@@ -172,6 +206,7 @@ struct RobotMetrics {
   std::optional<double> separation_tracking_error_mean_pct;
   std::optional<double> separation_estimate_error_mean_pct;
   std::optional<double> bearing_tracking_error_mean_deg;
+  std::optional<double> separation_error_moving_signed_mean_pct;
   std::optional<double> separation_tracking_error_nominal_mean_pct;
   std::optional<double> bearing_tracking_error_nominal_mean_deg;
   std::optional<int> mode_switches;              ///< only for a robot with R<i>.MODE
@@ -185,6 +220,21 @@ struct RobotMetrics {
   std::optional<double> reversing_s;
   std::optional<double> fault_recovery_s;
   std::optional<bool> fault_recovered;  ///< with fault_recovery_s
+  // The stability monitor's (above), for a follower with R<i>.MODE only.
+  std::optional<int> lyapunov_switches_judged;
+  std::optional<int> lyapunov_switches_at_formation_change;
+  std::optional<int> lyapunov_rises_at_switches;
+  std::optional<int> lyapunov_rises_in_obstacles;
+  std::optional<int> lyapunov_rises_outside_obstacles;
+  std::optional<double> lyapunov_largest_rise_outside_obstacles;
+  std::optional<int> obstacle_encounters;
+  std::optional<int> obstacle_encounter_switches_max;
+};
+
+/// A change of formation (TEAM.FORMATION).
+struct FormationChange {
+  double t = 0.0;         ///< [s] since the run's start
+  std::string formation;  ///< the shape switched to
 };
 
 struct LocalizerModeMetrics {
@@ -206,14 +256,17 @@ struct RunMetrics {
   std::optional<double> real_time_factor;
   std::optional<int> collisions_robot_robot;
   std::optional<int> collisions_robot_obstacle;
+  std::optional<int> collisions_robot_object;  ///< objects not carried (above)
   std::optional<int> frames_rendered;
   std::optional<int> frames_corrupted;
   std::optional<int> frames_rejected;
   std::optional<double> frames_rejected_of_corrupted_pct;
   std::optional<double> frames_clean_rejected_pct;
   std::optional<double> object_contact_fraction;
+  std::optional<double> object_contact_all_fraction;
   std::optional<double> object_path_error_max_m;
   std::vector<RobotMetrics> robots;
+  std::vector<FormationChange> formation_changes;  ///< in time order; empty without a change
   std::optional<LocalizerModeMetrics> triangulation;
   std::optional<LocalizerModeMetrics> pairwise;
   std::vector<LeaderVelocityMetrics> leader_velocity;

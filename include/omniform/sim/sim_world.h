@@ -72,7 +72,8 @@ struct TruckState {
 struct ObjectState {
   controllers::Pose pose;
   double speed = 0.0;  ///< [m/s] |velocity|
-  bool in_contact = false;  ///< touched by a truck now
+  bool in_contact = false;  ///< touched by a truck now (contact_robots not empty)
+  std::vector<int> contact_robots;  ///< ids (1..n) of the trucks touching it now, ascending
 };
 
 class SimWorld {

@@ -21,6 +21,10 @@
 // bases hidden in the blind band round the own body are explained by where
 // they were seen before, moved with the robot's own motion (ObstacleMemory:
 // the truck's executed arcs from its commands between the two frames).
+// The objects the config declares carried (`objects[].carried`, §VI-B.4)
+// are masked by their grasp regions (CarriedObjectRegions: the config's
+// start geometry, not the simulator's truth), unless the caller's
+// ObstacleDetectorParams name regions of their own.
 // With kExtractor the frame is decoded, checked and segmented once, by the
 // extractor, and this agent only walks the floor (counters().decoded and
 // .segmented stay 0); its readings are the same as with kImage when both

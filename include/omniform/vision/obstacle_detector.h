@@ -43,6 +43,18 @@
 // obstacle right behind a seen teammate is not reported while it is nearer
 // than that; the teammate, which is nearer, is what the robot keeps clear of.
 // A teammate whose collar is not seen is an obstacle.
+// A carried object (§VI-B.4, the box the team holds in its midst): the robot
+// knows it carries a box of known size at a known place in its own frame —
+// the grasp the formation's shape keeps (Remark 4) — given as convex
+// regions of the floor, carried_regions. A run whose floor contact (or, when
+// the floor is hidden from the first sample on, that first sample's floor
+// point or the footprint boundary point it is reported on) lies in one is
+// the carried object, not an obstacle, and the search goes on past it, as
+// past a teammate: its sides and top cover the floor out to where its top
+// edge meets it, and the run ends where the floor is seen again. So the box
+// pressed against the bumper is neither a collision nor the obstacle of
+// SD_oC; an obstacle hidden behind it is not seen until the floor beyond the
+// box is (the price of carrying it, as for a real robot's camera).
 //
 // Collision detector (the rule): a collision is flagged when an obstacle
 // point lies within collision_margin of the truck's footprint rectangle, or
@@ -59,6 +71,7 @@
 #include <Eigen/Core>
 
 #include "omniform/config/robot_config.h"
+#include "omniform/config/scenario_config.h"
 #include "omniform/config/vision_config.h"
 #include "omniform/vision/frame_decoder.h"
 #include "omniform/vision/image_view.h"
@@ -89,11 +102,25 @@ struct ObstacleDetectorParams {
   double body_margin_px = 2.5;        ///< [px] samples skipped past the own body's image (>= 0)
   double collision_margin = 0.05;     ///< [m] from the footprint (>= 0)
   double teammate_mask_radius = 0.35; ///< [m] around a teammate's axis: a truck's half diagonal + margin (>= 0)
+  /// Convex polygons (3 or more vertices, either orientation), body frame
+  /// [m]: where the objects the robot carries lie (above). Empty: none.
+  std::vector<std::vector<Eigen::Vector2d>> carried_regions;
 };
 
 /// The parameters the scenario's `vision` section sets (floor_colors), the
 /// others at their defaults.
 ObstacleDetectorParams ObstacleDetectorParamsFromConfig(const config::VisionConfig& vision);
+
+/// The grasp regions of robot `robot` (body frame, for carried_regions): for
+/// each object of `scenario` with `carried`, its rectangle at the start grown
+/// by its grasp_margin on every side, in the robot's start frame (from the
+/// config's `objects` and `robots[].start`: what the robot is told it holds,
+/// never the simulator's truth). Throws std::invalid_argument when `robot` is
+/// not in `scenario`.
+std::vector<std::vector<Eigen::Vector2d>> CarriedObjectRegions(const config::ScenarioConfig& scenario, int robot);
+
+/// Whether `point` lies in the convex polygon `region` (boundary included).
+bool InConvexRegion(const std::vector<Eigen::Vector2d>& region, const Eigen::Vector2d& point);
 
 /// What one frame shows (fields as omniform_msgs::obstacle_t).
 struct ObstacleReading {
