@@ -17,10 +17,15 @@
 #   the polygons' skins apart (Box2D's polygon radius, about 1 cm a shape):
 #   measured with the trucks pressing, the follower's reference point sits
 #   at l12 = 0.864-0.872 m, not the nominal 0.830 m. The shape puts the
-#   followers at x = -0.94 (l12^d = hypot(0.84, 0.22) = 0.868 m, the
-#   contact geometry measured), not inside it: see configs/README.md and
-#   the report for why a shape inside the contact geometry winds up (the
-#   observer takes a follower held back by the box for a faster leader).
+#   followers at the nominal contact, x = -0.90 (l12^d = hypot(0.80, 0.22)
+#   = 0.830 m): 3.8 cm inside the contact geometry measured, the steady
+#   error through which the P-law of eqs. 15-16 squeezes (k1 · 3.8 cm/s over
+#   the leader's speed: about 0.75 N a follower through the drive, half the
+#   box's friction each). The followers' observers measure the leader's
+#   velocity from its commands (below), so that steady error does not wind
+#   up the feed-forward. Deeper inside grips better but shoves the leader
+#   (measured, seeds 3000-3002: x = -0.88 contact 0.91, path 0.15 m, R2
+#   7 % off its l12^d; x = -0.86 contact 0.96, path 0.24 m, 10 %).
 #
 # The box: 0.4 m × 0.6 m, 0.12 m high — lower than the collars' bands
 # (0.15-0.25 m), so that it never hides a teammate's collar from a camera at
@@ -70,8 +75,8 @@ formations:
     - name: grasp
       shape:
         - {robot: 1, x_m: 0.0,   y_m: 0.0}
-        - {robot: 2, x_m: -0.94, y_m: 0.22}
-        - {robot: 3, x_m: -0.94, y_m: -0.22}
+        - {robot: 2, x_m: -0.90, y_m: 0.22}
+        - {robot: 3, x_m: -0.90, y_m: -0.22}
       edges:                   # SB12B123: R2 by (ρ, ψ12), R3 by ψ13 and ψ23
         - {from: 1, to: 2, controller: SBC}
         - {from: 1, to: 3, controller: DILATION}
@@ -96,11 +101,13 @@ objects:
 
 estimators:
   leader_observer:
-    # The leader's speed is constant along g(t) but for the arc's ω: a stiff
-    # random walk of v. The followers' executed motion differs from what
+    # Each leader's (v, ω) measured from its own commands (R<i>.CMD through
+    # its truck model; estimators/leader_observer.h): without it a follower
+    # held back by the box reads as a faster leader and the feed-forward of
+    # eqs. 15-16 winds up. The followers' executed motion differs from what
     # their commands make of it by the box's contact forces (pushing it
     # costs a truck up to 0.1 m/s of its commanded speed): σ 0.1 m/s.
-    leader_acceleration_sigma_mps2: 0.005
+    use_leader_commands: true
     follower_speed_sigma_mps: 0.1
 
 sensing:

@@ -21,6 +21,11 @@ LeaderObserverConfig ReadLeaderObserverConfig(const ConfigNode& n) {
       n.Int("max_consecutive_rejections", c.max_consecutive_rejections, Range::AtLeast(1));
   c.lost_after = n.Double("lost_after_s", c.lost_after, Range::Positive());
   c.use_leader_detections = n.Bool("use_leader_detections", c.use_leader_detections);
+  c.use_leader_commands = n.Bool("use_leader_commands", c.use_leader_commands);
+  c.leader_command_speed_sigma =
+      n.Double("leader_command_speed_sigma_mps", c.leader_command_speed_sigma, Range::Positive());
+  c.leader_command_turn_rate_sigma =
+      n.Angle("leader_command_turn_rate_sigma_deg_s", c.leader_command_turn_rate_sigma, Range::Positive());
   return c;
 }
 

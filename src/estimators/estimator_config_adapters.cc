@@ -57,6 +57,9 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   params.stale_input_age = scenario.estimators.stale_input_age;
   params.stall_period = scenario.run.control_period;
   params.use_leader_detections = scenario.estimators.leader_observer.use_leader_detections;
+  params.use_leader_commands = scenario.estimators.leader_observer.use_leader_commands;
+  params.leader_command_speed_sigma = scenario.estimators.leader_observer.leader_command_speed_sigma;
+  params.leader_command_turn_rate_sigma = scenario.estimators.leader_observer.leader_command_turn_rate_sigma;
   // The follower's own truck drives the EKF's input (leader_observer.h); the
   // leaders' trucks bound what the EKF may believe of them (leader_ekf.h):
   // the fastest and most agile of them, when several.
@@ -64,6 +67,7 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   double max_speed = 0.0, max_curvature = 0.0;
   for (int leader : params.leaders) {
     const controllers::TruckLimits limits = controllers::TruckLimitsFromConfig(scenario.Robot(leader).truck);
+    params.leader_trucks.push_back(limits);  // the drive model of its commands (use_leader_commands)
     max_speed = std::max(max_speed, limits.max_speed);
     max_curvature = std::max(max_curvature, limits.MaxCurvature());
   }

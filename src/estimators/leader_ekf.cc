@@ -298,6 +298,33 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
   return MeasurementOutcome::kAccepted;
 }
 
+MeasurementOutcome LeaderEkf::UpdateLeaderVelocity(const LeaderVelocityMeasurement& measurement) {
+  const bool valid = Finite(measurement.v) && Finite(measurement.omega) && Finite(measurement.v_sigma) &&
+                     Finite(measurement.omega_sigma) && measurement.v_sigma > 0 && measurement.omega_sigma > 0;
+  if (!valid) return MeasurementOutcome::kInvalid;
+  if (track_ == LeaderTrack::kUninitialized) return MeasurementOutcome::kNone;
+  const Eigen::Vector2d innovation(measurement.v - mean_(kLeaderSpeed), measurement.omega - mean_(kLeaderTurnRate));
+  Eigen::Matrix2d S = covariance_.bottomRightCorner<2, 2>();
+  S(0, 0) += measurement.v_sigma * measurement.v_sigma;
+  S(1, 1) += measurement.omega_sigma * measurement.omega_sigma;
+  const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+  if (!(det > 0) || !Finite(det)) return MeasurementOutcome::kInvalid;  // only with a corrupted P
+  Eigen::Matrix2d S_inverse;
+  S_inverse << S(1, 1) / det, -S(0, 1) / det, -S(1, 0) / det, S(0, 0) / det;
+  const Eigen::Matrix<double, kStateSize, 2> gain = covariance_.rightCols<2>() * S_inverse;
+  mean_.noalias() += gain * innovation;
+  // Joseph form, as in Update.
+  Matrix I_KH = Matrix::Identity();
+  I_KH.rightCols<2>() -= gain;
+  Matrix next = I_KH * covariance_ * I_KH.transpose();
+  next.noalias() += gain.col(0) * (measurement.v_sigma * measurement.v_sigma * gain.col(0).transpose());
+  next.noalias() += gain.col(1) * (measurement.omega_sigma * measurement.omega_sigma * gain.col(1).transpose());
+  covariance_ = next;
+  if (!Guard()) return MeasurementOutcome::kInvalid;
+  ApplyLeaderConstraints();
+  return MeasurementOutcome::kAccepted;
+}
+
 MeasurementOutcome LeaderEkf::UpdateHeading(const HeadingMeasurement& heading, bool just_initialized) {
   if (!Finite(heading.relative_heading) || !Finite(heading.sigma) || !(heading.sigma > 0)) {
     return MeasurementOutcome::kInvalid;

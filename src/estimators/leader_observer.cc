@@ -57,6 +57,16 @@ void LeaderObserverParams::Validate() const {
   Require(std::isfinite(stall_period) && stall_period > 0,
           "stall_period = " + std::to_string(stall_period) + ": expected a finite value > 0 [s]");
   if (follower_truck) controllers::ValidateTruckLimits(*follower_truck);
+  Require(leader_trucks.empty() || leader_trucks.size() == leaders.size(),
+          "leader_trucks: " + std::to_string(leader_trucks.size()) + " entries for " +
+              std::to_string(leaders.size()) + " leaders: expected none or one a leader");
+  for (const controllers::TruckLimits& truck : leader_trucks) controllers::ValidateTruckLimits(truck);
+  Require(std::isfinite(leader_command_speed_sigma) && leader_command_speed_sigma > 0,
+          "leader_command_speed_sigma = " + std::to_string(leader_command_speed_sigma) +
+              ": expected a finite value > 0 [m/s]");
+  Require(std::isfinite(leader_command_turn_rate_sigma) && leader_command_turn_rate_sigma > 0,
+          "leader_command_turn_rate_sigma = " + std::to_string(leader_command_turn_rate_sigma) +
+              ": expected a finite value > 0 [rad/s]");
   ekf.Validate();
 }
 
@@ -75,6 +85,15 @@ LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObs
   Subscribe<omniform_msgs::command_t>(messages::RobotChannel(params_.follower, messages::kCommand),
                                       [this](const omniform_msgs::command_t& c) { OnCommand(c); });
   AddTimer(std::max<int64_t>(1, Micros(params_.stall_period)), [this] { OnStallTimer(); });
+  if (params_.use_leader_commands) {
+    for (size_t i = 0; i < params_.leaders.size(); ++i) {
+      leader_commands_.emplace_back(Micros(params_.stale_input_age), kMaxCommands);
+      leader_motion_.emplace_back();
+      if (!params_.leader_trucks.empty()) leader_motion_.back().emplace(params_.leader_trucks[i]);
+      Subscribe<omniform_msgs::command_t>(messages::RobotChannel(params_.leaders[i], messages::kCommand),
+                                          [this, i](const omniform_msgs::command_t& c) { OnLeaderCommand(i, c); });
+    }
+  }
   if (params_.use_leader_detections) {
     for (int leader : params_.leaders) {
       Subscribe<omniform_msgs::detections_t>(
@@ -165,6 +184,39 @@ void LeaderObserver::OnCommand(const omniform_msgs::command_t& message) {
   if (has_time_) commands_.ForgetBefore(filter_utime_);
 }
 
+void LeaderObserver::OnLeaderCommand(size_t leader_index, const omniform_msgs::command_t& message) {
+  if (message.robot != params_.leaders[leader_index]) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.foreign_messages;
+    return;
+  }
+  if (!std::isfinite(message.v) || !std::isfinite(message.omega)) {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.invalid_commands;
+    return;
+  }
+  CommandHistory& history = leader_commands_[leader_index];
+  history.Add(message.utime, {message.v, message.omega});
+  if (has_time_) history.ForgetBefore(filter_utime_);
+}
+
+std::optional<FollowerCommand> LeaderObserver::LeaderVelocity(size_t leader_index, int64_t from, int64_t to) {
+  CommandHistory& history = leader_commands_[leader_index];
+  std::optional<FollowerMotionModel>& model = leader_motion_[leader_index];
+  CommandPieces pieces;
+  if (to > from) {
+    pieces = history.Pieces(from, to);
+  } else {
+    pieces.emplace_back(0.0, history.At(to));
+  }
+  if (pieces.empty()) return std::nullopt;
+  FollowerCommand velocity = pieces.back().second;
+  if (model) {
+    for (const auto& [duration, command] : pieces) velocity = model->Executed(command, duration);
+  }
+  return velocity;
+}
+
 void LeaderObserver::OnDetections(const omniform_msgs::detections_t& frame) {
   {
     std::lock_guard lock(stats_mutex_);
@@ -212,6 +264,7 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
   } else {
     pieces.emplace_back(0.0, commands_.At(utime));  // first frame, or at the filters' time
   }
+  const int64_t from_utime = has_time_ ? filter_utime_ : utime;
   has_time_ = true;
   filter_utime_ = utime;
   if (motion_) {
@@ -247,6 +300,17 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
       const bool last = k + 1 == pieces.size();
       filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr,
                   last && heading ? &*heading : nullptr);
+    }
+    if (params_.use_leader_commands) {
+      const std::optional<FollowerCommand> velocity = LeaderVelocity(i, from_utime, utime);
+      if (velocity) {
+        const LeaderVelocityMeasurement measured{velocity->v, velocity->omega, params_.leader_command_speed_sigma,
+                                                 params_.leader_command_turn_rate_sigma};
+        if (filter.UpdateLeaderVelocity(measured) == MeasurementOutcome::kAccepted) {
+          std::lock_guard lock(stats_mutex_);
+          ++stats_.leader_velocities;
+        }
+      }
     }
     PublishEstimate(static_cast<int>(i), utime, tick);
   }

@@ -69,6 +69,10 @@ TEST(EstimatorConfig, DefaultsEqualTheCoresDefaults) {
   EXPECT_EQ(localizer.angle_hysteresis, core_localizer.angle_hysteresis);
   EXPECT_EQ(localizer.visibility_dwell, core_localizer.visibility_dwell);
   EXPECT_EQ(defaults.stale_input_age, LeaderObserverParams{}.stale_input_age);
+  EXPECT_EQ(defaults.leader_observer.use_leader_commands, LeaderObserverParams{}.use_leader_commands);
+  EXPECT_EQ(defaults.leader_observer.leader_command_speed_sigma, LeaderObserverParams{}.leader_command_speed_sigma);
+  EXPECT_EQ(defaults.leader_observer.leader_command_turn_rate_sigma,
+            LeaderObserverParams{}.leader_command_turn_rate_sigma);
   EXPECT_EQ(defaults.stale_input_age, TeamLocalizerAgentParams{}.stale_input_age);
   EXPECT_EQ(defaults.team_localizer.wait, TeamLocalizerAgentParams{}.wait);
 }

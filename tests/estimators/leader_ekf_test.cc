@@ -496,3 +496,33 @@ TEST(LeaderEkf, BadParametersThrowNamingTheField) {
 
 }  // namespace
 }  // namespace omniform::estimators
+
+namespace omniform::estimators {
+namespace {
+
+// The leader's velocity from its commands (UpdateLeaderVelocity): a linear
+// update of v_i, ω_i only in the mean's other rows through their correlation;
+// nothing before the first range-bearing; a bad sigma is refused.
+TEST(LeaderEkf, LeaderVelocityMeasurementUpdatesTheVelocityStates) {
+  LeaderEkf ekf;
+  EXPECT_EQ(MeasurementOutcome::kNone, ekf.UpdateLeaderVelocity({0.2, 0.05, 0.02, 0.02}));
+  const RangeBearing seen{0.8, 0.1, 0.02, 0.01};
+  ekf.Step(0.0, {}, &seen);
+  ASSERT_TRUE(ekf.initialized());
+  const double v_variance = ekf.covariance()(LeaderEkf::kLeaderSpeed, LeaderEkf::kLeaderSpeed);
+  EXPECT_EQ(MeasurementOutcome::kInvalid, ekf.UpdateLeaderVelocity({0.2, 0.05, 0.0, 0.02}));
+  EXPECT_EQ(MeasurementOutcome::kInvalid, ekf.UpdateLeaderVelocity({NAN, 0.05, 0.02, 0.02}));
+  for (int k = 0; k < 20; ++k) {
+    ekf.Step(0.05, {0.2, 0.05}, &seen);
+    EXPECT_EQ(MeasurementOutcome::kAccepted, ekf.UpdateLeaderVelocity({0.2, 0.05, 0.02, 0.02}));
+  }
+  EXPECT_NEAR(0.2, ekf.mean()(LeaderEkf::kLeaderSpeed), 0.02);
+  EXPECT_NEAR(0.05, ekf.mean()(LeaderEkf::kLeaderTurnRate), 0.02);
+  EXPECT_LT(ekf.covariance()(LeaderEkf::kLeaderSpeed, LeaderEkf::kLeaderSpeed), 0.02 * 0.02);
+  EXPECT_LT(ekf.covariance()(LeaderEkf::kLeaderSpeed, LeaderEkf::kLeaderSpeed), v_variance);
+  const Eigen::LLT<LeaderEkf::Matrix> llt(ekf.covariance());
+  EXPECT_EQ(Eigen::Success, llt.info());
+}
+
+}  // namespace
+}  // namespace omniform::estimators

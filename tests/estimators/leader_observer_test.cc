@@ -560,5 +560,45 @@ TEST(LeaderObserverParams, BadParametersThrowNamingTheField) {
   EXPECT_THROW(params.Validate(), std::invalid_argument);
 }
 
+
+// A follower held back by a load it pushes (the box of §VI-B.4): it commands
+// 0.3 m/s and makes 0.2 m/s, as its leader 0.8 m ahead does, so the leader
+// stays where it is in the follower's camera. From the range-bearing alone
+// the follower's model reads that as a leader at 0.3 m/s (the feed-forward
+// of eqs. 2–3 then winds up); with the leader's own commands measured
+// (use_leader_commands) v_i stays at what the leader does.
+double LeaderSpeedOfHeldBackFollower(bool use_leader_commands) {
+  LeaderObserverParams params;
+  params.use_leader_detections = false;
+  params.use_leader_commands = use_leader_commands;
+  ObserverRun run(params);
+  constexpr int kFrames = 200;  // 10 s
+  for (int64_t tick = 0; tick < kFrames; ++tick) {
+    const int64_t utime = tick * kPeriodUs;
+    PublishClock(run.bus, utime, tick);
+    const bool ok = run.FrameAndWait(Frame(2, tick, utime, {Detection(1, 0.8, 0.0, 0.02, kBearingSigma)}),
+                                     static_cast<size_t>(tick) + 1);
+    if (!ok) return NAN;
+    run.Command(1, tick, utime, 0.2, 0.0);  // the leader's, for [t_k, t_k+1]
+    run.Command(2, tick, utime, 0.3, 0.0);  // the follower's own
+  }
+  if (use_leader_commands && run.observer->stats().leader_velocities < kFrames - 5) return NAN;
+  return run.estimates->Messages().back().leader_v;
+}
+
+TEST(LeaderObserver, LeaderCommandsKeepAHeldBackFollowerFromWindingUp) {
+  EXPECT_NEAR(LeaderSpeedOfHeldBackFollower(false), 0.3, 0.03) << "the wind-up this mechanism is for";
+  EXPECT_NEAR(LeaderSpeedOfHeldBackFollower(true), 0.2, 0.02);
+}
+
+TEST(LeaderObserver, RejectsBadLeaderCommandParams) {
+  LeaderObserverParams params;
+  params.leader_command_speed_sigma = 0.0;
+  EXPECT_THROW(params.Validate(), std::invalid_argument);
+  params = {};
+  params.leader_trucks.resize(2);  // one leader
+  EXPECT_THROW(params.Validate(), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace omniform::estimators

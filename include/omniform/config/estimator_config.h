@@ -24,6 +24,12 @@ struct LeaderObserverConfig {
   /// Fuse each leader's own bearing of the follower (the relative heading,
   /// §V-B pair-wise; estimators/leader_observer.h).
   bool use_leader_detections = true;
+  /// Measure each leader's (v_i, ω_i) from its own commands on R<i>.CMD
+  /// through its truck's drive model (estimators/leader_observer.h): the
+  /// feed-forward then no longer takes a follower held back for a faster leader.
+  bool use_leader_commands = false;
+  double leader_command_speed_sigma = 0.02;      ///< [m/s] executed − modelled v_i
+  double leader_command_turn_rate_sigma = 0.02;  ///< [rad/s] executed − modelled ω_i
 };
 
 /// Mode switching and frame assembly of the centralized localizer.

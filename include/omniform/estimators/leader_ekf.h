@@ -140,6 +140,16 @@ struct HeadingMeasurement {
   double sigma = 0;             ///< rad, > 0
 };
 
+/// The leader's own velocity as its commands say (the leader's command_t
+/// through its truck's drive model, follower_motion_model.h): a direct
+/// measurement of the states v_i, ω_i (LeaderObserverParams::use_leader_commands).
+struct LeaderVelocityMeasurement {
+  double v = 0;              ///< m/s
+  double omega = 0;          ///< rad/s
+  double v_sigma = 0;        ///< m/s, > 0: executed − modelled v_i (a push, slip)
+  double omega_sigma = 0;    ///< rad/s, > 0
+};
+
 /// The follower's commanded velocities (command_t.v, command_t.omega).
 struct FollowerCommand {
   double v = 0;      ///< m/s
@@ -193,6 +203,16 @@ class LeaderEkf {
   /// (nullptr: the frame was missing, corrupt, or the leader not seen).
   LeaderEkfStep Step(double dt, const FollowerCommand& command, const RangeBearing* measurement,
                      const HeadingMeasurement* heading = nullptr);
+
+  /// Updates v_i, ω_i with the leader's velocity from its own commands (a
+  /// linear measurement, H = [0 0 0 I₂]; no gate: its error is the model's,
+  /// not an outlier's). It makes v_i, ω_i observable on their own: from the
+  /// range-bearing alone only the relative motion is, and a follower held
+  /// back by a load (executed v_j below its model) is read as a faster
+  /// leader, which the feed-forward of eqs. 2–3 / 15–16 then integrates.
+  /// Nothing happens before the filter is initialized (kNone); kInvalid for
+  /// a non-finite value or a sigma ≤ 0.
+  MeasurementOutcome UpdateLeaderVelocity(const LeaderVelocityMeasurement& measurement);
 
   /// Forgets everything; the next measurement initializes.
   void Clear();

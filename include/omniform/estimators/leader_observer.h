@@ -6,6 +6,7 @@
 // @system LeaderObserver
 // @input  R<j>.DETECTIONS     (detections_t)       the follower's own detections, one message a frame
 // @input  R<j>.CMD            (command_t)          the follower's own commanded (v_j, ω_j)
+// @input  R<i>.CMD            (command_t)          each leader's commands, with use_leader_commands
 // @output R<j>.LEADER_ESTIMATE (leader_estimate_t) one message per leader per frame (field `leader`)
 // @endsystem
 //
@@ -47,6 +48,19 @@
 // in a deployment) each command piece is turned into the truck's arc by a
 // FollowerMotionModel; the EKF's follower σ's then cover only what the model
 // misses. Without it the command is the input, as in the paper's eq. 29.
+//
+// The leaders' commands (use_leader_commands): leader i's own command_t on
+// R<i>.CMD, which its truck's drive model (leader_trucks, as for the
+// follower's) turns into the velocity it executes, is a measurement of the
+// filter's v_i, ω_i (LeaderEkf::UpdateLeaderVelocity), taken at each frame
+// after the range-bearing: the velocity of the leader's command in force at
+// the frame's time. Without it only the relative motion is observed, and
+// what the follower's model misses of its own motion (held back by a load
+// it pushes) goes into v_i, ω_i — a feed-forward (eqs. 2–3, 15–16) that
+// winds up. A command is in force as the follower's own are (from its
+// utime; stopped from stale_input_age after the last one); the leader's
+// command for frame k − 1 precedes frame k in a lockstep run (the simulator
+// steps on it), so the input is deterministic.
 //
 // Stale input (all counted in stats()):
 //  - a detections_t not newer than the last one taken (a duplicate or a
@@ -97,6 +111,14 @@ struct LeaderObserverParams {
   /// Fuse each leader's bearing of the follower from its R<i>.DETECTIONS
   /// (header comment); config estimators.leader_observer.use_leader_detections.
   bool use_leader_detections = false;
+  /// Measure each leader's (v_i, ω_i) from its R<i>.CMD (header comment);
+  /// config estimators.leader_observer.use_leader_commands.
+  bool use_leader_commands = false;
+  /// Each leader's truck (the drive model of its commands), parallel to
+  /// `leaders`; empty: the command is the velocity.
+  std::vector<controllers::TruckLimits> leader_trucks;
+  double leader_command_speed_sigma = 0.02;      ///< m/s, > 0: executed − modelled v_i
+  double leader_command_turn_rate_sigma = 0.02;  ///< rad/s, > 0: executed − modelled ω_i
   /// With use_leader_detections: a leader silent (R<i>.HEARTBEAT) for longer
   /// than teammate_lost_after [s] on this clock is not waited for. Off when null.
   const agents::Clock* wall_clock = nullptr;
@@ -115,7 +137,8 @@ class LeaderObserver final : public agents::LiveObject {
     uint64_t frames_rejected = 0;     ///< of those, frame_rejected
     uint64_t stale_frames = 0;        ///< dropped: not newer than the filters, or too old on arrival
     uint64_t foreign_messages = 0;    ///< dropped: `robot` is not the follower
-    uint64_t invalid_commands = 0;    ///< dropped: non-finite v or ω
+    uint64_t invalid_commands = 0;    ///< dropped: non-finite v or ω (own or a leader's)
+    uint64_t leader_velocities = 0;   ///< leaders' velocities from their commands given to a filter
     uint64_t stall_predictions = 0;   ///< published by the stall timer
     uint64_t published = 0;           ///< leader_estimate_t sent
     uint64_t headings = 0;            ///< relative headings from a leader's detections given to a filter
@@ -139,6 +162,10 @@ class LeaderObserver final : public agents::LiveObject {
   void FusePending(bool force);
   bool LeaderLost(int leader) const;
   void OnCommand(const omniform_msgs::command_t& command);
+  void OnLeaderCommand(size_t leader_index, const omniform_msgs::command_t& command);
+  /// With use_leader_commands: leader i's velocity over [from, to] from its
+  /// commands (the last piece's executed velocity); advances its model.
+  std::optional<FollowerCommand> LeaderVelocity(size_t leader_index, int64_t from, int64_t to);
   void OnStallTimer();
   /// Advances every filter from filter_utime_ to `utime`, the last piece with
   /// each leader's measurement from `detections` (nullptr: predict only), and
@@ -157,6 +184,9 @@ class LeaderObserver final : public agents::LiveObject {
   int64_t last_tick_ = 0;
   int64_t stale_age_us_ = 0;
   std::optional<FollowerMotionModel> motion_;  // set with params_.follower_truck
+  // use_leader_commands: each leader's commands and drive model, by leaders index.
+  std::vector<CommandHistory> leader_commands_;
+  std::vector<std::optional<FollowerMotionModel>> leader_motion_;
   // use_leader_detections: own frames waiting for their leaders' frames, and
   // the leaders' frames by tick, then leader.
   std::map<int64_t, omniform_msgs::detections_t> pending_own_;
