@@ -169,23 +169,15 @@ LeaderObserver::Stats LeaderObserver::stats() const {
 }
 
 void LeaderObserver::OnCommand(const omniform_msgs::command_t& message) {
-  if (message.robot != params_.follower) {
-    std::lock_guard lock(stats_mutex_);
-    ++stats_.foreign_messages;
-    return;
-  }
-  if (!std::isfinite(message.v) || !std::isfinite(message.omega)) {
-    std::lock_guard lock(stats_mutex_);
-    ++stats_.invalid_commands;
-    return;
-  }
-  commands_.Add(message.utime, {message.v, message.omega});
-  // Those before the one in force at the filters' time are no longer needed.
-  if (has_time_) commands_.ForgetBefore(filter_utime_);
+  FileCommand(params_.follower, message, &commands_);
 }
 
 void LeaderObserver::OnLeaderCommand(size_t leader_index, const omniform_msgs::command_t& message) {
-  if (message.robot != params_.leaders[leader_index]) {
+  FileCommand(params_.leaders[leader_index], message, &leader_commands_[leader_index]);
+}
+
+void LeaderObserver::FileCommand(int robot, const omniform_msgs::command_t& message, CommandHistory* history) {
+  if (message.robot != robot) {
     std::lock_guard lock(stats_mutex_);
     ++stats_.foreign_messages;
     return;
@@ -195,9 +187,9 @@ void LeaderObserver::OnLeaderCommand(size_t leader_index, const omniform_msgs::c
     ++stats_.invalid_commands;
     return;
   }
-  CommandHistory& history = leader_commands_[leader_index];
-  history.Add(message.utime, {message.v, message.omega});
-  if (has_time_) history.ForgetBefore(filter_utime_);
+  history->Add(message.utime, {message.v, message.omega});
+  // Those before the one in force at the filters' time are no longer needed.
+  if (has_time_) history->ForgetBefore(filter_utime_);
 }
 
 std::optional<FollowerCommand> LeaderObserver::LeaderVelocity(size_t leader_index, int64_t from, int64_t to) {

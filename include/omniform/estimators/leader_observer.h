@@ -163,6 +163,8 @@ class LeaderObserver final : public agents::LiveObject {
   bool LeaderLost(int leader) const;
   void OnCommand(const omniform_msgs::command_t& command);
   void OnLeaderCommand(size_t leader_index, const omniform_msgs::command_t& command);
+  /// `command` into `history` when it is robot `robot`'s and finite, else counted.
+  void FileCommand(int robot, const omniform_msgs::command_t& command, CommandHistory* history);
   /// With use_leader_commands: leader i's velocity over [from, to] from its
   /// commands (the last piece's executed velocity); advances its model.
   std::optional<FollowerCommand> LeaderVelocity(size_t leader_index, int64_t from, int64_t to);
