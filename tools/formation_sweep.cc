@@ -71,7 +71,7 @@ const char* kKeys =
     "{corruption |       | F in [0, 1]: each run's fraction of corrupted frames (default: the config's sensing.corruption_fraction)}"
     "{out        |       | output directory (default out/sweep/<scenario name>)}"
     "{frames     |       | how R<i>.IMAGE travels in each run: raw or jpeg (formation_sim's default: raw)}"
-    "{keep-logs  | false | also record each run's LCM log as runs/seed_<S>.lcm}"
+    "{keep-logs  | false | also record each run's LCM log as runs/seed_<S>.lcm (frames JPEG-encoded, as formation_sim --log-frames jpeg)}"
     "{timeout    |       | wall seconds a run may take before it is killed (default 10 x duration + 60)}";
 
 constexpr const char* kProgram = "formation_sweep";
@@ -208,7 +208,10 @@ std::vector<std::string> ChildArguments(const Settings& settings, const std::str
     args.insert(args.end(), {"--corruption", text});
   }
   if (!settings.frames.empty()) args.insert(args.end(), {"--frames", settings.frames});
-  if (settings.keep_logs) args.insert(args.end(), {"--log", log_path});
+  // A kept log's frames JPEG-encoded (formation_sim --log-frames jpeg): raw
+  // YUYV frames are about 2 GB for each minute of a three-robot run, so a
+  // sweep of raw logs fills a disk; JPEG keeps them replayable at a ninth.
+  if (settings.keep_logs) args.insert(args.end(), {"--log", log_path, "--log-frames", "jpeg"});
   return args;
 }
 

@@ -60,7 +60,10 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
       feed_forward_(scenario.gains.feed_forward),
       delta_o_(scenario.switching.delta_o),
       control_period_(scenario.run.control_period),
-      selector_(robot, scenario.switching),
+      selector_(robot, scenario.switching,
+                robot >= 1 && robot <= static_cast<int>(scenario.robots.size())
+                    ? 0.5 * scenario.Robot(robot).truck.width
+                    : 0.0),
       machine_(std::make_unique<Machine>()) {
   if (robot < 2 || robot > static_cast<int>(scenario.robots.size())) {
     throw std::invalid_argument("follower control: robot " + std::to_string(robot) + " is not a follower of '" +
@@ -143,7 +146,53 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
 FollowerControl::~FollowerControl() = default;
 FollowerControl::FollowerControl(FollowerControl&&) noexcept = default;
 
-void FollowerControl::SetFormation(const FormationShape& formation) { formation_ = formation; }
+void FollowerControl::SetFormation(const FormationShape& formation) {
+  // The transition starts at the next Step, from the measured (l, ψ) of
+  // every leader then seen (StartTransition).
+  transition_.start_time = std::numeric_limits<double>::quiet_NaN();
+  transition_.from.clear();
+  transition_.pending = true;
+  formation_ = formation;
+}
+
+SeparationBearing FollowerControl::FinalTarget(int leader) const {
+  const std::optional<SeparationBearing> edge = formation_.Target(leader, robot_);
+  return edge ? *edge : formation_.Desired(leader, robot_);
+}
+
+void FollowerControl::StartTransition(const FollowerInputs& inputs) {
+  if (!transition_.pending) return;
+  transition_.pending = false;
+  transition_.start_time = inputs.time_s;
+  transition_.from.clear();
+  for (const LeaderView& view : inputs.leaders) {
+    if (!view.usable || !std::isfinite(view.range) || !std::isfinite(view.bearing) ||
+        !std::isfinite(view.relative_heading)) {
+      continue;
+    }
+    const auto state =
+        controllers::SeparationBearingFromFollowerView(view.range, view.bearing, view.relative_heading, gains_.d);
+    if (!(state.separation > 0.0) || !std::isfinite(state.bearing)) continue;
+    transition_.from[view.leader] = {state.separation, state.bearing};
+  }
+}
+
+SeparationBearing FollowerControl::DesiredOf(int leader, double time_s) const {
+  const SeparationBearing target = FinalTarget(leader);
+  const auto it = transition_.from.find(leader);
+  if (it == transition_.from.end() || !std::isfinite(transition_.start_time)) return target;
+  // P_j^d moves from where R_j was at the change to its new place along the
+  // polar path in R_i's frame (l and ψ linear in one parameter, ψ the short
+  // way round), at kTransitionSpeed along it.
+  const SeparationBearing& from = it->second;
+  const double dl = target.separation - from.separation;
+  const double dpsi = controllers::WrapAngle(target.bearing - from.bearing);
+  const double length = std::hypot(dl, 0.5 * (from.separation + target.separation) * dpsi);
+  const double elapsed = time_s - transition_.start_time;
+  const double s = length > 0.0 ? std::clamp(elapsed * kTransitionSpeed / length, 0.0, 1.0) : 1.0;
+  if (s >= 1.0) return target;
+  return {from.separation + s * dl, controllers::WrapAngle(from.bearing + s * dpsi)};
+}
 
 controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, const FollowerInputs& inputs,
                                                 double* lyapunov) {
@@ -162,10 +211,7 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
     if (!feed_forward_ || !view.velocity_valid) return std::nullopt;
     return controllers::VelocityCommand{view.v, view.omega};
   };
-  const auto desired = [&](int leader) {
-    const std::optional<SeparationBearing> edge = formation_.Target(leader, robot_);
-    return edge ? *edge : formation_.Desired(leader, robot_);
-  };
+  const auto desired = [&](int leader) { return DesiredOf(leader, inputs.time_s); };
   controllers::ControlOutput stop;
   switch (choice.mode) {
     case FollowerMode::kSeparationBearing: {
@@ -281,9 +327,14 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
                                          ? ChoiceFromEdges(robot_, graph.ControllerOf(robot_), graph.Leaders(robot_))
                                          : ControllerChoice{FollowerMode::kAutonomousNavigation, 0, 0, robot_};
   UpdateGoal(inputs, preferred);
+  StartTransition(inputs);
   FollowerObservation observation;
   for (const LeaderView& view : inputs.leaders) {
-    observation.leaders.push_back({view.leader, view.usable, view.range, view.bearing});
+    // The wake rule (follower_mode_selector.h) judges the formation's own
+    // desired place, not a transition's intermediate one.
+    const SeparationBearing target = FinalTarget(view.leader);
+    observation.leaders.push_back(
+        {view.leader, view.usable, view.range, view.bearing, target.separation, target.bearing});
   }
   observation.obstacle = inputs.obstacle;
   const ModeDecision decision = selector_.Decide(observation, preferred);

@@ -26,10 +26,30 @@ double ObstacleLeaderAngle(double leader_bearing, double obstacle_direction) {
   return angle;
 }
 
-FollowerModeSelector::FollowerModeSelector(int follower, const config::SwitchingParams& params)
+bool WakeClearsObstacle(double desired_separation, double desired_bearing, double leader_bearing,
+                        double obstacle_distance, double obstacle_direction, double body_half_width) {
+  if (!(body_half_width > 0.0) || !std::isfinite(desired_separation) || !std::isfinite(desired_bearing) ||
+      !std::isfinite(leader_bearing) || !std::isfinite(obstacle_distance) || !std::isfinite(obstacle_direction)) {
+    return false;
+  }
+  // In the wake: P_j^d behind R_i (cos ψ^d < 0) and off its axis by less
+  // than the leader's half-width (taken as the follower's own).
+  const bool in_wake = std::cos(desired_bearing) < 0.0 &&
+                       desired_separation * std::abs(std::sin(desired_bearing)) < body_half_width;
+  if (!in_wake) return false;
+  // The obstacle point along (s) and across (h) the line of sight to R_i.
+  const double along = obstacle_distance * std::cos(obstacle_direction - leader_bearing);
+  const double across = obstacle_distance * std::abs(std::sin(obstacle_direction - leader_bearing));
+  const bool on_the_way = along > 0.0 && across < FollowerModeSelector::kWakeWidthFactor * body_half_width;
+  return !on_the_way;
+}
+
+FollowerModeSelector::FollowerModeSelector(int follower, const config::SwitchingParams& params,
+                                           double body_half_width)
     : follower_(follower),
       params_(params),
       margin_(std::max(params.hysteresis, kMinimumMargin)),
+      body_half_width_(body_half_width),
       obstacle_near_(params.delta_safe, params.delta_safe + margin_, hybrid::HysteresisSense::kOnBelowLow),
       // On (collinear) below sin 10°, off above sin 12°: two degrees of band.
       thin_triangle_(std::sin(kCollinearAngle), std::sin(kCollinearAngle + 2.0 * kPi / 180.0),
@@ -132,7 +152,13 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
         obstacle.valid && ObstacleLeaderAngle(seen.at(single)->bearing, obstacle.direction) < kPi;
     const bool staying_in_sdoc = last_.choice.mode == FollowerMode::kSeparationObstacle &&
                                  last_.choice.leader == single;
-    if (obstacle_near_.IsOn() && obstacle_ahead_.IsOn() && (obstacle_side || staying_in_sdoc)) {
+    // The wake rule gates the entry only: once in SD_oC the robot leaves it
+    // by δ_safe or by passing the obstacle, as without it.
+    const LeaderObservation& leader = *seen.at(single);
+    const bool wake_clears =
+        obstacle.valid && WakeClearsObstacle(leader.desired_separation, leader.desired_bearing, leader.bearing,
+                                             obstacle.distance, obstacle.direction, body_half_width_);
+    if (obstacle_near_.IsOn() && obstacle_ahead_.IsOn() && ((obstacle_side && !wake_clears) || staying_in_sdoc)) {
       decision = {Single(FollowerMode::kSeparationObstacle, single),
                   Fixed("delta < delta_safe, beta_", single, follower_) + "o < pi, l" +
                       std::to_string(single) + std::to_string(follower_) + " < r2"};
@@ -150,6 +176,9 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
                      : ", the other leader beyond r1";
       } else if (single != own) {
         guard += ", l" + std::to_string(own) + std::to_string(follower_) + " beyond r2";
+      }
+      if (obstacle_near_.IsOn() && obstacle_ahead_.IsOn() && obstacle_side && wake_clears) {
+        guard += ", obstacle beside the wake of R" + std::to_string(single);
       }
       decision = {Single(FollowerMode::kSeparationBearing, single), guard};
     }

@@ -302,9 +302,11 @@ TEST(ControllerAgents, AFormationIsInForceFromTheFrameAfterItsDecision) {
     d.tick = tick;
     d.utime = tick * 50000;
     f.bus.Publish("R2.DETECTIONS", d);
-    // Leader 1.0 m straight ahead: in line, R2 is in its slot (no turn);
-    // in the triangle it should be 30° off to the left (a turn).
-    f.bus.Publish("R2.LEADER_ESTIMATE", Estimate(2, 1, tick, 1.0, 0.0));
+    // Leader straight ahead, 1.0 m from R2's reference point P_2 (d ahead of
+    // its centre): in line, R2 is exactly in its slot (no turn, and no ramp
+    // of the desired values after the switch: follower_control.h); in the
+    // triangle it should be 30° off to the left (a turn).
+    f.bus.Publish("R2.LEADER_ESTIMATE", Estimate(2, 1, tick, 1.0 + scenario.gains.d, 0.0));
   };
   const auto switch_to_in_line = [&](Follower& f, int64_t decided_on) {
     f.bus.Publish(messages::kTeamFormationChannel, FormationMessage(scenario, "in_line", 1, decided_on, 0));

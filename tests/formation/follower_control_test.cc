@@ -315,6 +315,58 @@ TEST(FollowerControl, SwitchesToAutonNavigAndBackAndRecordsTheGuard) {
   EXPECT_EQ("SB12C", step.mode);
 }
 
+// §VI-B.3, Fig. 19: the triangle → in-line switch is a smooth merge. R3
+// starts beside R2 (ψ23 ≈ −84°) and must end behind it (ψ23^d = π): a step
+// of the desired bearing asks SB23C (eqs. 2-3) for k2·l·π/2 ≈ 1.6 m/s of
+// tangential velocity, which the car-like truck meets in full reverse at
+// full lock, one loop; on the transition's ramp it falls back and in.
+TEST(FollowerControl, TriangleToInLineMergesWithoutALoop) {
+  const config::ScenarioConfig scenario =
+      config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_passage.yaml");
+  const double d = scenario.gains.d;
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), d);
+  const FormationShape in_line = FormationShape::FromConfig(*scenario.Formation("in_line"), d);
+  std::vector<controllers::CarLikeTruck> trucks;
+  for (int r = 1; r <= 3; ++r) {
+    const Eigen::Vector2d slot = triangle.ShapeVector(r);
+    trucks.emplace_back(controllers::TruckLimitsFromConfig(scenario.Robot(r).truck),
+                        controllers::Pose{slot.x(), slot.y(), 0.0}, 0.3);
+  }
+  FollowerControl two(2, scenario, triangle), three(3, scenario, triangle);
+  const double dt = scenario.run.control_period;
+  double worst_heading = 0.0;  // R3's largest heading off R1's (straight on) after the switch
+  double reversed = 0.0;       // [m] R3 driven backwards after the switch
+  for (int k = 0; k * dt < 35.0; ++k) {
+    const double t = k * dt;
+    if (k == static_cast<int>(5.0 / dt)) {
+      two.SetFormation(in_line);
+      three.SetFormation(in_line);
+    }
+    FollowerInputs in2{t, {ExactView(1, trucks[0], trucks[1])}, {}};
+    FollowerInputs in3{t, {ExactView(1, trucks[0], trucks[2]), ExactView(2, trucks[1], trucks[2])}, {}};
+    const FollowerStep s2 = two.Step(in2);
+    const FollowerStep s3 = three.Step(in3);
+    trucks[0].Step({0.3, 0.0}, dt);
+    trucks[1].Step(s2.command, dt);
+    trucks[2].Step(s3.command, dt);
+    if (t >= 5.0) {
+      worst_heading = std::max(worst_heading, std::abs(Wrap(trucks[2].pose().theta - trucks[0].pose().theta)));
+      if (trucks[2].speed() < 0.0) reversed += -trucks[2].speed() * dt;
+    }
+  }
+  // (With the desired values stepped: 129° and 1.6 m of reverse.) R3 still
+  // backs off a little as R2, merging itself, turns towards it.
+  EXPECT_LT(worst_heading, kPi / 2) << "R3 turned round: a loop";
+  EXPECT_LT(reversed, 0.5);
+  for (const auto& [i, j] : {std::pair{1, 2}, {2, 3}}) {
+    const auto state = controllers::SeparationBearingFromPoses(trucks[static_cast<size_t>(i - 1)].pose(),
+                                                               trucks[static_cast<size_t>(j - 1)].pose(), d);
+    const SeparationBearing want = *in_line.Target(i, j);
+    EXPECT_NEAR(want.separation, state.separation, 0.05) << i << j;
+    EXPECT_NEAR(0.0, Wrap(state.bearing - want.bearing), 5 * kPi / 180) << i << j;
+  }
+}
+
 TEST(FollowerControl, ObstacleWithinDeltaSafeSwitchesToSdoc) {
   const config::ScenarioConfig scenario = Paper();
   const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);

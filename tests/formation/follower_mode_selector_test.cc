@@ -107,6 +107,68 @@ TEST(FollowerModeSelector, APersistingCollisionFlagProposesRecoveryOnceAndANewCo
   EXPECT_EQ("CollisionRecovery", ToString(selector.Decide(o, kSb12).choice));
 }
 
+// The passage of configs/paper_passage.yaml (§VI-B.3, Figs. 18-19): walls
+// 0.9 m apart (faces at ±0.45 m), R3 in the in-line convoy 1 m behind R2
+// (SB23C, ψ23^d = π), the trucks 0.3 m wide. R3 "negotiates the obstacles
+// while following the leader": no SD23oC for a wall beside its way to R2.
+FollowerObservation ConvoyBehindR2(double leader_bearing, double obstacle_x, double obstacle_y) {
+  FollowerObservation o;
+  o.leaders = {{2, true, 1.0, leader_bearing, 1.0, kPi}};
+  o.obstacle = {true, std::hypot(obstacle_x, obstacle_y), std::atan2(obstacle_y, obstacle_x), false};
+  return o;
+}
+
+const ControllerChoice kSb23{FollowerMode::kSeparationBearing, 2, 0, 3};
+
+TEST(FollowerModeSelector, ConvoyFollowerInAPassageKeepsFollowingItsLeader) {
+  constexpr double kHalfWidth = 0.15;
+  // Mouth: the right wall's corner 0.6 m ahead, 0.45 m to the right
+  // (δ = 0.75 < δ_safe, β23o < π). Inside: the wall abreast. Exit: R3,
+  // turning right after R2 (straight ahead), has the wall's end 0.55 m away
+  // 80° to its right, beside its way to R2 by 0.54 m.
+  const FollowerObservation mouth = ConvoyBehindR2(0.0, 0.6, -0.45);
+  const FollowerObservation inside = ConvoyBehindR2(0.0, 0.0, -0.45);
+  const FollowerObservation exit =
+      ConvoyBehindR2(0.0, 0.55 * std::cos(-80.0 * kPi / 180), 0.55 * std::sin(-80.0 * kPi / 180));
+  // Fig. 7 alone (no body width: the wake rule off) puts R3 into SD23oC at
+  // each, and out and back in at the exit: the chattering of the passage.
+  for (const FollowerObservation* o : {&mouth, &inside, &exit}) {
+    FollowerModeSelector plain(3, Params());
+    EXPECT_EQ("SD23oC", ToString(plain.Decide(*o, kSb23).choice));
+  }
+  FollowerModeSelector selector(3, Params(), kHalfWidth);
+  for (int k = 0; k < 20; ++k) {
+    for (const FollowerObservation* o : {&mouth, &inside, &exit}) {
+      const ModeDecision d = selector.Decide(*o, kSb23);
+      EXPECT_EQ("SB23C", ToString(d.choice)) << k;
+      EXPECT_NE(std::string::npos, d.guard.find("beside the wake of R2")) << d.guard;
+    }
+  }
+  EXPECT_TRUE(WakeClearsObstacle(1.0, kPi, 0.0, 0.45, -kPi / 2, kHalfWidth));
+}
+
+TEST(FollowerModeSelector, ConvoyFollowerStillAvoidsAnObstacleOnItsWayToTheLeader) {
+  FollowerModeSelector selector(3, Params(), 0.15);
+  // A box 0.6 m ahead, 0.1 m right of the line of sight to R2: in the wake.
+  EXPECT_EQ("SD23oC", ToString(selector.Decide(ConvoyBehindR2(0.0, 0.6, -0.1), kSb23).choice));
+  // Entered, it is left by δ_safe or by passing the obstacle, as before.
+  EXPECT_EQ("SD23oC", ToString(selector.Decide(ConvoyBehindR2(0.0, 0.3, -0.45), kSb23).choice));
+  EXPECT_EQ("SB23C", ToString(selector.Decide(ConvoyBehindR2(0.0, -0.6, -0.45), kSb23).choice));
+}
+
+TEST(FollowerModeSelector, WakeRuleLeavesAFollowerBesideItsLeaderToFig7) {
+  // Triangle (Figs. 11-12): R3's desired place is 0.5 m off R1's axis, not in
+  // its wake: a wall beside it is SD_oC's, as Fig. 7 has it.
+  FollowerModeSelector selector(3, Params(), 0.15);
+  FollowerObservation o;
+  o.leaders = {{1, true, 1.0, 0.55, 1.0, -150.0 * kPi / 180}};  // R1 ahead-left
+  o.obstacle = {true, 0.45, -kPi / 2, false};
+  const ControllerChoice sb13{FollowerMode::kSeparationBearing, 1, 0, 3};
+  EXPECT_EQ("SD13oC", ToString(selector.Decide(o, sb13).choice));
+  EXPECT_FALSE(WakeClearsObstacle(1.0, -150.0 * kPi / 180, 0.55, 0.45, -kPi / 2, 0.15));
+  EXPECT_FALSE(WakeClearsObstacle(std::nan(""), kPi, 0.0, 0.45, -kPi / 2, 0.15));
+}
+
 TEST(FollowerModeSelector, SdocEndsOnceTheObstacleIsBehind) {
   FollowerModeSelector selector(2, Params());
   FollowerObservation o;

@@ -33,10 +33,19 @@
 // Desired values come from the active FormationShape: its edge targets, and
 // for a pair that is not an edge of H (a fallback such as SB13C when H asks
 // for S13S23C) the shape's own (l, ψ), which is eq. 24's choice of ψ13^d.
+// A formation change (SetFormation) does not step them: for each leader seen
+// at the change, the desired (l, ψ) moves from the measured ones to the new
+// formation's along the polar path in the leader's frame (ψ the short way
+// round) at kTransitionSpeed, so that the law is never asked for a 90°
+// bearing error at once. (From beside R_2 to behind it, ψ23 from −90° to
+// 180°, that step gave SB23C (eqs. 2–3) k2·l·π/2 ≈ 1.6 m/s of tangential
+// velocity behind a leader at 0.3 m/s: full reverse at full lock, a loop
+// where Fig. 19 has a smooth merge.)
 // Units: metres, seconds, radians; leader views in the follower's body frame.
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -86,6 +95,11 @@ class FollowerControl {
   /// [s] how long autonomous navigation heads for a leader's dead-reckoned
   /// position after its last usable estimate.
   static constexpr double kGoalLifetime = 10.0;
+  /// [m/s] speed of the desired place P_j^d relative to the leader during a
+  /// formation change (header comment): below the §VI leaders' 0.3 m/s, so
+  /// a follower falls back behind a moving leader by slowing down, not by
+  /// reversing.
+  static constexpr double kTransitionSpeed = 0.2;
 
   /// Throws std::invalid_argument for a robot that is not a follower of
   /// `scenario`, or bad gains/limits.
@@ -123,6 +137,17 @@ class FollowerControl {
     double age = 0.0;               ///< [s] since the last usable estimate
   };
   void UpdateGoal(const FollowerInputs& inputs, const ControllerChoice& preferred);
+  /// The active formation's desired values of leader → this robot.
+  SeparationBearing FinalTarget(int leader) const;
+  /// Those in force at `time_s`: on a formation change's ramp (header comment).
+  SeparationBearing DesiredOf(int leader, double time_s) const;
+  void StartTransition(const FollowerInputs& inputs);
+  struct Transition {
+    bool pending = false;  ///< SetFormation was called; starts at the next Step
+    double start_time = std::numeric_limits<double>::quiet_NaN();
+    std::map<int, SeparationBearing> from;  ///< measured (l, ψ) per leader at the start
+  };
+  Transition transition_;
 
   std::unique_ptr<Machine> machine_;
   double previous_v_ = 0.0;

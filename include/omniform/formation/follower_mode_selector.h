@@ -20,6 +20,18 @@
 //     direction more than kObstacleBehindAngle off the heading: SD_oC's
 //     virtual robot would then pull it backwards to keep δ_o from a point
 //     it has left behind — the paper's obstacles are passed, not orbited);
+//     not entered, though, by a follower in its leader's wake (its desired
+//     place straight behind the leader, within the leader's half-width of
+//     its path: the in-line convoy of §VI-B.3, whose followers "negotiate
+//     the obstacles while following the leader") for an obstacle that is
+//     not on its way to the leader — behind it along the line of sight to
+//     the leader, or beside that line by more than the wake's half-width
+//     (kWakeWidthFactor body half-widths): the leader passed there and
+//     SB_ijC, which retraces the leader's path, clears it as the leader
+//     did. (Without this, the walls of a passage narrower than 2 δ_o, which
+//     a convoy goes through, would put its followers into SD_oC, whose δ_o
+//     there cannot be held; and the wall's end, abreast-behind once passed,
+//     would bring it back as the follower turns after its leader.)
 //  4. H asks for a two-leader controller (SSC or dilation) and both leaders
 //     are within r1 and not collinear (the triangle inequality holds)
 //                                                → that controller
@@ -34,6 +46,7 @@
 // automaton's business (hybrid/hybrid_automaton.h), not this class's.
 // Units: metres, radians (bearings in R_j's body frame).
 
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -50,6 +63,10 @@ struct LeaderObservation {
   bool visible = false;     ///< detected (or estimated) this step
   double separation = 0.0;  ///< l_ij [m]
   double bearing = 0.0;     ///< direction of R_i in R_j's body frame [rad]
+  /// The formation's desired (l_ij, ψ_ij) of this pair (formation_shape.h),
+  /// for the wake rule; NaN: not known (no wake rule for this leader).
+  double desired_separation = std::numeric_limits<double>::quiet_NaN();
+  double desired_bearing = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The obstacle and collision detectors' output for R_j (obstacle_t).
@@ -82,7 +99,13 @@ class FollowerModeSelector {
   static constexpr double kObstacleBehindAngle = 120.0 * 3.14159265358979323846 / 180.0;
   static constexpr double kObstacleAheadAngle = 100.0 * 3.14159265358979323846 / 180.0;
 
-  FollowerModeSelector(int follower, const config::SwitchingParams& params);
+  /// The wake's half-width in body half-widths: the body's own, plus as much
+  /// again for the leader-following error.
+  static constexpr double kWakeWidthFactor = 2.0;
+
+  /// `body_half_width` [m]: half the truck's width, for the wake rule (rule
+  /// 3); 0 turns that rule off (SD_oC for every obstacle as Fig. 7 has it).
+  FollowerModeSelector(int follower, const config::SwitchingParams& params, double body_half_width = 0.0);
 
   /// The mode for this step. `preferred` is what H asks of R_j
   /// (ChoiceFromEdges of its incoming edges).
@@ -101,6 +124,7 @@ class FollowerModeSelector {
   int follower_;
   config::SwitchingParams params_;
   double margin_;
+  double body_half_width_;
   std::map<int, LeaderTriggers> triggers_;
   hybrid::Hysteresis obstacle_near_;
   hybrid::Hysteresis thin_triangle_;  // on: the two leaders are (nearly) collinear seen from R_j
@@ -112,5 +136,14 @@ class FollowerModeSelector {
 /// β_io of Fig. 7: the angle from the vector l_ij (leader → follower) to the
 /// vector δ (follower → nearest obstacle point), in [0, 2π).
 double ObstacleLeaderAngle(double leader_bearing, double obstacle_direction);
+
+/// The wake rule of FollowerModeSelector (rule 3): true when R_j's desired
+/// place (l^d, ψ^d) is in its leader's wake (behind it, less than
+/// `body_half_width` off its axis) and the obstacle point (δ, direction) is
+/// not on its way to the leader seen at `leader_bearing` — not ahead along
+/// that line of sight within kWakeWidthFactor · body_half_width of it. False
+/// whenever a value is unknown or `body_half_width` is not > 0.
+bool WakeClearsObstacle(double desired_separation, double desired_bearing, double leader_bearing,
+                        double obstacle_distance, double obstacle_direction, double body_half_width);
 
 }  // namespace omniform::formation
