@@ -256,7 +256,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!csv_dir.empty()) report::WriteRobotCsvFiles(series, csv_dir);
-    if (!plots_dir.empty()) report::WriteReportFigures(series, options.obstacles, plots_dir);
+    if (!plots_dir.empty()) report::WriteReportFigures(series, options.obstacles, plots_dir, log.object_truths);
   } catch (const std::runtime_error& e) {
     std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
     exit_code = cli::kExitRunFailed;

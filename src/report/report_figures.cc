@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <stdexcept>
 
@@ -48,7 +49,8 @@ class FigureWriter {
   std::vector<std::string> written_;
 };
 
-PlotPanel Trajectories(const RunSeries& series, const std::vector<config::ObstacleConfig>& obstacles) {
+PlotPanel Trajectories(const RunSeries& series, const std::vector<config::ObstacleConfig>& obstacles,
+                       const std::vector<omniform_msgs::object_truth_t>& objects) {
   PlotPanel panel{"Trajectories, truth (Figs. 11, 14, 19); circles: start", "x [m]", "y [m]", {}, {}, {}, true};
   for (const auto& obstacle : obstacles) {
     PlotPolygon polygon;
@@ -63,6 +65,21 @@ PlotPanel Trajectories(const RunSeries& series, const std::vector<config::Obstac
     if (!robot.rows.empty()) path.marks.emplace_back(robot.rows.front().pose.x, robot.rows.front().pose.y);
     panel.series.push_back(path);
   }
+  // Each object's centre, in the order of its samples; its start marked.
+  std::map<int32_t, PlotSeries> object_paths;
+  for (const omniform_msgs::object_truth_t& truth : objects) {
+    if (!std::isfinite(truth.x) || !std::isfinite(truth.y)) continue;
+    auto [it, added] = object_paths.try_emplace(truth.object);
+    PlotSeries& path = it->second;
+    if (added) {
+      path.label = "object " + std::to_string(truth.object) + " centre";
+      path.color = cv::Scalar(90, 90, 90);
+      path.dashed = true;
+      path.marks.emplace_back(truth.x, truth.y);
+    }
+    path.Add(truth.x, truth.y);
+  }
+  for (auto& [object, path] : object_paths) panel.series.push_back(std::move(path));
   return panel;
 }
 
@@ -141,9 +158,10 @@ std::vector<PlotPanel> LyapunovPanels(const RunSeries& series) {
 
 std::vector<std::string> WriteReportFigures(const RunSeries& series,
                                             const std::vector<config::ObstacleConfig>& obstacles,
-                                            const std::string& dir) {
+                                            const std::string& dir,
+                                            const std::vector<omniform_msgs::object_truth_t>& objects) {
   FigureWriter writer(dir);
-  if (!series.robots.empty()) writer.Write("trajectories.png", {Trajectories(series, obstacles)});
+  if (!series.robots.empty()) writer.Write("trajectories.png", {Trajectories(series, obstacles, objects)});
   const std::vector<PlotPanel> modes = ModeTimeline(series);
   if (!modes.empty()) writer.Write("mode_timeline.png", modes);
   const std::vector<PlotPanel> lyapunov = LyapunovPanels(series);

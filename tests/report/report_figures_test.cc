@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
+#include <limits>
 
 #include "omniform/report/plot_canvas.h"
 #include "report_test_util.h"
@@ -56,6 +57,35 @@ TEST(ReportFigures, WritesEveryFigureOfThePaperAsANonEmptyPng) {
   EXPECT_GT(CountColor(cv::imread(written[3]), cv::Scalar(40, 39, 214)), 200);
   // The follower's V (§IV-B) in its palette colour.
   EXPECT_GT(CountColor(cv::imread(written[2]), PaletteColor(1)), 200);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ReportFigures, TheCarriedObjectsPathIsOnTheTrajectories) {
+  const std::string log_path = testing::TempPath("object_figures.lcm");
+  testing::WriteCircleRun(log_path);
+  const RunSeries series = BuildRunSeries(ReadRunLog(log_path), 0.1);
+  std::filesystem::remove(log_path);
+  // A box pushed along a straight line through the middle of the plot (§VI-B.4).
+  std::vector<omniform_msgs::object_truth_t> objects;
+  for (int k = 0; k <= 100; ++k) {
+    omniform_msgs::object_truth_t truth{};
+    truth.object = 0;
+    truth.tick = k;
+    truth.x = -1.0 + 0.02 * k;
+    truth.y = 0.0;
+    objects.push_back(truth);
+  }
+  omniform_msgs::object_truth_t broken{};
+  broken.x = std::numeric_limits<double>::quiet_NaN();  // skipped, never drawn
+  objects.push_back(broken);
+  const std::string dir = testing::TempPath("object_figures");
+  std::filesystem::create_directories(dir);
+  const cv::Scalar grey(90, 90, 90);
+  const std::vector<std::string> without = WriteReportFigures(series, {}, dir);
+  const int before = CountColor(cv::imread(without[0]), grey);
+  const std::vector<std::string> with = WriteReportFigures(series, {}, dir, objects);
+  ASSERT_EQ(without.size(), with.size());
+  EXPECT_GT(CountColor(cv::imread(with[0]), grey), before + 200);
   std::filesystem::remove_all(dir);
 }
 

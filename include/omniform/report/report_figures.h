@@ -18,15 +18,19 @@
 #include <vector>
 
 #include "omniform/config/world_config.h"
+#include "omniform/messages/messages.h"
 #include "omniform/report/run_series.h"
 
 namespace omniform::report {
 
 /// Writes the figures of `series` into the existing directory `dir`; draws
-/// `obstacles` on the trajectories. Returns the paths written. Throws
-/// std::runtime_error naming the file that cv::imwrite could not write.
+/// `obstacles` on the trajectories, and the path of each movable object's
+/// centre from `objects` (SIM.OBJECT_TRUTH, the box of §VI-B.4, Fig. 21),
+/// dashed. Returns the paths written. Throws std::runtime_error naming the
+/// file that cv::imwrite could not write.
 std::vector<std::string> WriteReportFigures(const RunSeries& series,
                                             const std::vector<config::ObstacleConfig>& obstacles,
-                                            const std::string& dir);
+                                            const std::string& dir,
+                                            const std::vector<omniform_msgs::object_truth_t>& objects = {});
 
 }  // namespace omniform::report
