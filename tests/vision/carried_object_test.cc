@@ -17,17 +17,10 @@ namespace omniform::vision {
 namespace {
 
 using testing::Box;
+using testing::NoisyFrame;
 using testing::Scenario;
 
 constexpr double kPi = 3.14159265358979323846;
-
-omniform_msgs::frame_t NoisyFrame(config::ScenarioConfig scenario, const sim::SimWorld& world, int64_t tick) {
-  scenario.sensing.corruption_fraction = 0.0;
-  sim::OmniRenderer renderer(scenario);
-  omniform_msgs::frame_t frame;
-  renderer.Render(1, world, tick, &frame);
-  return frame;
-}
 
 // paper_box.yaml's box (0.4 m × 0.6 m, 0.12 m high) 1 cm off robot 1's
 // front bumper, the robot at (1, 2) heading 30°.

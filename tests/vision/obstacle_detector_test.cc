@@ -16,22 +16,13 @@ namespace omniform::vision {
 namespace {
 
 using testing::Box;
+using testing::NoisyFrame;
 using testing::BoxCorners;
 using testing::NearestOnPolygon;
 using testing::Scenario;
 using testing::ToBody;
 
 constexpr double kPi = 3.14159265358979323846;
-
-// A noisy frame of robot 1 (corruption off: those frames are rejected
-// before the obstacle detector sees them).
-omniform_msgs::frame_t NoisyFrame(config::ScenarioConfig scenario, const sim::SimWorld& world, int64_t tick) {
-  scenario.sensing.corruption_fraction = 0.0;
-  sim::OmniRenderer renderer(scenario);
-  omniform_msgs::frame_t frame;
-  renderer.Render(1, world, tick, &frame);
-  return frame;
-}
 
 // The bound: obstacle distance within 5 cm of the truth for an
 // obstacle within 1 m. One box (0.4 x 0.8 m, 0.3 m high, centred at the

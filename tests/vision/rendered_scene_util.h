@@ -83,6 +83,17 @@ inline Eigen::Vector2d NearestOnPolygon(const Eigen::Vector2d& p, const std::vec
 }
 
 /// A YUYV frame's view.
+/// Robot 1's frame of `world` at `tick` with the scenario's pixel noise and
+/// corruption off (corrupted frames are rejected before the obstacle
+/// detector sees them).
+inline omniform_msgs::frame_t NoisyFrame(config::ScenarioConfig scenario, const sim::SimWorld& world, int64_t tick) {
+  scenario.sensing.corruption_fraction = 0.0;
+  sim::OmniRenderer renderer(scenario);
+  omniform_msgs::frame_t frame;
+  renderer.Render(1, world, tick, &frame);
+  return frame;
+}
+
 inline ImageView View(const omniform_msgs::frame_t& frame) {
   return {frame.data.data(), frame.data.size(), frame.width, frame.height, PixelFormat::kYuyv};
 }
