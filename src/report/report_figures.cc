@@ -154,6 +154,33 @@ std::vector<PlotPanel> LyapunovPanels(const RunSeries& series) {
   return panels;
 }
 
+/// Fig. 20: the centralized observer's mode over the run (§V-B: triangulation,
+/// pair-wise below the interior-angle threshold or on occlusion) and its mean
+/// relative range error against the truth. Empty without TEAM.POSE.
+std::vector<PlotPanel> LocalizerPanels(const RunSeries& series) {
+  if (series.localizer.empty()) return {};
+  PlotPanel mode;
+  mode.title = "Centralized observer mode (Fig. 20)";
+  mode.x_label = "t [s]";
+  mode.y_categories = {"none", "triangulation", "pair-wise"};
+  PlotSeries steps = Line("", kEstimateColor);
+  PlotSeries error = Line("mean range error", kEstimateColor);
+  for (const LocalizerSample& sample : series.localizer) {
+    const int level = sample.mode == omniform_msgs::team_pose_t::MODE_TRIANGULATION ? 1
+                      : sample.mode == omniform_msgs::team_pose_t::MODE_PAIRWISE  ? 2
+                                                                                   : 0;
+    steps.Add(sample.t, level);
+    steps.Add(sample.t + sample.duration, level);
+    error.Add(sample.t, sample.range_error_fraction
+                            ? std::optional<double>(100.0 * *sample.range_error_fraction)
+                            : std::nullopt);
+  }
+  mode.series = {steps};
+  PlotPanel range{"Centralized observer: mean relative range error vs truth (§V-B)", "t [s]", "error [%]",
+                  {error}, {}, {}, false};
+  return {mode, range};
+}
+
 }  // namespace
 
 std::vector<std::string> WriteReportFigures(const RunSeries& series,
@@ -166,6 +193,8 @@ std::vector<std::string> WriteReportFigures(const RunSeries& series,
   if (!modes.empty()) writer.Write("mode_timeline.png", modes);
   const std::vector<PlotPanel> lyapunov = LyapunovPanels(series);
   if (!lyapunov.empty()) writer.Write("lyapunov.png", lyapunov);
+  const std::vector<PlotPanel> localizer = LocalizerPanels(series);
+  if (!localizer.empty()) writer.Write("localizer.png", localizer);
 
   for (const RobotSeries& robot : series.robots) {
     for (size_t k = 0; k < robot.leaders.size(); ++k) {

@@ -38,9 +38,9 @@ TEST(ReportFigures, WritesEveryFigureOfThePaperAsANonEmptyPng) {
   std::filesystem::create_directories(dir);
   const std::vector<std::string> written = WriteReportFigures(series, obstacles, dir);
   EXPECT_THAT(written, ElementsAre(dir + "/trajectories.png", dir + "/mode_timeline.png", dir + "/lyapunov.png",
-                                   dir + "/separation_1_2.png", dir + "/separation_bearing_1_2.png",
-                                   dir + "/leader_velocity_1_2.png"));
-  const int panels[] = {1, 2, 1, 1, 2, 2};
+                                   dir + "/localizer.png", dir + "/separation_1_2.png",
+                                   dir + "/separation_bearing_1_2.png", dir + "/leader_velocity_1_2.png"));
+  const int panels[] = {1, 2, 1, 2, 1, 2, 2};
   for (size_t k = 0; k < written.size(); ++k) {
     EXPECT_GT(std::filesystem::file_size(written[k]), 5000u) << written[k];
     const cv::Mat image = cv::imread(written[k]);
@@ -53,8 +53,10 @@ TEST(ReportFigures, WritesEveryFigureOfThePaperAsANonEmptyPng) {
   EXPECT_GT(CountColor(trajectories, PaletteColor(0)), 200);
   EXPECT_GT(CountColor(trajectories, PaletteColor(1)), 200);
   EXPECT_GT(CountColor(trajectories, cv::Scalar(160, 160, 160)), 100);
-  // Truth, estimate (red) and desired are all on the separation figure.
+  // The observer's mode and range error (Fig. 20), in the estimate's red.
   EXPECT_GT(CountColor(cv::imread(written[3]), cv::Scalar(40, 39, 214)), 200);
+  // Truth, estimate (red) and desired are all on the separation figure.
+  EXPECT_GT(CountColor(cv::imread(written[4]), cv::Scalar(40, 39, 214)), 200);
   // The follower's V (§IV-B) in its palette colour.
   EXPECT_GT(CountColor(cv::imread(written[2]), PaletteColor(1)), 200);
   std::filesystem::remove_all(dir);
