@@ -176,7 +176,7 @@ std::vector<PlotPanel> LocalizerPanels(const RunSeries& series) {
                             : std::nullopt);
   }
   mode.series = {steps};
-  PlotPanel range{"Centralized observer: mean relative range error vs truth (§V-B)", "t [s]", "error [%]",
+  PlotPanel range{"Centralized observer: mean relative range error vs truth (sec. V-B)", "t [s]", "error [%]",
                   {error}, {}, {}, false};
   return {mode, range};
 }

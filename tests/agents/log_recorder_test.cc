@@ -292,6 +292,10 @@ TEST(LogRecorder, JpegFramesAreWrittenEncodedInOrder) {
 // A producer that does not wait (a real-time run) and outpaces the encoders:
 // beyond kMaxFramesInHand frames in hand a frame goes into the log raw,
 // counted, rather than the mailbox filling; every frame is in the log, in order.
+// The frames are all in the recorder's mailbox before it starts, so that the
+// producer outpaces the one encoder whatever the two threads' speeds (under
+// ThreadSanitizer the instrumented publisher is slower than the uninstrumented
+// JPEG encoder, and frames published one by one never piled up).
 TEST(LogRecorder, FramesBeyondWhatTheEncodersHoldAreLoggedRaw) {
   const std::string path = TempLog();
   Bus bus("memq://");
@@ -301,14 +305,15 @@ TEST(LogRecorder, FramesBeyondWhatTheEncodersHoldAreLoggedRaw) {
   params.encoder_threads = 1;
   LogRecorder recorder(bus, clock, path, params);
   bus.Start();
-  recorder.Start();
   constexpr int kFrames = 120;
+  static_assert(kFrames < static_cast<int>(LogRecorder::kMaxQueued), "the mailbox holds every frame");
   const omniform_msgs::frame_t frame = YuyvFrame(1, 0);
   for (int64_t tick = 0; tick < kFrames; ++tick) {
     omniform_msgs::frame_t next = frame;
     next.tick = tick;
     ASSERT_TRUE(bus.Publish("R1.IMAGE", next));
   }
+  recorder.Start();
   ASSERT_TRUE(recorder.Drain(60.0));
   recorder.Stop();
   bus.Stop();
