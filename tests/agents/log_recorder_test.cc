@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -292,10 +293,12 @@ TEST(LogRecorder, JpegFramesAreWrittenEncodedInOrder) {
 // A producer that does not wait (a real-time run) and outpaces the encoders:
 // beyond kMaxFramesInHand frames in hand a frame goes into the log raw,
 // counted, rather than the mailbox filling; every frame is in the log, in order.
-// The frames are all in the recorder's mailbox before it starts, so that the
-// producer outpaces the one encoder whatever the two threads' speeds (under
-// ThreadSanitizer the instrumented publisher is slower than the uninstrumented
-// JPEG encoder, and frames published one by one never piled up).
+// The frames are all in the recorder's mailbox before it starts, and they are
+// noise (the costliest picture to encode, about ten times the smooth test
+// frame), so that the producer outpaces the one encoder whatever the threads'
+// speeds: under ThreadSanitizer the instrumented publisher and recorder are
+// slower than the uninstrumented JPEG encoder, and smooth frames published
+// one by one never piled up.
 TEST(LogRecorder, FramesBeyondWhatTheEncodersHoldAreLoggedRaw) {
   const std::string path = TempLog();
   Bus bus("memq://");
@@ -307,7 +310,12 @@ TEST(LogRecorder, FramesBeyondWhatTheEncodersHoldAreLoggedRaw) {
   bus.Start();
   constexpr int kFrames = 120;
   static_assert(kFrames < static_cast<int>(LogRecorder::kMaxQueued), "the mailbox holds every frame");
-  const omniform_msgs::frame_t frame = YuyvFrame(1, 0);
+  omniform_msgs::frame_t frame = YuyvFrame(1, 0);
+  uint32_t state = 12345;  // a fixed linear congruential sequence: the same noise every run
+  for (uint8_t& byte : frame.data) {
+    state = state * 1664525u + 1013904223u;
+    byte = static_cast<uint8_t>(state >> 24);
+  }
   for (int64_t tick = 0; tick < kFrames; ++tick) {
     omniform_msgs::frame_t next = frame;
     next.tick = tick;
