@@ -162,8 +162,11 @@ void TruckLink::SendCurrent(uint8_t extra_flags) {
   frame.flags |= extra_flags;
   const FrameBytes bytes = EncodeCommandFrame(frame);
   std::string error;
-  const SerialStatus status = port_.Write(bytes.data(), bytes.size(), &error);
+  // The send time is taken before the write: once the frame is out, the
+  // clock may move on (a simulated clock advanced by whoever saw the frame
+  // arrive), and a time read after it would postpone the next resend.
   last_sent_us_ = NowMicros();
+  const SerialStatus status = port_.Write(bytes.data(), bytes.size(), &error);
   if (status == SerialStatus::kOk) {
     ++seq_;
     std::lock_guard lock(stats_mutex_);
