@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <regex>
@@ -113,9 +114,20 @@ void LogRecorder::ShareFramesInHand() {
 
 bool LogRecorder::AwaitEncoderRoom(double timeout_s) {
   if (params_.frames != LogFrames::kJpeg) return true;
+  // Messages still in the mailbox count as frames to come: a producer that
+  // outpaces this thread would otherwise see room that the frames it already
+  // published will take. The mailbox shrinks without a notification when a
+  // message other than a frame is handled: the predicate is looked at again
+  // every few milliseconds.
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout_s));
   std::unique_lock lock(room_mutex_);
-  return room_changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
-                                [this] { return frames_in_hand_shared_ < kMaxFramesInHand / 2; });
+  for (;;) {
+    if (frames_in_hand_shared_ + queued() < kMaxFramesInHand / 2) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) return false;
+    room_changed_.wait_until(lock, std::min(deadline, now + std::chrono::milliseconds(5)));
+  }
 }
 
 void LogRecorder::Pump(bool wait) {

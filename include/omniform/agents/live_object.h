@@ -98,6 +98,8 @@ class LiveObject {
 
   Bus& bus() { return bus_; }
   const Bus& bus() const { return bus_; }
+  /// Messages and posted work waiting in this object's mailbox. Thread-safe.
+  size_t queued() const { return mailbox_->size(); }
   Clock& clock() { return clock_; }
   int64_t NowMicros() const { return clock_.NowMicros(); }
   bool stop_requested() const { return stop_requested_.load(); }

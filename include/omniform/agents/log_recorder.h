@@ -103,7 +103,8 @@ class LogRecorder final : public LiveObject {
   /// LogFrames::kJpeg: frames written raw because kMaxFramesInHand were in hand.
   uint64_t frames_written_raw() const { return frames_written_raw_.load(); }
   /// LogFrames::kJpeg: waits, for at most `timeout_s` of wall time, while
-  /// kMaxFramesInHand / 2 frames or more are in hand (see the top); false if
+  /// kMaxFramesInHand / 2 frames or more are in hand or still in the mailbox
+  /// (see the top); false if
   /// that did not change in time. Thread-safe; returns at once otherwise.
   bool AwaitEncoderRoom(double timeout_s = 1.0);
   uint64_t write_errors() const { return write_errors_.load(); }
