@@ -27,8 +27,8 @@ std::vector<BodyPoint> Rectangle(double cx, double cy, double theta, double leng
   return corners;
 }
 
-// True when an edge normal of `a` separates a from b.
-bool HasSeparatingAxis(const std::vector<BodyPoint>& a, const std::vector<BodyPoint>& b) {
+// True when an edge normal of `a` separates a from b by more than `gap`.
+bool HasSeparatingAxis(const std::vector<BodyPoint>& a, const std::vector<BodyPoint>& b, double gap) {
   for (size_t i = 0; i < a.size(); ++i) {
     const BodyPoint& p = a[i];
     const BodyPoint& q = a[(i + 1) % a.size()];
@@ -47,7 +47,8 @@ bool HasSeparatingAxis(const std::vector<BodyPoint>& a, const std::vector<BodyPo
       min_b = std::min(min_b, x);
       max_b = std::max(max_b, x);
     }
-    if (max_a - min_b < kMinPenetration || max_b - min_a < kMinPenetration) return true;
+    const double threshold = gap > 0.0 ? -gap : kMinPenetration;
+    if (max_a - min_b < threshold || max_b - min_a < threshold) return true;
   }
   return false;
 }
@@ -60,9 +61,9 @@ void Track(bool now, bool* touching, int* count) {
 
 }  // namespace
 
-bool ConvexPolygonsOverlap(const std::vector<BodyPoint>& a, const std::vector<BodyPoint>& b) {
+bool ConvexPolygonsOverlap(const std::vector<BodyPoint>& a, const std::vector<BodyPoint>& b, double gap) {
   if (a.size() < 3 || b.size() < 3) return false;
-  return !HasSeparatingAxis(a, b) && !HasSeparatingAxis(b, a);
+  return !HasSeparatingAxis(a, b, gap) && !HasSeparatingAxis(b, a, gap);
 }
 
 CollisionCounter::CollisionCounter(std::map<int, Footprint> footprints,
@@ -108,11 +109,11 @@ void CollisionCounter::Observe(const std::map<int, controllers::Pose>& poses) {
   for (const auto& [robot, pose] : poses) bodies[robot] = Corners(robot, pose);
   for (auto a = bodies.begin(); a != bodies.end(); ++a) {
     for (auto b = std::next(a); b != bodies.end(); ++b) {
-      Track(ConvexPolygonsOverlap(a->second, b->second), &touching_robots_[{a->first, b->first}],
+      Track(ConvexPolygonsOverlap(a->second, b->second, kContactGap), &touching_robots_[{a->first, b->first}],
             &counts_.robot_robot);
     }
     for (size_t k = 0; k < obstacles_.size(); ++k) {
-      Track(ConvexPolygonsOverlap(a->second, obstacles_[k]), &touching_obstacle_[{a->first, static_cast<int>(k)}],
+      Track(ConvexPolygonsOverlap(a->second, obstacles_[k], kContactGap), &touching_obstacle_[{a->first, static_cast<int>(k)}],
             &counts_.robot_obstacle);
     }
   }

@@ -1,9 +1,13 @@
 #pragma once
 // Collisions of a run, counted from the simulator's truth: a collision is the
-// onset of overlap between two trucks' footprints (robot–robot) or between a
+// onset of contact between two trucks' footprints (robot–robot) or between a
 // truck's footprint and a static obstacle (robot–obstacle). A contact that
 // lasts several ticks counts once; a pair that separates and touches again
 // counts again.
+//
+// Contact, not overlap: Box2D keeps a skin of b2_polygonRadius (1 cm) round
+// every polygon, so two bodies that touch in the simulator stand up to 2 cm
+// apart and never overlap. A gap of kContactGap or less is contact.
 //
 // A truck is its chassis rectangle, length along its heading × width,
 // centred on its pose (as in sim::SimWorld). Obstacles are the config's:
@@ -54,8 +58,16 @@ class CollisionCounter {
   CollisionCounts counts_;
 };
 
+/// [m] the largest gap between two footprints (or a footprint and an
+/// obstacle) that is contact: both bodies' Box2D skins (2 × 1 cm) and 5 mm.
+inline constexpr double kContactGap = 0.025;
+
 /// Whether two convex polygons (counter-clockwise or not) overlap with a
-/// positive area (separating-axis test; touching edges do not count).
-bool ConvexPolygonsOverlap(const std::vector<controllers::BodyPoint>& a, const std::vector<controllers::BodyPoint>& b);
+/// positive area — or, with `gap` > 0, come within `gap` of each other along
+/// one of their edge normals (separating-axis test: at a corner facing a
+/// corner the distance counted is up to √2 × gap; touching edges do not
+/// count at gap 0).
+bool ConvexPolygonsOverlap(const std::vector<controllers::BodyPoint>& a, const std::vector<controllers::BodyPoint>& b,
+                           double gap = 0.0);
 
 }  // namespace omniform::report
