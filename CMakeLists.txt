@@ -57,7 +57,7 @@ enable_testing()
 # Every folder; a developer may build a subset while others are mid-edit
 # (-DOMNIFORM_AREAS="messages;agents"). Empty — the default — means all, so
 # that a build directory picks up folders added later.
-set(OMNIFORM_ALL_AREAS messages agents hybrid config controllers formation estimators vision sim nodes report
+set(OMNIFORM_ALL_AREAS messages agents hybrid config controllers safety formation estimators vision sim nodes report
   bridge replay)
 set(OMNIFORM_AREAS "" CACHE STRING "Library folders under src/ to build (empty: all)")
 if(OMNIFORM_AREAS)

@@ -1,5 +1,5 @@
 # Thin mains over the libraries; every executable lands in the build root.
-add_library(omniform_cli STATIC cli/command_line.cc cli/robot_scenario.cc)
+add_library(omniform_cli STATIC cli/command_line.cc cli/robot_scenario.cc cli/thread_selection.cc)
 target_include_directories(omniform_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(omniform_cli PRIVATE ${OMNIFORM_WARNINGS})
 target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS} omniform::config)
@@ -10,7 +10,7 @@ target_link_libraries(omniform_cli PUBLIC ${OpenCV_LIBS} omniform::config)
 if(TARGET omniform_report)
   set(bench_sources formation_bench.cc bench/benchmark.cc bench/bus_bench.cc bench/run_environment.cc)
   set(bench_deps omniform::agents omniform::report omniform_cli)
-  foreach(area controllers formation estimators vision sim nodes)
+  foreach(area controllers safety formation estimators vision sim nodes)
     # The vision benchmark draws its frames with the simulator's renderer.
     if(area STREQUAL "vision" AND NOT TARGET omniform_sim)
       continue()
@@ -66,6 +66,9 @@ if(TARGET omniform_nodes AND TARGET omniform_sim AND TARGET omniform_report)
 endif()
 if(TARGET omniform_sim)
   omniform_tool(formation_render SOURCES formation_render.cc DEPS omniform::sim omniform_cli ${OpenCV_LIBS})
+  # Fits the geometric sensor's noise model to a rendered run's log.
+  omniform_tool(formation_sensing_fit SOURCES formation_sensing_fit.cc
+    DEPS omniform::sim omniform::report omniform::config omniform_cli ${OpenCV_LIBS})
 endif()
 
 # The radio bridge to a real truck (src/bridge).

@@ -6,6 +6,8 @@
 // (nodes/robot_node.h: perception, estimation, control, heartbeat) against
 // whatever publishes R<I>.IMAGE — formation_sim, or the bridge on a truck —
 // and, with --log, records every channel.
+// --threads per_agent|pool and --pool-threads N override the config's
+// run.threads and run.pool_threads (cli/thread_selection.h).
 //
 // Exit codes: 0 done (duration reached, SIGINT or SIGTERM), 1 an agent failed,
 // 2 bad arguments or config.
@@ -18,8 +20,10 @@
 
 #include "cli/command_line.h"
 #include "cli/robot_scenario.h"
+#include "cli/thread_selection.h"
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
+#include "omniform/agents/executor.h"
 #include "omniform/agents/log_recorder.h"
 #include "omniform/agents/process.h"
 #include "omniform/config/scenario_config.h"
@@ -43,7 +47,7 @@ const char* kKeys =
 int main(int argc, char** argv) {
   using namespace omniform;
   agents::BlockTerminationSignals();
-  cli::CommandLine command_line(argc, argv, kKeys,
+  cli::CommandLine command_line(argc, argv, std::string(kKeys) + cli::kThreadKeys,
                                 "formation_node: one robot's agents (omniform). Usage: "
                                 "formation_node --robot I CONFIG [options]");
   if (!command_line.Ok()) return command_line.ExitCode();
@@ -65,8 +69,9 @@ int main(int argc, char** argv) {
     return cli::kExitBadInput;
   }
 
-  const std::optional<config::ScenarioConfig> loaded = cli::LoadRobotScenario("formation_node", config_path, robot);
+  std::optional<config::ScenarioConfig> loaded = cli::LoadRobotScenario("formation_node", config_path, robot);
   if (!loaded) return cli::kExitBadInput;
+  if (!cli::ApplyThreadOptions("formation_node", command_line, &loaded->run)) return cli::kExitBadInput;
   const config::ScenarioConfig& scenario = *loaded;
 
   std::unique_ptr<agents::Bus> bus;
@@ -90,9 +95,18 @@ int main(int argc, char** argv) {
       return cli::kExitBadInput;
     }
   }
+  // run.threads: pool — the robot's agents share a fixed pool of workers
+  // (DESIGN.md "Live objects"); declared before the node, so that it goes after it.
+  std::unique_ptr<agents::Executor> executor;
+  if (scenario.run.threads == config::ThreadMode::kPool) {
+    executor = std::make_unique<agents::Executor>(
+        scenario.run.pool_threads > 0 ? scenario.run.pool_threads : agents::Executor::DefaultThreads());
+  }
   std::unique_ptr<nodes::RobotNode> node;
   try {
-    node = std::make_unique<nodes::RobotNode>(*bus, run_clock, wall_clock, scenario, robot);
+    nodes::RobotNodeOptions node_options;
+    node_options.executor = executor.get();
+    node = std::make_unique<nodes::RobotNode>(*bus, run_clock, wall_clock, scenario, robot, node_options);
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "formation_node: %s: %s\n", config_path.c_str(), e.what());
     return cli::kExitBadInput;
@@ -109,9 +123,10 @@ int main(int argc, char** argv) {
   if (!quiet) {
     std::string names;
     for (const std::string& name : node->AgentNames()) names += (names.empty() ? "" : ", ") + name;
-    std::fprintf(stderr, "formation_node: robot %d of '%s' (%zu robots) on %s, %s clock; agents: %s%s\n", robot,
-                 scenario.name.c_str(), scenario.robots.size(), bus->url().c_str(), clock_name.c_str(), names.c_str(),
-                 recorder ? "; log recorder" : "");
+    const std::string threads = executor ? " (on a pool of " + std::to_string(executor->threads()) + " threads)" : "";
+    std::fprintf(stderr, "formation_node: robot %d of '%s' (%zu robots) on %s, %s clock; agents%s: %s%s\n", robot,
+                 scenario.name.c_str(), scenario.robots.size(), bus->url().c_str(), clock_name.c_str(), threads.c_str(),
+                 names.c_str(), recorder ? "; log recorder" : "");
   }
 
   const agents::ExitRequest request = agents::WaitForExit(duration);

@@ -6,7 +6,7 @@
 //                 [--realtime] [--lcm-url URL] [--quiet] [--wait-nodes S] [--frames raw|jpeg]
 //                 [--log-frames raw|jpeg|none] [--log-channels REGEX]
 //                 [--metrics FILE] [--vary-start X_M,Y_M,THETA_DEG] [--corruption F]
-//                 [--view] [--view-snapshot FILE.png]
+//                 [--view] [--view-snapshot FILE.png] [--threads per_agent|pool] [--pool-threads N]
 //
 // --metrics FILE: the run's metrics JSON (report/run_metrics.h, the same as
 // formation_report --json of its log) without a log: a RunLogCollector keeps
@@ -61,8 +61,10 @@
 
 #include "cli/command_line.h"
 #include "cli/live_view_window.h"
+#include "cli/thread_selection.h"
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
+#include "omniform/agents/executor.h"
 #include "omniform/agents/log_recorder.h"
 #include "omniform/agents/process.h"
 #include "omniform/config/scenario_config.h"
@@ -237,7 +239,7 @@ void PublishRunInfo(omniform::agents::Bus& bus, const omniform::config::Scenario
 int main(int argc, char** argv) {
   using namespace omniform;
   agents::BlockTerminationSignals();
-  cli::CommandLine command_line(argc, argv, kKeys,
+  cli::CommandLine command_line(argc, argv, std::string(kKeys) + cli::kThreadKeys,
                                 "formation_sim: the Box2D simulator and catadioptric renderer of omniform. Usage: "
                                 "formation_sim CONFIG [options]");
   if (!command_line.Ok()) return command_line.ExitCode();
@@ -268,6 +270,7 @@ int main(int argc, char** argv) {
       scenario.run.seed = static_cast<int>(seed);
     }
     if (command_line.Get<bool>("realtime")) scenario.run.time_mode = config::TimeMode::kRealtime;
+    if (!cli::ApplyThreadOptions("formation_sim", command_line, &scenario.run)) return cli::kExitBadInput;
     if (command_line.Has("corruption")) {
       const std::string text = command_line.Get<std::string>("corruption");
       const std::optional<double> fraction = ParseFraction(text);
@@ -399,26 +402,42 @@ int main(int argc, char** argv) {
   agents::LogRecorder* paced_by =
       recorder && log_frames == "jpeg" && scenario.run.time_mode == config::TimeMode::kLockstep ? recorder.get()
                                                                                                : nullptr;
+  // run.threads: pool — the robots' agents share a fixed pool of workers
+  // (DESIGN.md "Live objects"); the simulator, recorder and watchers keep
+  // threads of their own: the simulator paces the lockstep, and its frames'
+  // rendering holds its thread for most of a tick. Declared before the nodes,
+  // so that it goes after them.
+  std::unique_ptr<agents::Executor> executor;
+  if (inproc && scenario.run.threads == config::ThreadMode::kPool) {
+    executor = std::make_unique<agents::Executor>(
+        scenario.run.pool_threads > 0 ? scenario.run.pool_threads : agents::Executor::DefaultThreads());
+  }
   std::vector<std::unique_ptr<nodes::RobotNode>> robot_nodes;
   std::unique_ptr<sim::OmniRenderer> renderer;
   std::unique_ptr<sim::SimulatorAgent> simulator;
   try {
-    renderer = std::make_unique<sim::OmniRenderer>(scenario);
+    // Geometric sensing renders nothing (the simulator senses from its truth).
+    if (scenario.sensing.mode == config::SensingMode::kRendered) renderer = std::make_unique<sim::OmniRenderer>(scenario);
     if (inproc) {
       for (int r = 1; r <= static_cast<int>(scenario.robots.size()); ++r) {
-        robot_nodes.push_back(std::make_unique<nodes::RobotNode>(*bus, sim_clock, wall_clock, scenario, r));
+        nodes::RobotNodeOptions node_options;
+        node_options.executor = executor.get();
+        robot_nodes.push_back(
+            std::make_unique<nodes::RobotNode>(*bus, sim_clock, wall_clock, scenario, r, node_options));
       }
     }
     sim::OmniRenderer* render = renderer.get();
-    simulator = std::make_unique<sim::SimulatorAgent>(
-        *bus, wall_clock, scenario,
-        [render, jpeg, paced_by](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
-          if (paced_by) paced_by->AwaitEncoderRoom();
-          const sim::RenderResult result = render->Render(robot, world, world.steps(), frame);
-          if (jpeg) EncodeJpeg(frame);
-          return sim::FrameCorruptionCode(result.corruption);
-        },
-        [] { agents::RequestExit(0, "finished"); });
+    sim::FrameRenderer draw;
+    if (render != nullptr) {
+      draw = [render, jpeg, paced_by](int robot, const sim::SimWorld& world, omniform_msgs::frame_t* frame) -> int8_t {
+        if (paced_by) paced_by->AwaitEncoderRoom();
+        const sim::RenderResult result = render->Render(robot, world, world.steps(), frame);
+        if (jpeg) EncodeJpeg(frame);
+        return sim::FrameCorruptionCode(result.corruption);
+      };
+    }
+    simulator = std::make_unique<sim::SimulatorAgent>(*bus, wall_clock, scenario, std::move(draw),
+                                                      [] { agents::RequestExit(0, "finished"); });
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "formation_sim: %s: %s\n", config_path.c_str(), e.what());
     return cli::kExitBadInput;
@@ -486,9 +505,11 @@ int main(int argc, char** argv) {
   for (auto& node : robot_nodes) node->Start();
   simulator->Start();
   if (!quiet) {
-    std::fprintf(stderr, "formation_sim: '%s', %zu robots, %.1f s simulated, %s, %s%s\n", scenario.name.c_str(),
+    const std::string threads =
+        executor ? ", their agents on a pool of " + std::to_string(executor->threads()) + " threads" : "";
+    std::fprintf(stderr, "formation_sim: '%s', %zu robots, %.1f s simulated, %s, %s%s%s\n", scenario.name.c_str(),
                  scenario.robots.size(), scenario.run.duration, config::ToString(scenario.run.time_mode).c_str(),
-                 url.c_str(), inproc ? ", every node in this process" : "");
+                 url.c_str(), inproc ? ", every node in this process" : "", threads.c_str());
   }
   // Progress every 2 s of wall time until the run ends or a signal comes.
   agents::ExitRequest request;

@@ -1,5 +1,8 @@
 #include "omniform/agents/live_object.h"
 
+#include <algorithm>
+#include <chrono>
+#include <climits>
 #include <cstdio>
 #include <exception>
 #include <mutex>
@@ -36,10 +39,21 @@ LiveObject::LiveObject(std::string name, Bus& bus, Clock& clock)
   }
 }
 
-LiveObject::~LiveObject() { Stop(); }
+LiveObject::~LiveObject() {
+  Stop();
+  if (executor_ != nullptr) executor_->Detach();
+}
+
+void LiveObject::RunOn(Executor* executor) {
+  if (started_.load() || executor == executor_) return;  // before Start() only
+  if (executor_ != nullptr) executor_->Detach();
+  executor_ = executor;
+  if (executor_ != nullptr) executor_->Attach();
+}
 
 void LiveObject::Start() {
-  if (thread_.joinable() || stop_requested_.load()) return;  // an object starts once
+  if (started_.load() || stop_requested_.load()) return;  // an object starts once
+  started_.store(true);
   if (auto* simulated = dynamic_cast<SimulatedClock*>(&clock_)) {
     // Simulated time moves only on SIM.CLOCK: wake the loop to look at timers.
     std::weak_ptr<Mailbox> mailbox = mailbox_;
@@ -48,6 +62,13 @@ void LiveObject::Start() {
     });
   }
   running_.store(true);
+  if (executor_ != nullptr) {
+    // Work for a parked object queues its next turn; the first turn runs
+    // OnStart() and takes whatever was posted before it.
+    mailbox_->ServeBy([this] { ScheduleTurn(); });
+    ScheduleTurn();
+    return;
+  }
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -60,6 +81,27 @@ void LiveObject::Stop() {
     clock_listener_ = 0;
   }
   mailbox_->Close();
+  if (executor_ != nullptr) {
+    if (!started_.load()) return;
+    // Our own handler asked to stop: the turn ends after it returns, and
+    // the owner's Stop() from another thread waits for that.
+    if (turn_thread_.load() == std::this_thread::get_id()) return;
+    std::unique_lock lock(finished_mutex_);
+    if (executor_->OnWorker()) {
+      // Another object's handler on this pool: the last turn may be queued
+      // behind us, so run queued turns while waiting (a pool of one worker
+      // would wait for ever otherwise).
+      while (!finished_) {
+        lock.unlock();
+        executor_->RunOneQueued(std::chrono::milliseconds(1));
+        lock.lock();
+      }
+    } else {
+      finished_changed_.wait(lock, [this] { return finished_; });
+    }
+    running_.store(false);
+    return;
+  }
   if (thread_.joinable()) {
     if (thread_.get_id() == std::this_thread::get_id()) {
       // Our own handler asked to stop: the loop ends after it returns, and
@@ -162,6 +204,65 @@ void LiveObject::Run() {
     if (result == Mailbox::WaitResult::kItem) item.run();
   }
   RunGuarded("OnStop", [this] { OnStop(); });
+}
+
+void LiveObject::ScheduleTurn() {
+  executor_->Schedule([this] { RunTurn(); });
+}
+
+void LiveObject::ArmWallDeadline() {
+  if (timers_.empty() || clock_.IsSimulated()) return;
+  int64_t next = INT64_MAX;
+  for (const auto& [id, timer] : timers_) next = std::min(next, timer.due_us);
+  const auto now = Mailbox::Clock::now();
+  // Armed already and not fired yet: the wake-up on its way is the one needed.
+  if (next == armed_due_us_ && armed_at_ > now) return;
+  armed_due_us_ = next;
+  armed_at_ = now + std::chrono::microseconds(std::max<int64_t>(0, next - clock_.NowMicros()));
+  executor_->WakeAt(mailbox_, armed_at_);
+}
+
+void LiveObject::RunTurn() {
+  // Everything here runs as Run() does on a thread of its own, cut into turns
+  // where Run() would block in Mailbox::Wait().
+  const std::thread::id self = std::this_thread::get_id();
+  turn_thread_.store(self);
+  thread_id_.store(self);
+  if (!on_start_done_) {
+    on_start_done_ = true;
+    RunGuarded("OnStart", [this] { OnStart(); });
+  }
+  int handled = 0;
+  while (!stop_requested_.load()) {
+    RunTimers();
+    if (stop_requested_.load()) break;
+    Mailbox::Item item;
+    const Mailbox::WaitResult result = mailbox_->Take(&item);
+    if (result == Mailbox::WaitResult::kClosed) break;
+    if (result == Mailbox::WaitResult::kItem) {
+      item.run();
+      item = Mailbox::Item{};  // the message goes now, not after the next turn
+      if (++handled >= Executor::kTurnBatch) {
+        // Fairness: the others' turns first, then ours again.
+        turn_thread_.store(std::thread::id());
+        ScheduleTurn();
+        return;
+      }
+      continue;
+    }
+    if (result == Mailbox::WaitResult::kWoken) continue;
+    // Nothing to do: park until a post, a wake-up or the next wall deadline.
+    ArmWallDeadline();
+    turn_thread_.store(std::thread::id());
+    if (mailbox_->Park()) return;  // from here on another worker may run us
+    turn_thread_.store(self);
+  }
+  RunGuarded("OnStop", [this] { OnStop(); });
+  turn_thread_.store(std::thread::id());
+  // Notified under the lock: the moment Stop() sees finished_ it may destroy us.
+  std::lock_guard lock(finished_mutex_);
+  finished_ = true;
+  finished_changed_.notify_all();
 }
 
 }  // namespace omniform::agents

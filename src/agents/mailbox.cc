@@ -6,23 +6,36 @@ namespace omniform::agents {
 
 bool Mailbox::Post(uint64_t source, std::function<void()> run, size_t max_queued,
                    bool* dropped_oldest) {
-  const QuietPost result = PostQuietly(source, std::move(run), max_queued, dropped_oldest);
-  // A consumer that is busy will find the item without a futex wake-up.
-  if (result == QuietPost::kQueuedWaiterAsleep) ready_.notify_one();
+  bool claimed = false;
+  const QuietPost result = PostLocked(source, std::move(run), max_queued, dropped_oldest, &claimed);
+  if (claimed) {
+    ready_callback_();  // set once before any claim can happen, never changed after
+  } else if (result == QuietPost::kQueuedWaiterAsleep) {
+    // A consumer that is busy will find the item without a futex wake-up.
+    ready_.notify_one();
+  }
   return result != QuietPost::kClosed;
 }
 
 void Mailbox::NotifyIfWaiting() {
   bool sleeping = false;
+  bool claimed = false;
   {
     std::lock_guard lock(mutex_);
     sleeping = waiting_ > 0;
+    claimed = ClaimParkedLocked();
   }
+  if (claimed) ready_callback_();
   if (sleeping) ready_.notify_one();
 }
 
 Mailbox::QuietPost Mailbox::PostQuietly(uint64_t source, std::function<void()> run,
                                         size_t max_queued, bool* dropped_oldest) {
+  return PostLocked(source, std::move(run), max_queued, dropped_oldest, nullptr);
+}
+
+Mailbox::QuietPost Mailbox::PostLocked(uint64_t source, std::function<void()> run, size_t max_queued,
+                                       bool* dropped_oldest, bool* claimed) {
   bool dropped = false;
   bool sleeping = false;
   {
@@ -43,7 +56,10 @@ Mailbox::QuietPost Mailbox::PostQuietly(uint64_t source, std::function<void()> r
       ++queued;
     }
     items_.push_back(Item{source, std::move(run), stamp_ ? stamp_() : 0});
-    sleeping = waiting_ > 0;
+    // A parked owner counts as asleep: a quiet post leaves it parked until
+    // NotifyIfWaiting(), a loud one (claimed != nullptr) un-parks it now.
+    sleeping = waiting_ > 0 || parked_;
+    if (claimed != nullptr) *claimed = ClaimParkedLocked();
   }
   if (dropped_oldest != nullptr) *dropped_oldest = dropped;
   return sleeping ? QuietPost::kQueuedWaiterAsleep : QuietPost::kQueued;
@@ -61,11 +77,17 @@ std::optional<int64_t> Mailbox::FrontStamp() const {
 }
 
 void Mailbox::Wake() {
+  bool claimed = false;
   {
     std::lock_guard lock(mutex_);
     woken_ = true;
+    claimed = ClaimParkedLocked();
   }
-  ready_.notify_one();
+  if (claimed) {
+    ready_callback_();
+  } else {
+    ready_.notify_one();
+  }
 }
 
 Mailbox::WaitResult Mailbox::Wait(Item* item, std::optional<Clock::time_point> deadline) {
@@ -82,6 +104,16 @@ Mailbox::WaitResult Mailbox::Wait(Item* item, std::optional<Clock::time_point> d
     --waiting_;
     if (timed_out) return WaitResult::kTimeout;
   }
+  return TakeLocked(item);
+}
+
+Mailbox::WaitResult Mailbox::Take(Item* item) {
+  std::lock_guard lock(mutex_);
+  if (!closed_ && !woken_ && items_.empty()) return WaitResult::kTimeout;
+  return TakeLocked(item);
+}
+
+Mailbox::WaitResult Mailbox::TakeLocked(Item* item) {
   if (closed_) return WaitResult::kClosed;
   if (!items_.empty()) {
     *item = std::move(items_.front());
@@ -96,15 +128,38 @@ Mailbox::WaitResult Mailbox::Wait(Item* item, std::optional<Clock::time_point> d
   return WaitResult::kWoken;
 }
 
+void Mailbox::ServeBy(std::function<void()> ready) {
+  std::lock_guard lock(mutex_);
+  ready_callback_ = std::move(ready);
+  parked_ = false;
+}
+
+bool Mailbox::Park() {
+  std::lock_guard lock(mutex_);
+  if (closed_ || woken_ || !items_.empty()) return false;
+  parked_ = true;
+  return true;
+}
+
+bool Mailbox::ClaimParkedLocked() {
+  if (!parked_) return false;
+  parked_ = false;
+  return true;
+}
+
 void Mailbox::Close() {
   std::deque<Item> dropped;
+  bool claimed = false;
   {
     std::lock_guard lock(mutex_);
     closed_ = true;
     dropped.swap(items_);
     queued_per_source_.clear();
+    claimed = ClaimParkedLocked();
   }
   ready_.notify_all();
+  // A parked owner gets one more turn, in which it sees the close.
+  if (claimed) ready_callback_();
   // `dropped` is destroyed here, outside the lock: closures may own messages.
 }
 

@@ -13,6 +13,7 @@ omniform_library(config
     estimator_config.cc
     vision_config.cc
     bridge_config.cc
+    safety_config.cc
     scenario_config.cc
     scenario_validation.cc
     control_graph_rules.cc

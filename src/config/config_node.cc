@@ -155,6 +155,29 @@ std::vector<double> ConfigNode::Numbers(const std::string& key, std::size_t min_
   return values;
 }
 
+std::vector<std::string> ConfigNode::Strings(const std::string& key, std::size_t min_count,
+                                             std::size_t max_count) const {
+  const std::string count = min_count == max_count
+                                ? std::to_string(min_count)
+                                : std::to_string(min_count) + " to " + std::to_string(max_count);
+  const std::string expected = "a sequence of " + count + " strings";
+  const cv::FileNode node = Find(key);
+  if (node.empty()) Fail(key, "required key is missing (expected " + expected + ")");
+  if (!node.isSeq()) Fail(key, "expected " + expected + ", got " + Found(node));
+  if (node.size() < min_count || node.size() > max_count) {
+    Fail(key, "expected " + expected + ", got " + std::to_string(node.size()) + " elements");
+  }
+  std::vector<std::string> values;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const cv::FileNode element = node[static_cast<int>(i)];
+    if (!element.isString()) {
+      throw ConfigError(document_->name, IndexPath(KeyPath(key), i), "expected a string, got " + Found(element));
+    }
+    values.push_back(StringValue(element));
+  }
+  return values;
+}
+
 ConfigNode ConfigNode::Map(const std::string& key) const {
   const cv::FileNode node = Find(key);
   if (!node.empty() && !node.isMap()) Fail(key, "expected a map, got " + Found(node));

@@ -66,7 +66,20 @@ CollarParams ReadCollarParams(const ConfigNode& n, const CollarParams& defaults)
 RobotConfig ReadRobotConfig(const ConfigNode& n, const RobotConfig& defaults) {
   RobotConfig r = defaults;
   r.id = n.RequiredInt("id", Range::AtLeast(1));
-  r.color = n.RequiredString("color");
+  // The collar: one colour or two bands, never both (ValidateScenarioConfig
+  // checks the names against the palette and the identities against each other).
+  const bool single = n.Has("color");
+  const bool bands = n.Has("collar_bands");
+  if (single && bands) {
+    n.Fail("collar_bands", "expected either color (a single-colour collar) or collar_bands (a two-band "
+                           "collar), not both");
+  }
+  if (!single && !bands) {
+    n.Fail("color", "required key is missing (expected color: a colour name, or collar_bands: "
+                    "[upper, lower], two colour names)");
+  }
+  r.color = single ? n.RequiredString("color") : std::string();
+  r.collar_bands = bands ? n.Strings("collar_bands", 2, 2) : std::vector<std::string>();
   r.start = ReadPose(n.Map("start"));
   r.truck = ReadTruckParams(n.Map("truck"), defaults.truck);
   r.camera = ReadCameraParams(n.Map("camera"), defaults.camera);
@@ -105,6 +118,13 @@ std::vector<ColorConfig> DefaultColors() {
     colors.push_back(c);
   }
   return colors;
+}
+
+std::string RobotConfig::CollarIdentity() const {
+  if (!HasTwoBandCollar()) return color;
+  std::string identity = "[";
+  for (std::size_t i = 0; i < collar_bands.size(); ++i) identity += (i == 0 ? "" : ", ") + collar_bands[i];
+  return identity + "]";
 }
 
 double TruckParams::MinTurningRadius() const { return wheelbase / std::tan(max_steering_angle); }

@@ -55,6 +55,7 @@ ScenarioConfig ReadScenario(const ConfigReader& reader) {
   c.estimators = ReadEstimatorConfig(root.Map("estimators"));
   c.vision = ReadVisionConfig(root.Map("vision"));
   c.bridge = ReadBridgeConfig(root.Map("bridge"));
+  c.safety = ReadSafetyConfig(root.Map("safety"));
   c.report.settle = root.Map("report").Double("settle_s", c.report.settle, Range::NonNegative());
   return c;
 }
@@ -86,6 +87,8 @@ RunParams ReadRunParams(const ConfigNode& n) {
   p.lockstep_deadline = n.Double("lockstep_deadline_s", p.lockstep_deadline, Range::Positive());
   p.heartbeat_period = n.Double("heartbeat_period_s", p.heartbeat_period, Range::OpenClosed(0, 10));
   p.teammate_lost_after = n.Double("teammate_lost_after_s", p.teammate_lost_after, Range::Positive());
+  p.threads = n.Enum("threads", p.threads, ThreadModeNames());
+  p.pool_threads = n.Int("pool_threads", p.pool_threads, Range::Closed(1, 1024));
   return p;
 }
 
@@ -105,5 +108,12 @@ ScenarioConfig LoadScenarioConfigFromString(const std::string& text, const std::
 }
 
 std::string ToString(TimeMode mode) { return EnumName(mode, TimeModeNames()); }
+
+const EnumNames<ThreadMode>& ThreadModeNames() {
+  static const EnumNames<ThreadMode> kNames = {{"per_agent", ThreadMode::kPerAgent}, {"pool", ThreadMode::kPool}};
+  return kNames;
+}
+
+std::string ToString(ThreadMode mode) { return EnumName(mode, ThreadModeNames()); }
 
 }  // namespace omniform::config

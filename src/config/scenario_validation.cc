@@ -2,10 +2,12 @@
 // single keys are checked while reading (scenario_config.cc). Key paths are
 // rebuilt from vector indices, which follow the file's order.
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "omniform/config/control_graph_rules.h"
 #include "omniform/config/scenario_config.h"
@@ -109,6 +111,8 @@ class Validator {
   void CheckRobots() const {
     std::map<int, std::size_t> by_id;
     std::map<std::string, std::size_t> by_color;
+    std::map<std::vector<std::string>, std::size_t> by_bands;
+    std::map<std::string, std::size_t> band_wearer;  // a colour worn as a band, by the first robot that does
     std::string known_colors;
     for (const auto& entry : color_index_) known_colors += (known_colors.empty() ? "" : "|") + entry.first;
     for (std::size_t i = 0; i < c_.robots.size(); ++i) {
@@ -123,14 +127,18 @@ class Validator {
         Fail(path + ".id", "expected unique ids, got " + std::to_string(robot.id) + " again (also " +
                                Indexed("robots", by_id.at(robot.id)) + ")");
       }
-      if (color_index_.count(robot.color) == 0) {
-        Fail(path + ".color", "expected one of the colors (" + known_colors + "), got \"" +
-                                  robot.color + "\"");
-      }
-      if (!by_color.emplace(robot.color, i).second) {
-        Fail(path + ".color", "expected distinct collar colours (teammates are told apart by "
-                              "colour), got \"" + robot.color + "\" again (also " +
-                                  Indexed("robots", by_color.at(robot.color)) + ")");
+      if (robot.HasTwoBandCollar()) {
+        CheckTwoBandCollar(path, i, known_colors, &by_bands, &band_wearer);
+      } else {
+        if (color_index_.count(robot.color) == 0) {
+          Fail(path + ".color", "expected one of the colors (" + known_colors + "), got \"" +
+                                    robot.color + "\"");
+        }
+        if (!by_color.emplace(robot.color, i).second) {
+          Fail(path + ".color", "expected distinct collar colours (teammates are told apart by "
+                                "colour), got \"" + robot.color + "\" again (also " +
+                                    Indexed("robots", by_color.at(robot.color)) + ")");
+        }
       }
       for (const RobotConfig& observer : c_.robots) {
         if (&observer != &robot &&
@@ -142,6 +150,51 @@ class Validator {
         }
       }
     }
+    // A colour is a single collar or a band, not both: one band seen alone
+    // (its partner hidden) could not be told from the single collar.
+    for (const auto& [color, i] : by_color) {
+      const auto band = band_wearer.find(color);
+      if (band == band_wearer.end()) continue;
+      const std::size_t first = std::min(i, band->second), second = std::max(i, band->second);
+      const bool second_is_single = second == i;
+      Fail(Indexed("robots", second) + (second_is_single ? ".color" : ".collar_bands"),
+           "expected a colour that is no other robot's " +
+               std::string(second_is_single ? "collar band" : "single collar") + ", got \"" + color + "\" (" +
+               Indexed("robots", first) + (second_is_single ? " wears it as a band" : " wears it alone") +
+               "; a band seen without its partner could not be told from the single collar)");
+    }
+  }
+
+  // robots[i] has a two-band collar: both bands in the palette, different,
+  // and the ordered pair no other robot's.
+  void CheckTwoBandCollar(const std::string& path, std::size_t i, const std::string& known_colors,
+                          std::map<std::vector<std::string>, std::size_t>* by_bands,
+                          std::map<std::string, std::size_t>* band_wearer) const {
+    const RobotConfig& robot = c_.robots[i];
+    if (!robot.color.empty()) {
+      Fail(path + ".collar_bands", "expected either color (a single-colour collar) or collar_bands (a two-band "
+                                   "collar), not both");
+    }
+    if (robot.collar_bands.size() != 2) {
+      Fail(path + ".collar_bands", "expected [upper, lower], 2 colour names, got " +
+                                       std::to_string(robot.collar_bands.size()));
+    }
+    for (std::size_t b = 0; b < 2; ++b) {
+      if (color_index_.count(robot.collar_bands[b]) == 0) {
+        Fail(Indexed(path + ".collar_bands", b), "expected one of the colors (" + known_colors + "), got \"" +
+                                                     robot.collar_bands[b] + "\"");
+      }
+    }
+    if (robot.collar_bands[0] == robot.collar_bands[1]) {
+      Fail(path + ".collar_bands", "expected two different colours (upper, lower), got \"" +
+                                       robot.collar_bands[0] + "\" twice (a one-colour collar is `color`)");
+    }
+    if (!by_bands->emplace(robot.collar_bands, i).second) {
+      Fail(path + ".collar_bands", "expected distinct collar identities (teammates are told apart by their "
+                                   "collars), got " + robot.CollarIdentity() + " again (also " +
+                                       Indexed("robots", by_bands->at(robot.collar_bands)) + ")");
+    }
+    for (const std::string& band : robot.collar_bands) band_wearer->emplace(band, i);
   }
 
   void CheckFormations() const {

@@ -1,6 +1,7 @@
 #include "omniform/config/world_config.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -81,8 +82,38 @@ ObjectConfig ReadObjectConfig(const ConfigNode& n) {
   return o;
 }
 
+const EnumNames<SensingMode>& SensingModeNames() {
+  static const EnumNames<SensingMode> kNames = {{"rendered", SensingMode::kRendered},
+                                                {"geometric", SensingMode::kGeometric}};
+  return kNames;
+}
+
+namespace {
+
+constexpr double kDegreesPerRadian = 57.29577951308232;
+
+GeometricSensingParams ReadGeometricSensingParams(const ConfigNode& n) {
+  GeometricSensingParams p;
+  p.max_range = n.Double("max_range_m", p.max_range, Range::Positive());
+  p.min_range = n.Double("min_range_m", p.min_range, Range::NonNegative());
+  if (p.min_range >= p.max_range) n.Fail("min_range_m", "expected a number below max_range_m");
+  // The YAML spells the bearing's σ in degrees (configs/README.md).
+  std::array<double, 2> bearing_deg{p.bearing_sigma[0] * kDegreesPerRadian, p.bearing_sigma[1] * kDegreesPerRadian};
+  bearing_deg = n.Array<2>("bearing_sigma_deg", bearing_deg, Range::NonNegative());
+  p.bearing_sigma = {bearing_deg[0] / kDegreesPerRadian, bearing_deg[1] / kDegreesPerRadian};
+  p.range_sigma = n.Array<2>("range_sigma", p.range_sigma, Range::NonNegative());
+  p.detection_probability = n.Double("detection_probability", p.detection_probability, Range::Fraction());
+  p.obstacle_range = n.Double("obstacle_range_m", p.obstacle_range, Range::Positive());
+  p.obstacle_sigma = n.Double("obstacle_sigma_m", p.obstacle_sigma, Range::NonNegative());
+  return p;
+}
+
+}  // namespace
+
 SensingParams ReadSensingParams(const ConfigNode& n) {
   SensingParams p;
+  p.mode = n.Enum("mode", p.mode, SensingModeNames());
+  p.geometric = ReadGeometricSensingParams(n.Map("geometric"));
   p.pixel_noise = n.Double("pixel_noise", p.pixel_noise, Range::Closed(0, 255));
   p.brightness_variation =
       n.Double("brightness_variation", p.brightness_variation, Range::Fraction());

@@ -8,4 +8,4 @@ omniform_library(formation
     follower_mode_selector.cc
     formation_coordinator.cc
     formation_shape.cc
-  DEPS omniform::agents omniform::config omniform::controllers omniform::hybrid Eigen3::Eigen)
+  DEPS omniform::agents omniform::config omniform::controllers omniform::hybrid omniform::safety Eigen3::Eigen)

@@ -27,7 +27,8 @@ omniform_msgs::mode_t ModeMessage(int robot, int64_t tick, int64_t utime, const 
 }
 
 omniform_msgs::command_t CommandMessage(int robot, int64_t tick, int64_t utime, int64_t seq,
-                                        const controllers::SaturationReport& saturation) {
+                                        const controllers::SaturationReport& saturation,
+                                        bool safety_intervened = false) {
   omniform_msgs::command_t c{};
   c.utime = utime;
   c.robot = robot;
@@ -36,11 +37,22 @@ omniform_msgs::command_t CommandMessage(int robot, int64_t tick, int64_t utime, 
   c.v = saturation.command.v;
   c.omega = saturation.command.omega;
   c.saturated = saturation.Any();
+  c.safety_intervened = safety_intervened;
   return c;
 }
 
 ObstacleObservation ObservationOf(const omniform_msgs::obstacle_t& o) {
   return {o.valid != 0, o.distance, o.direction, o.collision != 0};
+}
+
+safety::SafetyFilterParams SafetyParamsOf(const config::ScenarioConfig& scenario, int robot) {
+  safety::SafetyFilterParams params;
+  params.min_distance = scenario.safety.min_distance;
+  params.obstacle_min_distance = scenario.safety.obstacle_min_distance;
+  params.gamma = scenario.safety.gamma;
+  params.offset = scenario.gains.d;  // P of the laws (eq. 2)
+  params.limits = controllers::TruckLimitsFromConfig(scenario.Robot(robot).truck);
+  return params;
 }
 
 const config::FormationConfig& FormationOrThrow(const config::ScenarioConfig& scenario, const std::string& name) {
@@ -91,6 +103,7 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
       control_(robot, scenario,
                FormationShape::FromConfig(FormationOrThrow(scenario, scenario.formations.initial), scenario.gains.d)),
       formation_name_(scenario.formations.initial) {
+  if (scenario.safety.enabled) safety_.emplace(SafetyParamsOf(scenario, robot));
   Subscribe<omniform_msgs::detections_t>(RobotChannel(robot, messages::kDetections),
                                          [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
   Subscribe<omniform_msgs::leader_estimate_t>(RobotChannel(robot, messages::kLeaderEstimate),
@@ -149,6 +162,7 @@ void FollowerController::OnDetections(const omniform_msgs::detections_t& detecti
   Frame& frame = pending_[detections.tick];
   frame.utime = detections.utime;
   frame.rejected = detections.frame_rejected != 0;
+  if (safety_) frame.detections = detections.detections;
   TryFrame(detections.tick);
 }
 
@@ -227,7 +241,19 @@ void FollowerController::TryFrame(int64_t tick) {
   }
   if (last_obstacle_) inputs.obstacle = ObservationOf(*last_obstacle_);
   const FollowerStep step = control_.Step(inputs);
-  Publish(RobotChannel(robot_, messages::kCommand), CommandMessage(robot_, tick, frame.utime, seq_++, step.saturation));
+  controllers::SaturationReport published = step.saturation;
+  bool intervened = false;
+  if (safety_) {
+    // The filter's answer is within the truck's speed and curvature limits
+    // (safety_filter.h); braking is left to the truck's own acceleration limit.
+    const safety::SafetyReport report = safety_->Filter(step.command, PerceivedPoints(frame));
+    intervened = report.intervened;
+    published.command = report.command;
+    if (intervened) safety_interventions_.fetch_add(1);
+  }
+  last_command_ = published.command;
+  Publish(RobotChannel(robot_, messages::kCommand),
+          CommandMessage(robot_, tick, frame.utime, seq_++, published, intervened));
   commands_.fetch_add(1);
   // One MODE per frame that changed the mode: the guards that fired (an
   // initial entry and a switch may come in one step), the selector's reason,
@@ -248,6 +274,45 @@ void FollowerController::TryFrame(int64_t tick) {
   }
   pending_.erase(tick);
   last_tick_ = tick;
+}
+
+std::vector<safety::PerceivedPoint> FollowerController::PerceivedPoints(const Frame& frame) {
+  std::vector<safety::PerceivedPoint> points;
+  if (frame.rejected.value_or(true)) {
+    // No detections from a corrupt frame: the last good frame's teammates,
+    // moved with this robot's own last command, for a few frames.
+    if (++held_frames_ > kSafetyHoldFrames) held_teammates_.clear();
+    held_teammates_ = safety::MoveWithOwnMotion(held_teammates_, last_command_, scenario_.run.control_period);
+    points = held_teammates_;
+  } else {
+    held_frames_ = 0;
+    for (const omniform_msgs::detection_t& d : frame.detections) {
+      if (d.teammate == robot_) continue;
+      safety::PerceivedPoint point;  // a non-finite range or bearing is ignored by the filter
+      point.position = d.range * Eigen::Vector2d(std::cos(d.bearing), std::sin(d.bearing));
+      point.kind = safety::PerceivedKind::kTeammate;
+      point.id = d.teammate;
+      // A leader's estimated motion, v_i along θ_i − θ_j in this robot's frame.
+      const auto estimate = frame.estimates.find(d.teammate);
+      if (estimate != frame.estimates.end()) {
+        const omniform_msgs::leader_estimate_t& e = estimate->second;
+        const bool usable = e.status == omniform_msgs::leader_estimate_t::STATUS_TRACKING ||
+                            e.status == omniform_msgs::leader_estimate_t::STATUS_PREDICTING;
+        if (usable && std::isfinite(e.leader_v) && std::isfinite(e.relative_heading)) {
+          point.velocity = e.leader_v * Eigen::Vector2d(std::cos(e.relative_heading), std::sin(e.relative_heading));
+        }
+      }
+      points.push_back(point);
+    }
+    held_teammates_ = points;
+  }
+  if (last_obstacle_ && last_obstacle_->valid) {
+    safety::PerceivedPoint obstacle;
+    obstacle.position = {last_obstacle_->nearest_x, last_obstacle_->nearest_y};
+    obstacle.kind = safety::PerceivedKind::kObstacle;
+    points.push_back(obstacle);
+  }
+  return points;
 }
 
 // -------------------------------------------------------------- leader

@@ -70,18 +70,23 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
     agents_.push_back(std::make_unique<estimators::LeaderObserver>(bus, run_clock, std::move(observer)));
   }
   // The extractor perceives each frame once (decode, corruption check,
-  // segmentation) and shares it with the obstacle detector.
-  auto extractor = std::make_unique<vision::ColorBlobExtractor>(bus, run_clock, scenario, robot);
-  if (options.use_obstacles) {
-    auto obstacles = std::make_unique<vision::EdgeObstacleDetector>(
-        bus, run_clock, scenario, robot, vision::ObstacleDetectorParamsFromConfig(scenario.vision),
-        vision::TeammateDetectorParams{}, vision::CorruptFrameParams{}, vision::FrameSource::kExtractor);
-    extractor->ShareFramesWith(*obstacles);
-    agents_.push_back(std::move(obstacles));
+  // segmentation) and shares it with the obstacle detector. Geometric
+  // sensing: the simulator publishes the detections and obstacle readings
+  // itself (sim::GeometricSensor), and no frame comes.
+  if (scenario.sensing.mode == config::SensingMode::kRendered) {
+    auto extractor = std::make_unique<vision::ColorBlobExtractor>(bus, run_clock, scenario, robot);
+    if (options.use_obstacles) {
+      auto obstacles = std::make_unique<vision::EdgeObstacleDetector>(
+          bus, run_clock, scenario, robot, vision::ObstacleDetectorParamsFromConfig(scenario.vision),
+          vision::TeammateDetectorParams{}, vision::CorruptFrameParams{}, vision::FrameSource::kExtractor);
+      extractor->ShareFramesWith(*obstacles);
+      agents_.push_back(std::move(obstacles));
+    }
+    agents_.push_back(std::move(extractor));
   }
-  agents_.push_back(std::move(extractor));
   agents_.push_back(std::make_unique<agents::HeartbeatAgent>(
       bus, wall_clock, run_clock, robot, "formation_node", std::llround(scenario.run.heartbeat_period * 1e6)));
+  for (auto& agent : agents_) agent->RunOn(options.executor);
 }
 
 RobotNode::~RobotNode() { Stop(); }

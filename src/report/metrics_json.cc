@@ -65,6 +65,7 @@ void WriteRobot(JsonWriter& json, const RobotMetrics& robot) {
   WriteIf(json, "reversing_s", robot.reversing_s);
   WriteIf(json, "fault_recovery_s", robot.fault_recovery_s);
   WriteIf(json, "fault_recovered", robot.fault_recovered);
+  WriteIf(json, "safety_interventions", robot.safety_interventions);
   WriteIf(json, "lyapunov_switches_judged", robot.lyapunov_switches_judged);
   WriteIf(json, "lyapunov_switches_at_formation_change", robot.lyapunov_switches_at_formation_change);
   WriteIf(json, "lyapunov_rises_at_switches", robot.lyapunov_rises_at_switches);

@@ -519,6 +519,7 @@ ReportOptions ReportOptionsFromConfig(const config::ScenarioConfig& scenario) {
   options.obstacles_known = true;
   options.objects = scenario.objects;
   options.faults = scenario.faults;
+  options.safety_enabled = scenario.safety.enabled;
   if (scenario.leader.mode == config::LeaderMode::kPath && !scenario.robots.empty()) {
     const controllers::Pose start = controllers::PoseFromConfig(scenario.robots.front().start);
     options.leader_path = SampleLeaderReference(controllers::LeaderReferenceFromConfig(scenario.leader, start));
@@ -567,6 +568,13 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
       std::vector<double> unrecovered =
           MeasureFaultRecoveryOf(robot, options.faults, series.duration, &metrics.robots.back());
       if (!unrecovered.empty()) unrecovered_faults[robot.id] = std::move(unrecovered);
+    }
+    if (options.safety_enabled && robot.id >= 2) {
+      int interventions = 0;
+      for (const omniform_msgs::command_t& command : log.commands) {
+        if (command.robot == robot.id && command.safety_intervened) ++interventions;
+      }
+      metrics.robots.back().safety_interventions = interventions;
     }
   }
   JudgeRun(series, unrecovered_faults, &metrics);

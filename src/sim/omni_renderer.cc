@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "omniform/vision/catadioptric_camera.h"
 #include "render_scene.h"
@@ -349,20 +350,35 @@ OmniRenderer::Scene OmniRenderer::BuildScene(int robot, const SimWorld& world) c
     chassis.side = {45, 128, 128};
     chassis.top = {55, 128, 128};
     add(chassis);
-    WorldSurface collar;
-    collar.cylinder = true;
-    collar.centre = {truck.pose.x, truck.pose.y};
-    collar.radius = other.collar.radius;
-    collar.z0 = other.collar.height - other.collar.band_height / 2;
-    collar.z1 = other.collar.height + other.collar.band_height / 2;
-    collar.cap = false;
-    Yuv colour{128, 128, 128};
-    for (const config::ColorConfig& c : scenario_.colors) {
-      if (c.name == other.color) colour = {ClampByte(c.yuv[0]), ClampByte(c.yuv[1]), ClampByte(c.yuv[2])};
+    const auto paint = [this](const std::string& name) {
+      Yuv colour{128, 128, 128};
+      for (const config::ColorConfig& c : scenario_.colors) {
+        if (c.name == name) colour = {ClampByte(c.yuv[0]), ClampByte(c.yuv[1]), ClampByte(c.yuv[2])};
+      }
+      return colour;
+    };
+    const auto band = [&](double z0, double z1, const std::string& name) {
+      WorldSurface collar;
+      collar.cylinder = true;
+      collar.centre = {truck.pose.x, truck.pose.y};
+      collar.radius = other.collar.radius;
+      collar.z0 = z0;
+      collar.z1 = z1;
+      collar.cap = false;
+      collar.side = paint(name);
+      collar.top = collar.side;
+      add(collar);
+    };
+    const double bottom = other.collar.height - other.collar.band_height / 2;
+    const double top = other.collar.height + other.collar.band_height / 2;
+    if (other.HasTwoBandCollar()) {
+      // The collar's cylinder split at its centre height (config::CollarParams):
+      // upper band collar_bands[0], lower band collar_bands[1].
+      band(other.collar.height, top, other.collar_bands.at(0));
+      band(bottom, other.collar.height, other.collar_bands.at(1));
+    } else {
+      band(bottom, top, other.color);
     }
-    collar.side = colour;
-    collar.top = colour;
-    add(collar);
   }
   return scene;
 }

@@ -20,8 +20,10 @@ SimulatorAgent::SimulatorAgent(agents::Bus& bus, agents::Clock& wall_clock,
     : LiveObject("simulator", bus, wall_clock),
       scenario_(scenario),
       world_(scenario),
-      renderer_(std::move(renderer)),
-      render_pool_(std::make_unique<ParallelFor>(renderer_ ? options.render_threads : 1)),
+      renderer_(scenario.sensing.mode == config::SensingMode::kGeometric ? nullptr : std::move(renderer)),
+      sensor_(scenario.sensing.mode == config::SensingMode::kGeometric ? std::make_unique<GeometricSensor>(scenario)
+                                                                        : nullptr),
+      render_pool_(std::make_unique<ParallelFor>(renderer_ || sensor_ ? options.render_threads : 1)),
       on_finished_(std::move(on_finished)),
       period_us_(std::llround(scenario.run.control_period * 1e6)),
       pacer_(std::chrono::microseconds(std::max<int64_t>(1, period_us_))),
@@ -217,7 +219,7 @@ void SimulatorAgent::PublishTick() {
   std::vector<int8_t> frame_corruption(n, static_cast<int8_t>(omniform_msgs::pose_truth_t::FRAME_NONE));
   std::vector<int> rendered;  // robot indices whose frame is drawn and not withheld
   const double t = world_.time();
-  for (size_t i = 0; renderer_ && running && i < n; ++i) {
+  for (size_t i = 0; (renderer_ || sensor_) && running && i < n; ++i) {
     const int r = static_cast<int>(i + 1);
     const config::FaultConfig* fault = nullptr;
     if (FaultActive(config::FaultType::kKillLink, r, t) ||
@@ -228,6 +230,16 @@ void SimulatorAgent::PublishTick() {
       continue;
     }
     rendered.push_back(static_cast<int>(i));
+  }
+  if (sensor_) {
+    PublishSensed(utime, rendered);
+    PublishObjectTruth(utime);
+    published_at_wall_us_ = NowMicros();
+    if (!running) {
+      finished_.store(true);
+      if (on_finished_) on_finished_();
+    }
+    return;
   }
   std::vector<std::shared_ptr<omniform_msgs::frame_t>> frames(n);
   for (int i : rendered) frames[static_cast<size_t>(i)] = FreeFrame();
@@ -256,6 +268,33 @@ void SimulatorAgent::PublishTick() {
 }
 
 std::shared_ptr<omniform_msgs::frame_t> SimulatorAgent::FreeFrame() { return frame_pool_->Acquire(); }
+
+void SimulatorAgent::PublishSensed(int64_t utime, const std::vector<int>& sensed) {
+  SensedWorld truth;
+  for (int r = 1; r <= world_.robot_count(); ++r) truth.robots.push_back(world_.Truck(r).pose);
+  for (int k = 0; k < world_.object_count(); ++k) truth.objects.push_back(world_.Object(k).pose);
+  sensor_->Update(truth);
+  const size_t n = static_cast<size_t>(world_.robot_count());
+  std::vector<int8_t> frame_code(n, static_cast<int8_t>(omniform_msgs::pose_truth_t::FRAME_NONE));
+  std::vector<uint8_t> done(n, 0);  // one byte each: written from the pool's threads
+  // As the frames: each robot's truth first, then what it sensed from it.
+  render_pool_->Run(static_cast<int>(sensed.size()), [&](int k) {
+    const auto i = static_cast<size_t>(sensed[static_cast<size_t>(k)]);
+    const int r = static_cast<int>(i + 1);
+    omniform_msgs::detections_t detections{};
+    omniform_msgs::obstacle_t obstacle{};
+    const bool seen = sensor_->Sense(r, tick_, &detections, &obstacle);
+    detections.utime = obstacle.utime = utime;
+    frame_code[i] = seen ? omniform_msgs::pose_truth_t::FRAME_CLEAN : omniform_msgs::pose_truth_t::FRAME_DROPPED;
+    done[i] = 1;
+    PublishRobotTruth(r, utime, frame_code[i]);
+    Publish(messages::RobotChannel(r, messages::kDetections), detections);
+    if (seen) Publish(messages::RobotChannel(r, messages::kObstacle), obstacle);
+  });
+  for (size_t i = 0; i < n; ++i) {
+    if (!done[i]) PublishRobotTruth(static_cast<int>(i + 1), utime, frame_code[i]);
+  }
+}
 
 void SimulatorAgent::PublishRobotTruth(int r, int64_t utime, int8_t frame_corruption) {
   const TruckState truck = world_.Truck(r);

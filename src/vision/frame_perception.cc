@@ -8,7 +8,12 @@ namespace omniform::vision {
 std::vector<Teammate> TeammatesOf(const config::ScenarioConfig& scenario, int robot) {
   std::vector<Teammate> teammates;
   for (const config::RobotConfig& other : scenario.robots) {
-    if (other.id != robot) teammates.push_back({other.id, other.color, other.collar});
+    if (other.id == robot) continue;
+    if (other.HasTwoBandCollar()) {
+      teammates.push_back({other.id, other.collar_bands.at(0), other.collar, other.collar_bands.at(1)});
+    } else {
+      teammates.push_back({other.id, other.color, other.collar, {}});
+    }
   }
   return teammates;
 }

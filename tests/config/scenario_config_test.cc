@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace omniform::config {
 namespace {
@@ -275,6 +276,79 @@ TEST(ScenarioConfig, RejectsAnUndefinedColour) {
                 Load(Scenario({}, "colors:\n  - {name: red, v: [150, 255]}\n  - {name: blue, u: [150, 255]}\n"));
               }),
               HasSubstr("s.yaml: robots[1].color: expected one of the colors (blue|red), got \"green\""));
+}
+
+// Two-band collars (DESIGN.md, "Vision"): `collar_bands: [upper, lower]`
+// instead of `color`, so that a team can have more identities than colours.
+std::string TwoBandRobots(const std::string& first, const std::string& second) {
+  return "robots:\n  - {id: 1, " + first + "}\n  - {id: 2, " + second + ", start: {x_m: -1.0}}\n";
+}
+
+TEST(ScenarioConfig, ReadsTwoBandCollarsBesideSingleColourOnes) {
+  const ScenarioConfig c = Load(Scenario(
+      {{"robots", "robots:\n  - {id: 1, collar_bands: [red, green]}\n  - {id: 2, collar_bands: [green, red]}\n"
+                  "  - {id: 3, color: blue}\n"},
+       {"formations", "formations:\n  shapes:\n    - name: line\n      shape:\n"
+                      "        - {robot: 1, x_m: 0, y_m: 0}\n        - {robot: 2, x_m: -1, y_m: 0}\n"
+                      "        - {robot: 3, x_m: -2, y_m: 0}\n      edges:\n"
+                      "        - {from: 1, to: 2, controller: SBC}\n        - {from: 2, to: 3, controller: SBC}\n"}}));
+  ASSERT_EQ(c.robots.size(), 3u);
+  EXPECT_TRUE(c.Robot(1).HasTwoBandCollar());
+  EXPECT_EQ(c.Robot(1).collar_bands, (std::vector<std::string>{"red", "green"}));
+  EXPECT_EQ(c.Robot(1).color, "");
+  EXPECT_EQ(c.Robot(2).collar_bands, (std::vector<std::string>{"green", "red"}));  // the swapped pair: another identity
+  EXPECT_EQ(c.Robot(2).CollarIdentity(), "[green, red]");
+  EXPECT_FALSE(c.Robot(3).HasTwoBandCollar());
+  EXPECT_EQ(c.Robot(3).color, "blue");
+  EXPECT_EQ(c.Robot(3).CollarIdentity(), "blue");
+}
+
+TEST(ScenarioConfig, RejectsBadTwoBandCollars) {
+  const auto error = [](const std::string& first, const std::string& second) {
+    return ErrorOf([&] { Load(Scenario({{"robots", TwoBandRobots(first, second)}})); });
+  };
+  EXPECT_THAT(error("collar_bands: [red, pink]", "color: blue"),
+              HasSubstr("s.yaml: robots[0].collar_bands[1]: expected one of the colors (azure|blue|green|orange|red|"
+                        "teal|violet|yellow), got \"pink\""));
+  EXPECT_THAT(error("collar_bands: [red, red]", "color: blue"),
+              HasSubstr("s.yaml: robots[0].collar_bands: expected two different colours (upper, lower), got \"red\" "
+                        "twice"));
+  EXPECT_THAT(error("collar_bands: [red, green]", "collar_bands: [red, green]"),
+              HasSubstr("s.yaml: robots[1].collar_bands: expected distinct collar identities (teammates are told "
+                        "apart by their collars), got [red, green] again (also robots[0])"));
+  EXPECT_THAT(error("color: red, collar_bands: [red, green]", "color: blue"),
+              HasSubstr("s.yaml: robots[0].collar_bands: expected either color (a single-colour collar) or "
+                        "collar_bands (a two-band collar), not both"));
+  EXPECT_THAT(error("start: {x_m: 1}", "color: blue"),
+              HasSubstr("s.yaml: robots[0].color: required key is missing (expected color: a colour name, or "
+                        "collar_bands: [upper, lower], two colour names)"));
+  EXPECT_THAT(error("collar_bands: [red]", "color: blue"),
+              HasSubstr("s.yaml: robots[0].collar_bands: expected a sequence of 2 strings, got 1 elements"));
+  EXPECT_THAT(error("collar_bands: [red, 3]", "color: blue"),
+              HasSubstr("s.yaml: robots[0].collar_bands[1]: expected a string, got"));
+  EXPECT_THAT(error("collar_bands: red", "color: blue"),
+              HasSubstr("s.yaml: robots[0].collar_bands: expected a sequence of 2 strings, got"));
+  // A colour worn alone and as a band: a band seen without its partner
+  // would be taken for the single collar.
+  EXPECT_THAT(error("collar_bands: [red, green]", "color: green"),
+              HasSubstr("s.yaml: robots[1].color: expected a colour that is no other robot's collar band, got "
+                        "\"green\" (robots[0] wears it as a band"));
+  EXPECT_THAT(error("color: green", "collar_bands: [red, green]"),
+              HasSubstr("s.yaml: robots[1].collar_bands: expected a colour that is no other robot's single collar, "
+                        "got \"green\" (robots[0] wears it alone"));
+}
+
+TEST(ScenarioConfig, ValidatesTwoBandCollarsBuiltInCode) {
+  ScenarioConfig c = Load(Scenario());
+  c.source = "code";
+  c.robots[1].color = "";
+  c.robots[1].collar_bands = {"blue", "blue"};
+  EXPECT_THAT(ErrorOf([&] { ValidateScenarioConfig(c); }),
+              HasSubstr("code: robots[1].collar_bands: expected two different colours"));
+  c.robots[1].collar_bands = {"blue", "yellow"};
+  EXPECT_NO_THROW(ValidateScenarioConfig(c));
+  c.robots[1].color = "teal";
+  EXPECT_THAT(ErrorOf([&] { ValidateScenarioConfig(c); }), HasSubstr("code: robots[1].collar_bands: expected either"));
 }
 
 TEST(ScenarioConfig, RejectsDuplicateColourNames) {

@@ -5,3 +5,4 @@ omniform_test(omni_renderer_test SOURCES omni_renderer_test.cc DEPS omniform::si
 omniform_test(truck_drive_test SOURCES truck_drive_test.cc DEPS omniform::sim)
 omniform_test(parallel_for_test SOURCES parallel_for_test.cc DEPS omniform::sim LABELS threaded)
 omniform_test(realtime_pacer_test SOURCES realtime_pacer_test.cc DEPS omniform::sim)
+omniform_test(geometric_sensor_test SOURCES geometric_sensor_test.cc DEPS omniform::sim)

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <string>
+#include <vector>
 
 namespace omniform::sim {
 namespace {
@@ -194,6 +196,134 @@ TEST(OmniRenderer, FastRendererAgreesWithTheReferenceAcrossTheAzimuthSeam) {
     cv::absdiff(a.reshape(1), b.reshape(1), diff);
     EXPECT_EQ(0, cv::countNonZero(diff));
     EXPECT_GT(CollarPixels(a).size(), 20u);  // the teammate behind is in view
+  }
+}
+
+// Two-band collars (RobotConfig::collar_bands): robot 2 wears `bands`
+// (upper, lower) instead of its single green collar; a third colour, blue,
+// whose chroma no other surface has.
+config::ScenarioConfig TwoBandScenario(const std::vector<std::string>& bands) {
+  config::ScenarioConfig scenario = Scenario();
+  config::ColorConfig blue;
+  blue.name = "blue";
+  blue.yuv = {90, 200, 110};
+  scenario.colors.push_back(blue);
+  scenario.robots[1].color = "";
+  scenario.robots[1].collar_bands = bands;
+  return scenario;
+}
+
+std::vector<cv::Point> PixelsOfChroma(const cv::Mat& yuv, int u, int v) {
+  std::vector<cv::Point> pixels;
+  for (int row = 0; row < yuv.rows; ++row) {
+    for (int col = 0; col < yuv.cols; ++col) {
+      const cv::Vec3b p = yuv.at<cv::Vec3b>(row, col);
+      if (p[1] == u && p[2] == v) pixels.emplace_back(col, row);
+    }
+  }
+  return pixels;
+}
+
+// Centroid of the pixels cv::omnidir::projectPoints puts robot 2's collar
+// surface between heights z0 and z1 on, in robot 1's image (as
+// CollarIsDrawnWhereCvOmnidirProjectsIt does for the whole band).
+cv::Point2d ProjectedCollarCentroid(const config::ScenarioConfig& scenario, double z0, double z1) {
+  const config::RobotConfig& me = scenario.robots[0];
+  const config::RobotConfig& other = scenario.robots[1];
+  const double c = std::cos(me.start.theta), s = std::sin(me.start.theta);
+  const double bx = c * (other.start.x - me.start.x) + s * (other.start.y - me.start.y);
+  const double by = -s * (other.start.x - me.start.x) + c * (other.start.y - me.start.y);
+  std::vector<cv::Point3d> points;
+  const double facing = std::atan2(-by, -bx);
+  for (int i = 0; i <= 600; ++i) {
+    const double a = facing - kPi / 2 + kPi * i / 600.0;
+    const double x = bx + other.collar.radius * std::cos(a), y = by + other.collar.radius * std::sin(a);
+    if (std::cos(a) * -x + std::sin(a) * -y <= 0) continue;
+    for (int k = 0; k <= 30; ++k) {
+      const double z = z0 + (z1 - z0) * k / 30.0;
+      points.emplace_back(x, -y, -(z - me.camera.mount_height));
+    }
+  }
+  const cv::Matx33d K(me.camera.fx, me.camera.skew, me.camera.cx, 0, me.camera.fy, me.camera.cy, 0, 0, 1);
+  std::vector<cv::Point2d> projected;
+  cv::omnidir::projectPoints(points, projected, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, me.camera.xi,
+                             cv::Vec4d(0, 0, 0, 0));
+  std::set<std::pair<int, int>> covered;
+  for (const auto& p : projected) covered.insert({static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y))});
+  std::vector<cv::Point> pixels;
+  for (const auto& [u, v] : covered) pixels.emplace_back(u, v);
+  return Centroid(pixels);
+}
+
+TEST(OmniRenderer, TwoBandCollarIsTheSingleCollarSplitAtItsHeight) {
+  const config::ScenarioConfig single = Scenario();  // robot 2: green (U 60, V 60)
+  const config::ScenarioConfig banded = TwoBandScenario({"blue", "green"});
+  SimWorld world(single);
+  cv::Mat one, two;
+  OmniRenderer(single, {false, true, false}).RenderYuv(1, world, &one);
+  OmniRenderer(banded, {false, true, false}).RenderYuv(1, world, &two);
+  const std::vector<cv::Point> whole = PixelsOfChroma(one, 60, 60);
+  const std::vector<cv::Point> upper = PixelsOfChroma(two, 200, 110);
+  const std::vector<cv::Point> lower = PixelsOfChroma(two, 60, 60);
+  ASSERT_GT(upper.size(), 10u);
+  ASSERT_GT(lower.size(), 10u);
+  // The same pixels as the single collar, each in one band.
+  std::set<std::pair<int, int>> bands;
+  for (const auto& p : upper) bands.insert({p.x, p.y});
+  for (const auto& p : lower) EXPECT_TRUE(bands.insert({p.x, p.y}).second) << p << " in both bands";
+  std::set<std::pair<int, int>> collar;
+  for (const auto& p : whole) collar.insert({p.x, p.y});
+  EXPECT_EQ(bands, collar);
+  // Everything else unchanged, to the byte (the luma of the collar's pixels
+  // is the shaded paint of each band's colour).
+  cv::Mat mask(one.size(), CV_8UC1, cv::Scalar(255));
+  for (const auto& p : whole) mask.at<uint8_t>(p) = 0;
+  cv::Mat diff;
+  cv::absdiff(one.reshape(1), two.reshape(1), diff);
+  cv::Mat diff_pixels = diff.reshape(3);
+  std::vector<cv::Mat> channels;
+  cv::split(diff_pixels, channels);
+  for (const cv::Mat& channel : channels) {
+    cv::Mat outside;
+    channel.copyTo(outside, mask);
+    EXPECT_EQ(0, cv::countNonZero(outside));
+  }
+  // Each band where cv::omnidir projects it: the upper band, the higher
+  // one, is the outer one in the image (farther from the principal point).
+  const config::RobotConfig& other = banded.robots[1];
+  const double h = other.collar.height, half = other.collar.band_height / 2;
+  const cv::Point2d drawn_upper = Centroid(upper), drawn_lower = Centroid(lower);
+  const cv::Point2d projected_upper = ProjectedCollarCentroid(banded, h, h + half);
+  const cv::Point2d projected_lower = ProjectedCollarCentroid(banded, h - half, h);
+  EXPECT_LT(cv::norm(drawn_upper - projected_upper), 1.0) << drawn_upper << " vs " << projected_upper;
+  EXPECT_LT(cv::norm(drawn_lower - projected_lower), 1.0) << drawn_lower << " vs " << projected_lower;
+  const cv::Point2d centre(banded.robots[0].camera.cx, banded.robots[0].camera.cy);
+  EXPECT_GT(cv::norm(drawn_upper - centre), cv::norm(drawn_lower - centre) + 2.0);
+}
+
+TEST(OmniRenderer, TwoBandCollarsFastRendererAgreesWithTheReference) {
+  for (const auto& bands : {std::vector<std::string>{"blue", "green"}, std::vector<std::string>{"green", "blue"}}) {
+    config::ScenarioConfig scenario = TwoBandScenario(bands);
+    config::ObstacleConfig box;  // hides part of robot 2's collar from robot 1
+    box.type = config::ObstacleType::kBox;
+    box.x = 0.75;
+    box.y = 0.22;
+    box.length = 0.15;
+    box.width = 0.15;
+    box.height = 0.5;
+    scenario.obstacles.push_back(box);
+    SimWorld world(scenario);
+    for (int robot = 1; robot <= 2; ++robot) {
+      cv::Mat a, b;
+      OmniRenderer(scenario, {false, true, false}).RenderYuv(robot, world, &a);
+      OmniRenderer(scenario, {false, true, true}).RenderYuv(robot, world, &b);
+      cv::Mat diff;
+      cv::absdiff(a.reshape(1), b.reshape(1), diff);
+      EXPECT_EQ(0, cv::countNonZero(diff)) << "robot " << robot;
+      if (robot == 1) {
+        EXPECT_GT(PixelsOfChroma(a, 200, 110).size(), 10u);  // still partly in view
+      }
+    }
   }
 }
 

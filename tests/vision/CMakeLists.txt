@@ -22,6 +22,9 @@ if(TARGET omniform_sim)
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
   omniform_test(rendered_teammates_test SOURCES rendered_teammates_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
+  # Two-band collars (collar_bands): identities beyond the palette's 8 colours.
+  omniform_test(two_band_collars_test SOURCES two_band_collars_test.cc
+    DEPS omniform::vision omniform::sim ${OpenCV_LIBS})
   omniform_test(perception_agents_test SOURCES perception_agents_test.cc
     DEPS omniform::vision omniform::sim ${OpenCV_LIBS}
     LABELS threaded)

@@ -23,7 +23,7 @@ struct Placed {
 std::vector<Teammate> EightTeammates(const config::CollarParams& collar = {}) {
   std::vector<Teammate> teammates;
   const auto colors = config::DefaultColors();
-  for (int c = 0; c < 8; ++c) teammates.push_back({c + 2, colors[static_cast<std::size_t>(c)].name, collar});
+  for (int c = 0; c < 8; ++c) teammates.push_back({c + 2, colors[static_cast<std::size_t>(c)].name, collar, {}});
   return teammates;
 }
 

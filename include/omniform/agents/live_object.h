@@ -3,6 +3,9 @@
 //
 // Every handler, timer callback and posted closure of one object runs on that
 // object's own thread, one at a time, so an agent's state needs no locks.
+// Run on an Executor (RunOn, executor.h; DESIGN.md "Live objects") the object
+// has no thread of its own: its turns run on the pool's workers, one turn at
+// a time and each after the previous one, with the same guarantees.
 // Messages arrive from the Bus's dispatch thread through the mailbox.
 // An exception escaping a handler is reported with the agent's name and what
 // it was handling, counted, and the agent goes on; an agent that cannot go on
@@ -14,10 +17,12 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -25,6 +30,7 @@
 
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
+#include "omniform/agents/executor.h"
 #include "omniform/agents/mailbox.h"
 
 namespace omniform::agents {
@@ -43,17 +49,29 @@ class LiveObject {
   LiveObject(const LiveObject&) = delete;
   LiveObject& operator=(const LiveObject&) = delete;
 
-  /// Starts the thread; OnStart() runs on it before anything else.
+  /// Runs this object's turns on `executor`'s workers instead of a thread of
+  /// its own (nullptr: a thread of its own, the default). Call before
+  /// Start(); `executor` must outlive this object.
+  void RunOn(Executor* executor);
+
+  /// Starts the thread (or queues the first turn on the executor); OnStart()
+  /// runs on it before anything else.
   void Start();
   /// Unsubscribes, lets a running handler finish, runs OnStop() on the
   /// object's thread and joins it. Queued messages are dropped. Idempotent.
   /// Called from the object's own thread it only requests the stop; the
-  /// owner's Stop() (or the destructor) joins.
+  /// owner's Stop() (or the destructor) joins. On an executor it waits for
+  /// the object's last turn (OnStop) instead of a join; called from another
+  /// object's handler on the same executor it runs queued turns meanwhile,
+  /// so that even a pool of one worker gets to that last turn.
   void Stop();
 
   const std::string& name() const { return name_; }
   bool running() const { return running_.load(); }
+  /// The object's thread; on an executor, the worker of its latest turn.
   std::thread::id thread_id() const { return thread_id_.load(); }
+  /// The executor given to RunOn(), or nullptr.
+  Executor* executor() const { return executor_; }
   /// Exceptions that escaped a handler so far.
   uint64_t handler_errors() const { return handler_errors_.load(); }
   /// Timer periods missed because a callback or the clock ran late.
@@ -112,6 +130,14 @@ class LiveObject {
   };
 
   void Run();
+  // One turn on the executor: OnStart the first time, due timers and up to
+  // Executor::kTurnBatch items; then parks, goes to the back of the queue,
+  // or (stopped) runs OnStop and lets Stop() return.
+  void RunTurn();
+  void ScheduleTurn();
+  // Before parking: asks the executor to wake the mailbox when the earliest
+  // wall-clock timer falls due (once per deadline).
+  void ArmWallDeadline();
   void RunTimers();
   void RunGuarded(const char* what, const std::function<void()>& work);
   std::optional<Mailbox::Clock::time_point> NextWallDeadline() const;
@@ -126,6 +152,17 @@ class LiveObject {
   SimulatedClock::ListenerId clock_listener_ = 0;
   std::thread thread_;
   std::atomic<std::thread::id> thread_id_{};
+  // On an executor: the worker running a turn now (none between turns), so
+  // that Stop() knows when it is called from the object's own handler.
+  Executor* executor_ = nullptr;
+  std::atomic<std::thread::id> turn_thread_{};
+  std::atomic<bool> started_{false};
+  bool on_start_done_ = false;  // turns only
+  int64_t armed_due_us_ = INT64_MIN;                 // turns only: the deadline handed to WakeAt
+  Mailbox::Clock::time_point armed_at_{};            // turns only: ... and when it fires
+  std::mutex finished_mutex_;
+  std::condition_variable finished_changed_;
+  bool finished_ = false;  // the last turn ran OnStop
   std::atomic<bool> running_{false};
   std::atomic<bool> stop_requested_{false};
   std::atomic<uint64_t> handler_errors_{0};

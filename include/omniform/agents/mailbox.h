@@ -1,6 +1,9 @@
 // The queue through which a live object receives work: messages posted by the
 // Bus's dispatch thread, closures posted by anyone, wake-ups from the clock.
 // Mutex + condition variable, as STYLE.md asks; only the owner thread takes.
+// Served by an executor (ServeBy, DESIGN.md "Live objects") the owner does not
+// block in Wait(): it takes what is there, then parks, and the first post or
+// wake-up after that calls the executor back to give it a turn.
 #pragma once
 
 #include <chrono>
@@ -58,8 +61,25 @@ class Mailbox {
   /// closed are not returned.
   WaitResult Wait(Item* item, std::optional<Clock::time_point> deadline);
 
-  /// Rejects further posts, drops what is queued and wakes the waiter.
+  /// Rejects further posts, drops what is queued and wakes the waiter (or
+  /// calls back a parked owner's executor, so that it can run OnStop).
   void Close();
+
+  // ---- served by an executor instead of a waiting thread
+
+  /// From now on the owner takes with Take() and Park() instead of Wait(),
+  /// and `ready` is called (on the posting, waking or closing thread, outside
+  /// the lock) once each time work comes for a parked owner. Call once,
+  /// before the owner's first turn; the owner starts unparked.
+  void ServeBy(std::function<void()> ready);
+  /// As Wait() with its deadline passed: never blocks; kTimeout when there is
+  /// nothing to take and no wake-up pending.
+  WaitResult Take(Item* item);
+  /// Ends the owner's turn if there is nothing to do: true (parked) when no
+  /// item, wake-up or close is pending, and the next one calls `ready`; false
+  /// when one came meanwhile (the owner goes on taking). After true the
+  /// owner must not touch itself any more: another thread may already run it.
+  bool Park();
 
   size_t size() const;
 
@@ -72,6 +92,18 @@ class Mailbox {
   bool closed_ = false;
   int waiting_ = 0;  // threads blocked in Wait(): notify only when someone sleeps
   std::function<int64_t()> stamp_;
+  std::function<void()> ready_callback_;  // ServeBy(): the executor's hook
+  bool parked_ = false;                   // ServeBy(): the owner's turn ended idle
+
+  // Post() and PostQuietly(): with `claimed`, un-parks a parked owner (and
+  // says so) instead of leaving it for NotifyIfWaiting().
+  QuietPost PostLocked(uint64_t source, std::function<void()> run, size_t max_queued, bool* dropped_oldest,
+                       bool* claimed);
+  // The shared part of Wait() and Take(); the lock is held.
+  WaitResult TakeLocked(Item* item);
+  // ServeBy(): un-parks a parked owner; true if the caller must call `ready`.
+  bool ClaimParkedLocked();
+
 };
 
 }  // namespace omniform::agents

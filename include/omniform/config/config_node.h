@@ -79,6 +79,11 @@ class ConfigNode {
                               std::size_t max_count, Range range = Range::Any(),
                               bool integers = false) const;
 
+  /// A required sequence of min_count..max_count strings, e.g.
+  /// `collar_bands: [red, green]`.
+  std::vector<std::string> Strings(const std::string& key, std::size_t min_count,
+                                   std::size_t max_count) const;
+
   /// The map at `key`; absent → an empty node (all defaults).
   ConfigNode Map(const std::string& key) const;
   /// The sequence of maps at `key` (`robots: [{id: 1}, …]`); absent → empty.

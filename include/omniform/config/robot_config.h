@@ -43,7 +43,10 @@ struct CameraParams {
   double max_elevation = 0.3490659;         ///< [rad] the mirror's rim: highest ray above the horizon (20°)
 };
 
-/// The coloured collar a robot wears so that teammates can see it.
+/// The coloured collar a robot wears so that teammates can see it. A
+/// two-band collar (RobotConfig::collar_bands) has the same extent, split at
+/// `height`: its upper band spans [height, height + band_height / 2], its
+/// lower band [height − band_height / 2, height].
 struct CollarParams {
   double radius = 0.10;       ///< [m]
   double height = 0.20;       ///< [m] height of the collar's centre above the floor
@@ -56,13 +59,23 @@ struct Pose2 {
   double theta = 0.0;  ///< [rad]
 };
 
+/// A robot's identity is its collar: one colour (`color`) or an ordered
+/// pair of colours (`collar_bands`), exactly one of the two. With 8 colours,
+/// two-band collars give up to 56 identities (DESIGN.md, "Vision").
 struct RobotConfig {
   int id = 0;                 ///< 1..n; robot 1 is the lead robot R_1
-  std::string color;          ///< name of an entry of ScenarioConfig::colors
+  std::string color;          ///< single-colour collar: name of an entry of ScenarioConfig::colors; else empty
+  /// Two-band collar: {upper band, lower band}, two distinct names of
+  /// ScenarioConfig::colors; empty for a single-colour collar.
+  std::vector<std::string> collar_bands;
   Pose2 start;                ///< pose in the world frame at t = 0
   TruckParams truck;          ///< the top-level `truck`, overridden per robot
   CameraParams camera;        ///< the top-level `camera`, overridden per robot
   CollarParams collar;        ///< the top-level `collar`, overridden per robot
+
+  bool HasTwoBandCollar() const { return !collar_bands.empty(); }
+  /// The identity as the YAML spells it, for messages: `red` or `[red, green]`.
+  std::string CollarIdentity() const;
 };
 
 /// A collar colour for the YUV look-up-table segmenter: a pixel belongs to it

@@ -20,6 +20,7 @@
 #include "omniform/config/formation_config.h"
 #include "omniform/config/leader_config.h"
 #include "omniform/config/robot_config.h"
+#include "omniform/config/safety_config.h"
 #include "omniform/config/vision_config.h"
 #include "omniform/config/world_config.h"
 
@@ -31,6 +32,12 @@ enum class TimeMode {
   kLockstep,  ///< simulator steps when every node's CMD of the tick is in (or the deadline)
   kRealtime,  ///< simulator steps on the wall clock
   kFast,      ///< simulator steps as fast as it can, without waiting for commands
+};
+
+/// How a process runs its live objects (DESIGN.md "Live objects").
+enum class ThreadMode {
+  kPerAgent,  ///< every live object on a thread of its own
+  kPool,      ///< the robots' agents share a fixed pool of run.pool_threads workers
 };
 
 struct RunParams {
@@ -45,6 +52,10 @@ struct RunParams {
   /// the simulator treat it as lost (noticed within 1.5 s, docs/DESIGN.md); more
   /// than two heartbeat periods.
   double teammate_lost_after = 1.0;
+  ThreadMode threads = ThreadMode::kPerAgent;  ///< `threads: per_agent | pool`
+  /// Workers of the pool (threads: pool), 1..1024; 0, the default: one per
+  /// core (std::thread::hardware_concurrency, at least 1).
+  int pool_threads = 0;
 };
 
 struct ReportParams {
@@ -70,6 +81,7 @@ struct ScenarioConfig {
   EstimatorConfig estimators;
   VisionConfig vision;
   BridgeConfig bridge;               ///< formation_bridge only (optional `bridge` section)
+  SafetyConfig safety;               ///< the followers' barrier filter (optional `safety` section)
   ReportParams report;
 
   /// The robot with this id (1..n); precondition: it exists.
@@ -91,7 +103,9 @@ ScenarioConfig LoadScenarioConfigFromString(const std::string& text, const std::
 
 /// The cross-key checks: r1 < r2, δ_o < δ_safe, robot ids 1..n unique and
 /// contiguous, at most kMaxColors colours with distinct names, robots' collar
-/// colours defined and distinct, control graphs well formed, faults on
+/// colours defined and distinct (a collar's two bands different, no two
+/// robots with the same band pair, no colour both a single collar and a
+/// band, exactly one of color / collar_bands), control graphs well formed, faults on
 /// existing robots, control_period a multiple of physics_step, … Throws
 /// ConfigError naming config.source and the key path. Also for configs built
 /// in code.
@@ -102,5 +116,8 @@ RunParams ReadRunParams(const ConfigNode& node);
 /// YAML spellings: lockstep, realtime, fast.
 const EnumNames<TimeMode>& TimeModeNames();
 std::string ToString(TimeMode mode);
+/// YAML spellings: per_agent, pool.
+const EnumNames<ThreadMode>& ThreadModeNames();
+std::string ToString(ThreadMode mode);
 
 }  // namespace omniform::config

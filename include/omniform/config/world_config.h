@@ -48,11 +48,41 @@ struct ObjectConfig {
   double grasp_margin = 0.10;
 };
 
+/// How the robots sense: frames rendered and perceived by the vision
+/// pipeline, or detections and obstacle readings computed from the truth
+/// with the rendered pipeline's measured noise (large teams).
+enum class SensingMode { kRendered, kGeometric };
+
+/// The geometric sensor's model of what the rendered pipeline delivers
+/// (DESIGN.md "Geometric sensing"). The defaults are tools/
+/// formation_sensing_fit's fit to rendered runs with the paper's camera and
+/// collars: configs/sensing_fit.yaml (seed 1; teammates from 0.5 to 4.1 m)
+/// for the teammates, paper_switching (seed 3) for the obstacle distance. A
+/// scenario with another camera or collar refits them.
+struct GeometricSensingParams {
+  double max_range = 4.1;               ///< [m] farthest teammate detected
+  double min_range = 0.30;              ///< [m] nearest (the collar model's span)
+  /// σ_β(ρ) = bearing_sigma[0] + bearing_sigma[1] ρ  [rad, rad/m]
+  /// (fit: 0.035° + 0.011°/m)
+  std::array<double, 2> bearing_sigma{6.1e-4, 1.9e-4};
+  /// σ_ρ(ρ) = range_sigma[0] + range_sigma[1] ρ²  [m, 1/m] (fit: 0 + 0.0041 ρ²)
+  std::array<double, 2> range_sigma{0.0, 0.0041};
+  /// Chance that a teammate in view in an accepted frame is detected.
+  double detection_probability = 0.99;
+  double obstacle_range = 2.5;     ///< [m] farthest obstacle point reported (the detector's max_range)
+  double obstacle_sigma = 0.0084;  ///< [m] σ of the nearest obstacle point's distance
+};
+
 /// What the renderer does to frames.
 struct SensingParams {
+  SensingMode mode = SensingMode::kRendered;
   double pixel_noise = 2.0;            ///< std of additive noise [grey levels of 255]
   double brightness_variation = 0.05;  ///< frame-to-frame brightness change, fraction
-  double corruption_fraction = 0.175;  ///< fraction of corrupted frames (paper: 15–20 %)
+  /// Fraction of corrupted frames (paper: 15–20 %); in geometric mode the
+  /// fraction of frames lost (detections_t.frame_rejected, no obstacle
+  /// reading), as the rendered pipeline rejects every corrupted frame.
+  double corruption_fraction = 0.175;
+  GeometricSensingParams geometric;
 };
 
 enum class FaultType {
@@ -78,6 +108,7 @@ SensingParams ReadSensingParams(const ConfigNode& node);    ///< the `sensing` m
 FaultConfig ReadFaultConfig(const ConfigNode& node);        ///< one entry of `faults`
 const EnumNames<ObstacleType>& ObstacleTypeNames();  ///< box, polygon, disc, wall
 const EnumNames<FaultType>& FaultTypeNames();        ///< restrain, drop, delay, kill_link
+const EnumNames<SensingMode>& SensingModeNames();    ///< rendered, geometric
 std::string ToString(ObstacleType type);
 std::string ToString(FaultType type);
 

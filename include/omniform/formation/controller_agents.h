@@ -12,6 +12,14 @@
 // @output R<j>.CMD             (command_t)          one per frame, stamped with its tick
 // @output R<j>.MODE            (mode_t)             on every transition
 // @endsystem
+// With `safety.enabled` the saturated command passes the barrier filter
+// (safety/safety_filter.h) on what this robot perceives of frame k: the
+// teammates in its own R<j>.DETECTIONS (bearing, range; a leader with a
+// usable estimate moves with its estimated velocity) and its obstacle
+// reading when use_obstacles. A rejected frame holds the last frame's
+// teammates, moved with the robot's own last command, for up to
+// kSafetyHoldFrames. The command says whether the filter changed it
+// (command_t.safety_intervened); counted in safety_interventions().
 //
 // @system LeaderController (robot 1)
 // @input  R1.DETECTIONS (detections_t) the frame clock of robot 1 (its tick and utime)
@@ -62,6 +70,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "omniform/agents/live_object.h"
 #include "omniform/agents/teammate_liveness.h"
@@ -71,6 +80,7 @@
 #include "omniform/formation/follower_control.h"
 #include "omniform/formation/formation_coordinator.h"
 #include "omniform/messages/messages.h"
+#include "omniform/safety/safety_filter.h"
 
 namespace omniform::formation {
 
@@ -103,6 +113,11 @@ class FollowerController final : public agents::LiveObject {
   uint64_t dropped_frames() const { return dropped_frames_.load(); }
   /// Times a leader was found lost (each loss counts once).
   uint64_t leaders_lost() const { return leaders_lost_.load(); }
+  /// Commands the safety filter changed (0 without safety.enabled).
+  uint64_t safety_interventions() const { return safety_interventions_.load(); }
+
+  /// Frames a rejected frame's perception is bridged by the last one (0.5 s at 20 Hz).
+  static constexpr int kSafetyHoldFrames = 10;
 
  private:
   struct Frame {
@@ -110,7 +125,10 @@ class FollowerController final : public agents::LiveObject {
     std::optional<bool> rejected;  // from the frame's detections
     std::map<int, omniform_msgs::leader_estimate_t> estimates;
     std::optional<omniform_msgs::obstacle_t> obstacle;
+    std::vector<omniform_msgs::detection_t> detections;  // kept with safety.enabled only
   };
+  /// What the safety filter sees of `frame` (the header's block); updates the held perception.
+  std::vector<safety::PerceivedPoint> PerceivedPoints(const Frame& frame);
   void OnDetections(const omniform_msgs::detections_t& detections);
   void OnEstimate(const omniform_msgs::leader_estimate_t& estimate);
   void OnObstacle(const omniform_msgs::obstacle_t& obstacle);
@@ -142,6 +160,11 @@ class FollowerController final : public agents::LiveObject {
   std::atomic<uint64_t> commands_{0};
   std::atomic<uint64_t> dropped_frames_{0};
   std::atomic<uint64_t> leaders_lost_{0};
+  std::optional<safety::SafetyFilter> safety_;  // safety.enabled
+  std::vector<safety::PerceivedPoint> held_teammates_;  // the last good frame's, moved since
+  int held_frames_ = 0;                         // rejected frames since they were seen
+  controllers::VelocityCommand last_command_;   // as published
+  std::atomic<uint64_t> safety_interventions_{0};
 };
 
 class LeaderController final : public agents::LiveObject {

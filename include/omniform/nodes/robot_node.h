@@ -27,6 +27,7 @@
 
 #include "omniform/agents/bus.h"
 #include "omniform/agents/clock.h"
+#include "omniform/agents/executor.h"
 #include "omniform/agents/live_object.h"
 #include "omniform/config/scenario_config.h"
 
@@ -38,6 +39,10 @@ struct RobotNodeOptions {
   /// Followers drop a leader whose heartbeat stops (run.teammate_lost_after_s
   /// of wall time). Off for replays, which feed no heartbeats.
   bool watch_teammates = true;
+  /// run.threads: pool — the agents' turns run on this executor's workers
+  /// (agents/executor.h), which must outlive the node; nullptr (per_agent):
+  /// every agent on a thread of its own.
+  agents::Executor* executor = nullptr;
 };
 
 class RobotNode {

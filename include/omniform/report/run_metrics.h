@@ -122,6 +122,8 @@
 //                                       to the row (the control tick). Omitted without such a fault
 //   fault_recovered                     true when the follower came back from every such fault, else false; with
 //                                       fault_recovery_s only
+//   safety_interventions                the follower's commands (R<i>.CMD) the safety filter changed
+//                                       (command_t.safety_intervened); only with safety.enabled
 // and per run:
 //   success                             true when no collision (robot_robot, robot_obstacle and robot_object 0
 //                                       where known),
@@ -193,6 +195,7 @@ struct ReportOptions {
   /// The config's injected faults, times in seconds of the run (t of
   /// run_series.h); none without a config.
   std::vector<config::FaultConfig> faults;
+  bool safety_enabled = false;  ///< the config's safety.enabled: count safety_interventions
 };
 
 /// scenario, report.settle_s, gains.d, each truck's footprint, the obstacles,
@@ -220,6 +223,7 @@ struct RobotMetrics {
   std::optional<double> reversing_s;
   std::optional<double> fault_recovery_s;
   std::optional<bool> fault_recovered;  ///< with fault_recovery_s
+  std::optional<int> safety_interventions;  ///< followers, with safety.enabled only
   // The stability monitor's (above), for a follower with R<i>.MODE only.
   std::optional<int> lyapunov_switches_judged;
   std::optional<int> lyapunov_switches_at_formation_change;

@@ -10,7 +10,10 @@
 // (discs), each face shaded by its normal so that face boundaries are edges;
 // the movable objects as boxes; every other truck as a dark chassis box of
 // kChassisHeight and its collar, a vertical cylindrical band of the robot's
-// colour (collar radius, band_height centred at collar height); the robot's
+// colour (collar radius, band_height centred at collar height) or, for a
+// two-band collar (RobotConfig::collar_bands), the same cylinder split at
+// the collar height into an upper band of collar_bands[0] and a lower band
+// of collar_bands[1], each band_height / 2 tall; the robot's
 // own chassis and collar are masked (black), as a real mirror image shows
 // the robot's own body. Every pixel is the nearest surface along its exact
 // ray, so occlusion is real: a collar behind an obstacle or a truck is not

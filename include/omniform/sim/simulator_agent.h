@@ -7,6 +7,8 @@
 // @output SIM.CLOCK        (sim_clock_t)   once per tick, before the tick's other messages
 //         R<i>.POSE_TRUTH  (pose_truth_t)  every robot, every tick
 //         R<i>.IMAGE       (frame_t)       every robot, every tick, when a FrameRenderer is given
+//         R<i>.DETECTIONS  (detections_t)  sensing.mode geometric: every robot, every tick
+//         R<i>.OBSTACLE    (obstacle_t)    sensing.mode geometric: every robot, every tick not lost
 // @endsystem
 //
 // Time modes (config run.time_mode):
@@ -34,6 +36,10 @@
 // that). Which thread renders which robot does not change a byte: a frame
 // depends on the robot, the world and the tick only, and the fault draws
 // that withhold frames are made beforehand, in robot order.
+// Geometric sensing (sensing.mode: geometric, GeometricSensor): no frame is
+// rendered (a FrameRenderer given is not called); each robot's detections
+// and obstacle reading are computed from the tick's truth and published in
+// its stead, by the same pool, under the same faults.
 
 #include <cstdint>
 #include <deque>
@@ -46,6 +52,7 @@
 #include "omniform/agents/teammate_liveness.h"
 #include "omniform/config/scenario_config.h"
 #include "omniform/messages/messages.h"
+#include "omniform/sim/geometric_sensor.h"
 #include "omniform/sim/parallel_for.h"
 #include "omniform/sim/realtime_pacer.h"
 #include "omniform/sim/sim_world.h"
@@ -110,6 +117,9 @@ class SimulatorAgent final : public agents::LiveObject {
   void PublishTick();
   void PublishRobotTruth(int robot, int64_t utime, int8_t frame_corruption);
   void PublishObjectTruth(int64_t utime);
+  /// Geometric sensing: the tick's truth and each of `sensed`'s (robot
+  /// indices) detections and obstacle reading.
+  void PublishSensed(int64_t utime, const std::vector<int>& sensed);
   /// A frame buffer nobody else holds any more, from a pool (so that a
   /// 614 KB frame is neither allocated nor copied per tick: subscribers in
   /// the process get this very object, and it comes back when they let go).
@@ -121,6 +131,7 @@ class SimulatorAgent final : public agents::LiveObject {
   config::ScenarioConfig scenario_;
   SimWorld world_;
   FrameRenderer renderer_;
+  std::unique_ptr<GeometricSensor> sensor_;  // sensing.mode geometric
   std::unique_ptr<ParallelFor> render_pool_;
   std::shared_ptr<agents::MessagePool<omniform_msgs::frame_t>> frame_pool_ =
       std::make_shared<agents::MessagePool<omniform_msgs::frame_t>>(

@@ -35,7 +35,7 @@
 namespace omniform::vision {
 
 /// The teammates robot `robot` can see in `scenario`: every other robot,
-/// with its collar colour and geometry.
+/// with its collar colour (or two bands' colours) and geometry.
 std::vector<Teammate> TeammatesOf(const config::ScenarioConfig& scenario, int robot);
 
 /// What a perception agent counted so far (thread-safe reads).

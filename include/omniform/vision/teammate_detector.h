@@ -14,6 +14,30 @@
 // Gaussian with centroid_sigma_px per axis, propagated to (β, ρ) through the
 // geometry by the Jacobian (central differences of the whole pixel → (β, ρ)
 // map), so ρ's sigma grows as the blob nears the horizon.
+//
+// Two-band collars (config::RobotConfig::collar_bands; DESIGN.md "Vision"):
+// the identity is the ordered pair (upper band's colour, lower band's
+// colour). A blob of each band's colour is paired when the two lie on one
+// bearing (within the collar's angular radius asin(R / ρ)), the upper band's
+// centroid ray is the higher one, each band's own footprint model (half the
+// band height, centred a quarter band above or below the collar height)
+// gives nearly the same range, and the two together pass the whole collar's
+// shape check. In the unified model the image radius of a ray grows with its
+// elevation e (normalized radius cos e / (ξ − sin e), whose derivative
+// (1 − ξ sin e) / (ξ − sin e)² is positive wherever the model images, sin e
+// < min(ξ, 1/ξ)), so the upper band is the outer one, farther from the
+// image centre, for every mirror ξ and whether the collar is below or above
+// the viewpoint; the order is decided on the lifted rays, which holds under
+// a distortion D too. The bearing, the shape check and the sigmas are those
+// of the two blobs' pixels together — the whole collar — through the same
+// CollarFootprintModel as a single collar of that geometry. The range is the
+// mean of the two bands' own ranges (each band's known geometry): 4:2:2
+// chroma pairs straddling an edge are kept by some colours' boxes and lost
+// by others', which moves the whole collar's centroid along the image radius
+// when the two bands differ; the bands' own centroids move apart or not at
+// all, so their mean halves or cancels that bias (MeasurePair). A colour
+// worn as a band is no single-colour identity: one band seen alone is not
+// reported.
 
 #include <memory>
 #include <optional>
@@ -30,11 +54,13 @@
 namespace omniform::vision {
 
 /// A robot the observer may see: its number, its collar colour (a name in
-/// the palette) and its collar's geometry.
+/// the palette) and its collar's geometry. A two-band collar has
+/// `lower_color` too: `color` is then its upper band.
 struct Teammate {
   int robot = 0;
-  std::string color;
+  std::string color;            ///< the single collar's colour, or the upper band's
   config::CollarParams collar;
+  std::string lower_color;      ///< empty: a single-colour collar; else the lower band's colour
 };
 
 struct TeammateDetectorParams {
@@ -52,13 +78,20 @@ struct TeammateDetectorParams {
   double max_area_ratio = 2.5;     ///< accepted measured/expected area in [1/r, r] (> 1)
   double max_spread_ratio = 2.0;   ///< same for the radial and tangential spreads (> 1)
   double centroid_sigma_px = 0.5;  ///< [px] centroid noise per axis (> 0)
+  /// Two-band collars: the largest |ρ_upper − ρ_lower| / ρ accepted between
+  /// the ranges each band's own footprint model gives (in (0, 1)). Both are
+  /// within about 1 % of the truth on clean frames; a pair of bands from
+  /// two robots on one bearing differs by their distance apart over the
+  /// range, more than a truck's width (0.3 m) over 2 m = 15 %.
+  double max_band_range_mismatch = 0.10;
   CollarFootprintParams footprint;
 };
 
 /// One teammate seen in one frame (fields as omniform_msgs::detection_t).
 struct Detection {
-  int teammate = 0;            ///< robot number from the collar colour
-  int color = 0;               ///< colour index, 0..7
+  int teammate = 0;            ///< robot number from the collar colour(s)
+  int color = 0;               ///< colour index, 0..7 (a two-band collar: its upper band's)
+  int lower_color = -1;        ///< a two-band collar: its lower band's colour index; −1 for a single collar
   double bearing = 0.0;        ///< [rad] (−π, π], body frame
   double range = 0.0;          ///< [m]
   double bearing_sigma = 0.0;  ///< [rad] one standard deviation
@@ -79,14 +112,21 @@ class TeammateDetector {
   /// `colors` are the palette's boxes as configured; the segmenter uses them
   /// widened by params.desaturation_tolerance (WidenTowardGrey).
   /// Throws std::invalid_argument when a teammate's colour is not in
-  /// `colors`, two teammates share a colour, or a parameter is out of range
-  /// (and whatever the segmenter, camera and footprint model throw).
+  /// `colors`, two teammates share a colour (single) or a band pair, a
+  /// two-band collar's bands are one colour, a colour is one teammate's
+  /// single collar and another's band, or a parameter is out of range (and
+  /// whatever the segmenter, camera and footprint model throw).
   TeammateDetector(const config::CameraParams& camera, const std::vector<config::ColorConfig>& colors,
                    const std::vector<Teammate>& teammates, const TeammateDetectorParams& params = {});
 
-  /// Every teammate visible in `image`, at most one per colour (the blob of
-  /// best quality, then largest area, among those that pass the checks),
-  /// ordered by colour. A malformed frame returns its status and no detection.
+  /// Every teammate visible in `image`, at most one per identity (the blob,
+  /// or pair of band blobs, of best quality, then largest area, among those
+  /// that pass the checks; a blob serves one pair at most), ordered by colour
+  /// (then lower band). A single-colour blob whose centroid lies inside a
+  /// decoded two-band collar's bounding box is refused: it is the chroma of
+  /// the two bands mixed at their boundary (4:2:2 pairs, JPEG), which may
+  /// fall in a third colour's box. A malformed frame returns its status and
+  /// no detection.
   ImageStatus Detect(const ImageView& image, std::vector<Detection>* detections);
 
   /// Bearing, range, sigmas and quality of one blob of the frame last given
@@ -96,6 +136,19 @@ class TeammateDetector {
   /// fails the check.
   std::optional<Detection> Measure(const Blob& blob) const;
 
+  /// The two-band collar whose upper band is `upper`'s colour and lower band
+  /// `lower`'s, measured from the two blobs of the frame last given to
+  /// Detect; nullopt when no teammate wears that pair, either blob is under
+  /// min_area or touches the border, `upper`'s centroid ray is not above
+  /// `lower`'s, their bearings differ by more than the collar's angular
+  /// radius, the bands' own ranges disagree (max_band_range_mismatch), a
+  /// band's area is not its band's (max_area_ratio), or the two together
+  /// fail the whole collar's checks as in Measure. Bearing, sigmas, area,
+  /// centroid and quality (times the bands' area agreements) are the whole
+  /// collar's; the range is the mean of the bands' own (the whole collar's
+  /// where a band's centre is level with the viewpoint and has no model).
+  std::optional<Detection> MeasurePair(const Blob& upper, const Blob& lower) const;
+
   /// Bearing [rad] and range [m] of a centroid seen in colour `color`'s teammate.
   std::optional<Eigen::Vector2d> BearingAndRange(const Eigen::Vector2d& centroid, int color) const;
 
@@ -103,16 +156,39 @@ class TeammateDetector {
   const CatadioptricCamera& Camera() const { return camera_; }
   /// The blobs of the last Detect (all colours, at least min_area), for diagnostics.
   const std::vector<Blob>& LastBlobs() const { return blobs_; }
-  /// Blobs of a teammate's colour that Measure refused in the last Detect (shape, area, range span).
+  /// Blobs of a teammate's colour that Measure refused in the last Detect
+  /// (shape, area, range span), and band blobs that no accepted pair took.
   int LastRejectedBlobs() const { return rejected_blobs_; }
 
  private:
+  using Model = std::shared_ptr<const CollarFootprintModel>;
+  // A two-band collar: its robot, band colours, and the footprint models of
+  // the whole collar and of each band (null where a band's centre is too
+  // near the viewpoint's height for its own model: that check is skipped).
+  struct TwoBandCollar {
+    int robot = 0;
+    int upper = 0, lower = 0;
+    Model whole, upper_band, lower_band;
+  };
+  // The model of `collar`, shared between teammates with the same geometry.
+  Model ModelOf(const config::CollarParams& collar);
+  std::optional<Eigen::Vector2d> BearingAndRangeWith(const Eigen::Vector2d& centroid,
+                                                     const CollarFootprintModel& model) const;
+  // Measure's checks and sigmas for `blob` seen as the collar of `model`;
+  // teammate left 0.
+  std::optional<Detection> MeasureWith(const Blob& blob, const CollarFootprintModel& model) const;
+  bool TouchesBorder(const Blob& blob) const;
+
   CatadioptricCamera camera_;
   YuvLutSegmenter segmenter_;
   TeammateDetectorParams params_;
   RunLengthBlobExtractor extractor_;
-  std::vector<int> robot_of_color_;                           // 0: no teammate wears it
-  std::vector<std::shared_ptr<const CollarFootprintModel>> models_;  // per colour, null: no teammate
+  std::vector<int> robot_of_color_;                           // single collars; 0: no teammate wears it alone
+  std::vector<std::shared_ptr<const CollarFootprintModel>> models_;  // per colour, null: no single collar
+  std::vector<TwoBandCollar> two_band_;
+  std::vector<int> two_band_of_pair_;  // [upper * NumColors + lower]: index into two_band_, −1: none
+  std::vector<bool> band_color_;       // per colour: worn as a band
+  std::vector<Model> model_cache_;
   int image_width_ = 0;  // of the frame being measured
   int image_height_ = 0;
   std::vector<Blob> blobs_;

@@ -1,0 +1,115 @@
+// Wiring of the safety filter in the follower's controller agent over
+// memq:// (formation/controller_agents.h): with safety.enabled the command
+// of a frame whose detections put a teammate right ahead is braked and
+// flagged, a clear frame's is not, a rejected frame holds the last
+// perception; without it the same inputs drive on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+#include "agents/test_util.h"
+#include "omniform/formation/controller_agents.h"
+
+namespace omniform::formation {
+namespace {
+
+using omniform::testing::WaitFor;
+
+class CommandCollector final : public agents::LiveObject {
+ public:
+  CommandCollector(agents::Bus& bus, agents::Clock& clock) : LiveObject("collector", bus, clock) {
+    Subscribe<omniform_msgs::command_t>("R2.CMD", [this](const omniform_msgs::command_t& m) {
+      std::lock_guard lock(mutex_);
+      messages_.push_back(m);
+    });
+  }
+  ~CommandCollector() override { Stop(); }
+  std::vector<omniform_msgs::command_t> messages() {
+    std::lock_guard lock(mutex_);
+    return messages_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<omniform_msgs::command_t> messages_;
+};
+
+omniform_msgs::detection_t Seen(int teammate, double range, double bearing) {
+  omniform_msgs::detection_t d{};
+  d.teammate = teammate;
+  d.range = range;
+  d.bearing = bearing;
+  return d;
+}
+
+struct AgentRun {
+  std::vector<omniform_msgs::command_t> commands;
+  uint64_t interventions = 0;
+};
+
+// Robot 2 follows R1, estimated 3 m straight ahead (so the law drives on);
+// frames 1–3 see R3 0.7 m ahead (P at 0.6 m from it: on D_s), frame 4 is
+// rejected, frame 5 sees R3 far to the side.
+AgentRun Drive(bool safety_enabled) {
+  config::ScenarioConfig scenario =
+      config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
+  scenario.safety.enabled = safety_enabled;
+  scenario.safety.min_distance = 0.6;
+  scenario.safety.gamma = 1.0;
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  FollowerController two(bus, clock, scenario, 2, {1});
+  CommandCollector commands(bus, clock);
+  bus.Start();
+  two.Start();
+  commands.Start();
+  for (int64_t tick = 1; tick <= 5; ++tick) {
+    omniform_msgs::leader_estimate_t e{};
+    e.utime = tick * 50000;
+    e.robot = 2;
+    e.leader = 1;
+    e.tick = tick;
+    e.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
+    e.rho = 3.0;
+    e.beta = 0.0;
+    e.leader_v = 0.0;
+    bus.Publish("R2.LEADER_ESTIMATE", e);
+    omniform_msgs::detections_t d{};
+    d.robot = 2;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    d.frame_rejected = tick == 4;
+    if (tick <= 3) d.detections = {Seen(1, 3.0, 0.0), Seen(3, 0.7, 0.0)};
+    if (tick == 5) d.detections = {Seen(1, 3.0, 0.0), Seen(3, 2.0, 1.5)};
+    d.num_detections = static_cast<int16_t>(d.detections.size());
+    bus.Publish("R2.DETECTIONS", d);
+  }
+  EXPECT_TRUE(WaitFor([&] { return commands.messages().size() == 5; }));
+  two.Stop();
+  return {commands.messages(), two.safety_interventions()};
+}
+
+TEST(SafetyAgent, BrakesForATeammateAheadAndSaysSo) {
+  const AgentRun off = Drive(false);
+  const AgentRun on = Drive(true);
+  ASSERT_EQ(off.commands.size(), 5u);
+  ASSERT_EQ(on.commands.size(), 5u);
+  EXPECT_EQ(off.interventions, 0u);
+  for (const auto& c : off.commands) EXPECT_FALSE(c.safety_intervened);
+  // Without the filter the law drives on towards R1 (through R3).
+  EXPECT_GT(off.commands[2].v, 0.05);
+  for (int k = 0; k < 4; ++k) {
+    // Frames 1–3 see R3 on D_s: no approach (v ≤ 0); frame 4's held perception
+    // (moved by the robot's own stop) still does.
+    EXPECT_TRUE(on.commands[k].safety_intervened) << "frame " << k + 1;
+    EXPECT_LE(on.commands[k].v, 1e-9) << "frame " << k + 1;
+  }
+  // Frame 5: R3 is far to the side: the law's command passes unchanged.
+  EXPECT_FALSE(on.commands[4].safety_intervened);
+  EXPECT_EQ(on.interventions, 4u);
+}
+
+}  // namespace
+}  // namespace omniform::formation
