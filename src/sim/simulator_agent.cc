@@ -275,7 +275,9 @@ void SimulatorAgent::PublishSensed(int64_t utime, const std::vector<int>& sensed
   for (int k = 0; k < world_.object_count(); ++k) truth.objects.push_back(world_.Object(k).pose);
   sensor_->Update(truth);
   const size_t n = static_cast<size_t>(world_.robot_count());
-  std::vector<int8_t> frame_code(n, static_cast<int8_t>(omniform_msgs::pose_truth_t::FRAME_NONE));
+  // No frame is drawn: every truth says FRAME_NONE; a lost frame shows in
+  // the detections (frame_rejected) and in the missing obstacle reading.
+  constexpr int8_t kNoFrame = omniform_msgs::pose_truth_t::FRAME_NONE;
   std::vector<uint8_t> done(n, 0);  // one byte each: written from the pool's threads
   // As the frames: each robot's truth first, then what it sensed from it.
   render_pool_->Run(static_cast<int>(sensed.size()), [&](int k) {
@@ -285,14 +287,13 @@ void SimulatorAgent::PublishSensed(int64_t utime, const std::vector<int>& sensed
     omniform_msgs::obstacle_t obstacle{};
     const bool seen = sensor_->Sense(r, tick_, &detections, &obstacle);
     detections.utime = obstacle.utime = utime;
-    frame_code[i] = seen ? omniform_msgs::pose_truth_t::FRAME_CLEAN : omniform_msgs::pose_truth_t::FRAME_DROPPED;
     done[i] = 1;
-    PublishRobotTruth(r, utime, frame_code[i]);
+    PublishRobotTruth(r, utime, kNoFrame);
     Publish(messages::RobotChannel(r, messages::kDetections), detections);
     if (seen) Publish(messages::RobotChannel(r, messages::kObstacle), obstacle);
   });
   for (size_t i = 0; i < n; ++i) {
-    if (!done[i]) PublishRobotTruth(static_cast<int>(i + 1), utime, frame_code[i]);
+    if (!done[i]) PublishRobotTruth(static_cast<int>(i + 1), utime, kNoFrame);
   }
 }
 

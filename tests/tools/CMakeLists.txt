@@ -15,6 +15,12 @@ if(TARGET formation_sim)
   target_compile_definitions(formation_sim_test PRIVATE
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(formation_sim_test formation_sim)
+  # sensing.mode geometric end to end, and formation_sensing_fit on a rendered log.
+  omniform_test(geometric_sensing_test SOURCES geometric_sensing_test.cc
+                DEPS omniform::messages omniform::controllers omniform::config ${OpenCV_LIBS} LABELS threaded TIMEOUT 600)
+  target_compile_definitions(geometric_sensing_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(geometric_sensing_test formation_sim formation_sensing_fit)
 endif()
 if(TARGET formation_sim)
   # §VI-B.2 with the centralized observer and pure feedback (paper_triangle_line.yaml, 15 s).
