@@ -142,7 +142,15 @@ void Bus::Unsubscribe(SubscriptionId id) {
   std::lock_guard lock(mutex_);
   const auto matches = [id](const std::shared_ptr<Subscriber>& s) { return s->id == id; };
   for (auto& [pattern, entry] : channels_) {
-    auto next = std::make_shared<Subscribers>(*entry->subscribers);
+    // Copy-on-write only the channels that hold it: copying every channel's
+    // lists made tearing down n robots' agents O(n²) (1 000 robots: a minute).
+    const Subscribers& current = *entry->subscribers;
+    bool holds = std::any_of(current.raw_subscribers.begin(), current.raw_subscribers.end(), matches);
+    for (const Decoder& decoder : current.decoders) {
+      holds = holds || std::any_of(decoder.subscribers.begin(), decoder.subscribers.end(), matches);
+    }
+    if (!holds) continue;
+    auto next = std::make_shared<Subscribers>(current);
     auto& raw = next->raw_subscribers;
     raw.erase(std::remove_if(raw.begin(), raw.end(), matches), raw.end());
     for (Decoder& decoder : next->decoders) {
