@@ -248,6 +248,19 @@ std::string Format(double value) {
   return text;
 }
 
+}  // namespace
+
+std::string ComposeVerdict(const std::vector<std::string>& failures) {
+  if (failures.empty()) return "success";
+  std::string verdict = "failed: ";
+  const size_t named = std::min(failures.size(), kVerdictFailures);
+  for (size_t k = 0; k < named; ++k) verdict += (k > 0 ? "; " : "") + failures[k];
+  if (failures.size() > named) verdict += "; and " + std::to_string(failures.size() - named) + " more";
+  return verdict;
+}
+
+namespace {
+
 /// success and verdict (run_metrics.h) from the metrics already computed.
 void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>& unrecovered_faults,
               RunMetrics* metrics) {
@@ -284,8 +297,7 @@ void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>&
     }
   }
   metrics->success = failures.empty();
-  metrics->verdict = failures.empty() ? "success" : "failed: ";
-  for (size_t k = 0; k < failures.size(); ++k) metrics->verdict += (k > 0 ? "; " : "") + failures[k];
+  metrics->verdict = ComposeVerdict(failures);
 }
 
 /// separation_error_moving_signed_mean_pct (run_metrics.h): robot 1's speed

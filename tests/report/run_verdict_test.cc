@@ -239,5 +239,27 @@ TEST(RunVerdict, JsonHasTheVerdictKeys) {
   std::filesystem::remove(json);
 }
 
+// A team of hundreds fails in hundreds of ways: the verdict names the first
+// kVerdictFailures and counts the rest, and stays readable by cv::FileStorage
+// (which refuses strings beyond 4 KB: the sweep read such runs as not run).
+TEST(RunVerdict, AVerdictOfManyFailuresNamesTheFirstAndCountsTheRest) {
+  std::vector<std::string> failures;
+  for (int r = 2; r <= 400; ++r) failures.push_back("R" + std::to_string(r) + " final_separation_error_pct 12.34 > 5.00");
+  const std::string verdict = ComposeVerdict(failures);
+  EXPECT_THAT(verdict, HasSubstr("failed: R2 final_separation_error_pct"));
+  EXPECT_THAT(verdict, HasSubstr("R13 final"));
+  EXPECT_EQ(std::string::npos, verdict.find("R14 final"));
+  EXPECT_THAT(verdict, HasSubstr("; and 387 more"));
+  const std::string path = TempPath("verdict_long.json");
+  {
+    cv::FileStorage out(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_JSON);
+    out << "verdict" << verdict;
+  }
+  cv::FileStorage in(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+  EXPECT_EQ(verdict, static_cast<std::string>(in["verdict"]));
+  std::filesystem::remove(path);
+  EXPECT_EQ("success", ComposeVerdict({}));
+}
+
 }  // namespace
 }  // namespace omniform::report

@@ -164,6 +164,12 @@ inline constexpr double kFaultRecoveryGrace = 3.0;
 /// desired separation to count as back in formation after a restraint.
 inline constexpr double kRecoveryHold = 1.0;
 inline constexpr double kFinalWindow = 5.0;                     ///< [s]
+/// The verdict names at most this many failures, then "and K more": a team
+/// of hundreds can fail in hundreds of ways, and cv::FileStorage does not
+/// read a string of more than 4 KB back (the sweep reads every run's JSON).
+inline constexpr size_t kVerdictFailures = 12;
+/// "success", or "failed: " and the failures (at most kVerdictFailures).
+std::string ComposeVerdict(const std::vector<std::string>& failures);
 /// [m/s] robot 1 "moves" for separation_error_moving_signed_mean_pct.
 inline constexpr double kMovingSpeed = 0.05;
 inline constexpr double kSuccessMaxFinalSeparationErrorPct = 5.0;
