@@ -20,6 +20,10 @@ if(TARGET omniform_report)
       list(APPEND bench_deps omniform::${area})
     endif()
   endforeach()
+  # The scale scenarios (configs/scale_*.yaml) run whole teams: nodes and simulator.
+  if(TARGET omniform_nodes AND TARGET omniform_sim)
+    list(APPEND bench_sources bench/scale_bench.cc)
+  endif()
   omniform_tool(formation_bench SOURCES ${bench_sources} DEPS ${bench_deps})
   target_include_directories(formation_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
   # The commit the results came from (bench/run_environment.h), taken at every build.

@@ -17,6 +17,10 @@ namespace {
 
 constexpr double kGeometryTolerance = 1e-9;  // [m] or [m²]
 constexpr double kMinCollarToViewpoint = 0.02;  // [m] below it, range from the image is ill-posed
+// The end of a repeated-identity error: how a larger team is configured.
+constexpr const char* kBeyondCollars =
+    "; rendered vision tells at most 56 robots apart (two-band collars of the 8 colours); with "
+    "sensing.mode: geometric teammates are known by robot id and collars may repeat";
 
 std::string Number(double value) {
   std::ostringstream out;
@@ -115,6 +119,15 @@ class Validator {
     std::map<std::string, std::size_t> band_wearer;  // a colour worn as a band, by the first robot that does
     std::string known_colors;
     for (const auto& entry : color_index_) known_colors += (known_colors.empty() ? "" : "|") + entry.first;
+    // Rendered vision tells teammates apart by their collars alone, so every
+    // identity (a colour, or an ordered pair of bands) is one robot's, and a
+    // colour is a single collar or a band, not both (DESIGN.md "Vision"):
+    // s single collars leave (8 - s)(7 - s) two-band ones, at most 56
+    // robots (all two-band) with the segmenter's 8 colours. Geometric sensing
+    // reports teammates by robot id from the truth (DESIGN.md "Geometric
+    // sensing"): the collars must still be well formed and in the palette
+    // (they are drawn and logged), but may repeat, and a team may be larger.
+    const bool identified_by_collar = c_.sensing.mode != SensingMode::kGeometric;
     for (std::size_t i = 0; i < c_.robots.size(); ++i) {
       const RobotConfig& robot = c_.robots[i];
       const std::string path = Indexed("robots", i);
@@ -134,10 +147,10 @@ class Validator {
           Fail(path + ".color", "expected one of the colors (" + known_colors + "), got \"" +
                                     robot.color + "\"");
         }
-        if (!by_color.emplace(robot.color, i).second) {
+        if (identified_by_collar && !by_color.emplace(robot.color, i).second) {
           Fail(path + ".color", "expected distinct collar colours (teammates are told apart by "
                                 "colour), got \"" + robot.color + "\" again (also " +
-                                    Indexed("robots", by_color.at(robot.color)) + ")");
+                                    Indexed("robots", by_color.at(robot.color)) + ")" + kBeyondCollars);
         }
       }
       for (const RobotConfig& observer : c_.robots) {
@@ -152,6 +165,7 @@ class Validator {
     }
     // A colour is a single collar or a band, not both: one band seen alone
     // (its partner hidden) could not be told from the single collar.
+    if (!identified_by_collar) return;
     for (const auto& [color, i] : by_color) {
       const auto band = band_wearer.find(color);
       if (band == band_wearer.end()) continue;
@@ -189,10 +203,10 @@ class Validator {
       Fail(path + ".collar_bands", "expected two different colours (upper, lower), got \"" +
                                        robot.collar_bands[0] + "\" twice (a one-colour collar is `color`)");
     }
-    if (!by_bands->emplace(robot.collar_bands, i).second) {
+    if (c_.sensing.mode != SensingMode::kGeometric && !by_bands->emplace(robot.collar_bands, i).second) {
       Fail(path + ".collar_bands", "expected distinct collar identities (teammates are told apart by their "
                                    "collars), got " + robot.CollarIdentity() + " again (also " +
-                                       Indexed("robots", by_bands->at(robot.collar_bands)) + ")");
+                                       Indexed("robots", by_bands->at(robot.collar_bands)) + ")" + kBeyondCollars);
     }
     for (const std::string& band : robot.collar_bands) band_wearer->emplace(band, i);
   }

@@ -10,6 +10,7 @@
 #include "omniform/estimators/leader_observer.h"
 #include "omniform/estimators/team_leader_estimates.h"
 #include "omniform/estimators/team_localizer_agent.h"
+#include "omniform/estimators/team_observations.h"
 #include "omniform/formation/controller_agents.h"
 #include "omniform/vision/color_blob_extractor.h"
 #include "omniform/vision/edge_obstacle_detector.h"
@@ -51,7 +52,10 @@ RobotNode::RobotNode(agents::Bus& bus, agents::Clock& run_clock, agents::Clock& 
       }
       agents_.push_back(std::make_unique<estimators::TeamLeaderEstimates>(bus, run_clock, std::move(leaders)));
     }
-    if ((options.team_localizer || centralized) && scenario.robots.size() >= 2) {
+    // The localizer of §V-B solves teams of 2..kMaxTeamSize; a larger team
+    // whose followers use their own observers runs without it.
+    const bool localizable = scenario.robots.size() <= static_cast<std::size_t>(estimators::kMaxTeamSize);
+    if (((options.team_localizer && localizable) || centralized) && scenario.robots.size() >= 2) {
       agents_.push_back(std::make_unique<estimators::TeamLocalizerAgent>(
           bus, run_clock, estimators::TeamLocalizerAgentParamsFromConfig(scenario)));
     }

@@ -338,6 +338,59 @@ TEST(ScenarioConfig, RejectsBadTwoBandCollars) {
                         "got \"green\" (robots[0] wears it alone"));
 }
 
+// Rendered vision knows a teammate by its collar alone, so the identities
+// bound a team (56 two-band collars of 8 colours); geometric sensing
+// (DESIGN.md "Geometric sensing") reports teammates by robot id, and the
+// collars may repeat — still well formed and in the palette.
+TEST(ScenarioConfig, GeometricSensingLetsCollarsRepeat) {
+  const std::string robots =
+      "robots:\n  - {id: 1, color: red}\n  - {id: 2, color: red, start: {x_m: -1.0}}\n"
+      "  - {id: 3, collar_bands: [red, green], start: {x_m: -2.0}}\n"
+      "  - {id: 4, collar_bands: [red, green], start: {x_m: -3.0}}\n";
+  const std::string line =
+      "formations:\n  shapes:\n    - name: line\n      shape:\n"
+      "        - {robot: 1, x_m: 0, y_m: 0}\n        - {robot: 2, x_m: -1, y_m: 0}\n"
+      "        - {robot: 3, x_m: -2, y_m: 0}\n        - {robot: 4, x_m: -3, y_m: 0}\n      edges:\n"
+      "        - {from: 1, to: 2, controller: SBC}\n        - {from: 2, to: 3, controller: SBC}\n"
+      "        - {from: 3, to: 4, controller: SBC}\n";
+  const ScenarioConfig c =
+      Load(Scenario({{"robots", robots}, {"formations", line}}, "sensing: {mode: geometric}\n"));
+  ASSERT_EQ(c.robots.size(), 4u);
+  EXPECT_EQ(c.Robot(2).color, "red");
+  EXPECT_EQ(c.Robot(4).CollarIdentity(), "[red, green]");
+  // Rendered (the default): the first repeat is refused, saying how a larger team is configured.
+  EXPECT_THAT(ErrorOf([&] { Load(Scenario({{"robots", robots}, {"formations", line}})); }),
+              HasSubstr("s.yaml: robots[1].color: expected distinct collar colours (teammates are told apart by "
+                        "colour), got \"red\" again (also robots[0]); rendered vision tells at most 56 robots apart "
+                        "(two-band collars of the 8 colours); with sensing.mode: geometric teammates are known by "
+                        "robot id and collars may repeat"));
+  EXPECT_THAT(ErrorOf([&] {
+                Load(Scenario({{"robots", TwoBandRobots("collar_bands: [red, green]", "collar_bands: [red, green]")}}));
+              }),
+              HasSubstr("got [red, green] again (also robots[0]); rendered vision tells at most 56 robots apart"));
+  // Geometric: the palette and the bands' form still hold.
+  const auto geometric_error = [](const std::string& second) {
+    return ErrorOf([&] {
+      Load(Scenario({{"robots", TwoBandRobots("color: red", second)}}, "sensing: {mode: geometric}\n"));
+    });
+  };
+  EXPECT_THAT(geometric_error("color: pink"),
+              HasSubstr("s.yaml: robots[1].color: expected one of the colors (azure|blue|green|orange|red|teal|"
+                        "violet|yellow), got \"pink\""));
+  EXPECT_THAT(geometric_error("collar_bands: [blue, blue]"),
+              HasSubstr("s.yaml: robots[1].collar_bands: expected two different colours (upper, lower)"));
+  EXPECT_THAT(geometric_error("theta_deg: 0"), HasSubstr("s.yaml: robots[1].color: required key is missing"));
+}
+
+// The configs/scale_*.yaml teams beyond the collars' identities load and validate.
+TEST(ScenarioConfig, LoadsTheScaleScenarios) {
+  for (const auto& [file, robots] : std::vector<std::pair<std::string, std::size_t>>{
+           {"scale_wedge30.yaml", 30}, {"scale_convoy100.yaml", 100}, {"scale_1000.yaml", 1000}}) {
+    const ScenarioConfig c = LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/" + file);
+    EXPECT_EQ(c.robots.size(), robots) << file;
+  }
+}
+
 TEST(ScenarioConfig, ValidatesTwoBandCollarsBuiltInCode) {
   ScenarioConfig c = Load(Scenario());
   c.source = "code";

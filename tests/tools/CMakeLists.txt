@@ -38,6 +38,21 @@ if(TARGET formation_sim)
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(paper_box_test formation_sim)
 endif()
+if(TARGET formation_sim)
+  # The scale scenarios (configs/scale_*.yaml) for a few simulated seconds each:
+  # the 30-robot wedge and the 100-robot convoy (about 10 s on 2 cores) ...
+  omniform_test(scale_scenarios_test SOURCES scale_scenarios_test.cc DEPS ${OpenCV_LIBS} LABELS threaded TIMEOUT 600)
+  target_compile_definitions(scale_scenarios_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OMNIFORM_SCALE_1000=0)
+  add_dependencies(scale_scenarios_test formation_sim)
+  # ... and the 1 000-robot lattice on its own, not under ThreadSanitizer
+  # (no `threaded` label): most of its wall time is the process's set-up and
+  # tear-down of 1 000 robots' subscriptions, not the 3 s it simulates.
+  omniform_test(scale_1000_test SOURCES scale_scenarios_test.cc DEPS ${OpenCV_LIBS} TIMEOUT 600)
+  target_compile_definitions(scale_1000_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OMNIFORM_SCALE_1000=1)
+  add_dependencies(scale_1000_test formation_sim)
+endif()
 if(TARGET formation_render)
   omniform_test(formation_render_test SOURCES formation_render_test.cc DEPS ${OpenCV_LIBS})
   target_compile_definitions(formation_render_test PRIVATE
@@ -55,6 +70,16 @@ if(TARGET formation_sim AND TARGET formation_node)
   # says "Skipped", and .ci/run fails where unshare -n works.
   set_tests_properties(multiprocess_test PROPERTIES
     SKIP_REGULAR_EXPRESSION "multiprocess_test: unshare -n is not permitted here")
+  # Ten formation_node processes and formation_sim in a private network
+  # namespace, geometric sensing (configs/team10_geometric.yaml): every command
+  # and metric bit for bit the in-process run's. Skips as multiprocess_test does.
+  omniform_test(multiprocess_scale_test SOURCES multiprocess_scale_test.cc DEPS omniform::messages
+                LABELS threaded TIMEOUT 600)
+  target_compile_definitions(multiprocess_scale_test PRIVATE
+    OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(multiprocess_scale_test formation_sim formation_node)
+  set_tests_properties(multiprocess_scale_test PROPERTIES
+    SKIP_REGULAR_EXPRESSION "multiprocess_scale_test: unshare -n is not permitted here")
 endif()
 if(TARGET formation_sim AND TARGET formation_report)
   # tools/demo itself on a 4 s run, with this build tree.

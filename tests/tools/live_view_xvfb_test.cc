@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "tools/network_namespace.h"
 #include "tools/tool_runner.h"
 
 namespace omniform::testing {
@@ -32,8 +33,6 @@ const std::string kBin = std::string(OMNIFORM_BINARY_DIR);
 const std::string kSim = kBin + "/formation_sim";
 const std::string kView = kBin + "/formation_view";
 const std::string kConfig = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_leader_following.yaml";
-const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
-const char* kNetwork = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && ";
 
 // tests/tools/CMakeLists.txt gives these to ctest as SKIP_REGULAR_EXPRESSION.
 const char* kNoXvfb = "live_view_xvfb_test: Xvfb is not installed";
@@ -241,7 +240,7 @@ TEST(LiveViewXvfb, LockstepRunDoesNotWaitForTheView) {
 TEST(LiveViewXvfb, FormationViewSeesADistributedRun) {
   if (kThreadSanitizer) GTEST_SKIP() << kNotUnderTsan;
   if (!OnPath("Xvfb")) GTEST_SKIP() << kNoXvfb;
-  if (std::system("unshare -n sh -c 'ip link set lo up' >/dev/null 2>&1") != 0) GTEST_SKIP() << kNoNetworkNamespace;
+  if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
   XvfbServer server;
   ASSERT_TRUE(server.ok());
   const std::string dir = MakeTempDir();
@@ -250,12 +249,12 @@ TEST(LiveViewXvfb, FormationViewSeesADistributedRun) {
   // and formation_view on the same URL, started first (it waits for the run,
   // and gets SIM.RUN_INFO's config); it ends when the run does. X reaches the
   // namespace through the server's socket file.
-  const std::string script = std::string(kNetwork) + "export DISPLAY=" + server.display() + "; " + kView +
-                             " --lcm-url '" + kUrl + "' --view-snapshot " + snapshot + " 2>" + dir +
-                             "/view.txt & view=$!; sleep 1; " + kSim + " " + kConfig + " --inproc --lcm-url '" + kUrl +
+  const std::string script = "export DISPLAY=" + server.display() + "; " + kView + " --lcm-url '" + kNamespaceUrl +
+                             "' --view-snapshot " + snapshot + " 2>" + dir + "/view.txt & view=$!; sleep 1; " + kSim +
+                             " " + kConfig + " --inproc --lcm-url '" + kNamespaceUrl +
                              "' --duration 3 --realtime --quiet; sim=$?; wait $view; view_status=$?; cat " + dir +
                              "/view.txt >&2; [ $sim -eq 0 ] && exit $view_status; exit 100";
-  const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 120);
+  const ToolResult result = RunInNetworkNamespace(script, 120);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
   EXPECT_THAT(result.stderr_text, HasSubstr("formation_view: the run ended"));
   const ViewSummary summary = ParseSummary(result.stderr_text);

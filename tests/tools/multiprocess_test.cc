@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "tools/logged_run.h"
+#include "tools/network_namespace.h"
 #include "tools/tool_runner.h"
 
 namespace omniform::testing {
@@ -24,78 +25,20 @@ using ::testing::HasSubstr;
 
 const std::string kBin = std::string(OMNIFORM_BINARY_DIR);
 const std::string kConfig = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml";
-const char* kUrl = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
-
-// The namespace's loopback, up, with multicast routed on it.
-const char* kNetwork = "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo && ";
-
 // Why a test is skipped without a network namespace. tests/tools/CMakeLists.txt
 // gives this text to ctest as SKIP_REGULAR_EXPRESSION, so that a skipped run
 // reads "Skipped", not "Passed"; .ci/run fails when it is skipped on a machine
 // where `unshare -n` works.
 const char* kNoNetworkNamespace = "multiprocess_test: unshare -n is not permitted here: no private network namespace";
 
-bool CanMakeNetworkNamespace() {
-  return std::system("unshare -n sh -c 'ip link set lo up' >/dev/null 2>&1") == 0;
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// What a sanitizer build writes when it finds something (AddressSanitizer,
-// ThreadSanitizer, UndefinedBehaviorSanitizer): a process whose stderr holds
-// one of these did not run clean, whatever its exit code says.
-void ExpectNoSanitizerReport(const std::string& who, const std::string& stderr_text) {
-  for (const char* report : {"ERROR: AddressSanitizer", "WARNING: ThreadSanitizer", "runtime error:"}) {
-    EXPECT_EQ(std::string::npos, stderr_text.find(report)) << who << "'s stderr holds a sanitizer report:\n"
-                                                           << stderr_text;
-  }
-}
-
-// The exit status sh saw for robot `robot`'s node (128 + N: killed by signal
-// N; -1: none recorded) and what it wrote on stderr.
-struct NodeOutcome {
-  int exit_code = -1;
-  std::string stderr_text;
-};
-
-NodeOutcome ReadNode(int robot, const std::string& log_dir) {
-  NodeOutcome outcome;
-  const std::string base = log_dir + "/node" + std::to_string(robot);
-  std::ifstream code(base + ".rc");
-  if (!(code >> outcome.exit_code)) outcome.exit_code = -1;
-  outcome.stderr_text = ReadText(base + ".err");
-  return outcome;
-}
-
-// Waits for each node and keeps its exit status beside its stderr; the
-// script's own exit status stays the simulator's.
-std::string WaitForNodes(const std::vector<int>& robots, const std::string& log_dir) {
-  std::string script;
-  for (int robot : robots) {
-    const std::string r = std::to_string(robot);
-    script += "wait $node" + r + "; echo $? >" + log_dir + "/node" + r + ".rc; ";
-  }
-  return script;
-}
-
-// Started in the background, its pid in $node<robot>.
-std::string Node(int robot, const std::string& log_dir) {
-  const std::string r = std::to_string(robot);
-  // --duration (wall seconds): a node must never outlive a failed test.
-  return kBin + "/formation_node --robot " + r + " " + kConfig + " --duration 300 --lcm-url '" + kUrl +
-         "' --quiet 2>" + log_dir + "/node" + r + ".err & node" + r + "=$!; ";
-}
+// Robot `robot`'s node on the paper's scenario (network_namespace.h).
+std::string Node(int robot, const std::string& log_dir) { return BackgroundNode(kBin, robot, kConfig, log_dir); }
 
 // Frames travel as over any udpm:// deployment: JPEG (formation_sim's default
 // there); `log_frames` jpeg keeps them in the log as they went.
 std::string Sim(double duration, const std::string& log, const std::string& log_frames = "none") {
   return "timeout 300 " + kBin + "/formation_sim " + kConfig + " --duration " + std::to_string(duration) +
-         " --lcm-url '" + kUrl + "' --log " + log + " --log-frames " + log_frames;
+         " --lcm-url '" + kNamespaceUrl + "' --log " + log + " --log-frames " + log_frames;
 }
 
 // Under ThreadSanitizer four processes run at a tenth of real time: the run
@@ -115,10 +58,9 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
   const std::string log = dir + "/run.lcm";
   // 40 s: past R3's detour round the box (t ≈ 25–36 s, Figs. 11–12).
   const int ticks = kUdpmRunSeconds * 20;
-  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) +
-                             Sim(kUdpmRunSeconds, log, "jpeg") +
+  const std::string script = Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(kUdpmRunSeconds, log, "jpeg") +
                              "; status=$?; " + WaitForNodes({1, 2, 3}, dir) + "exit $status";
-  const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 600);
+  const ToolResult result = RunInNetworkNamespace(script, 600);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
   ExpectNoSanitizerReport("formation_sim", result.stderr_text);
   for (int robot : {1, 2, 3}) {
@@ -158,14 +100,14 @@ TEST(MultiProcess, UdpmRunKeepsTheTriangleLikeInProcess) {
 
 TEST(MultiProcess, NoNodeAfterTheWaitFailsTheRunUnlessAllowed) {
   if (!CanMakeNetworkNamespace()) GTEST_SKIP() << kNoNetworkNamespace;
-  const std::string sim = kBin + "/formation_sim " + kConfig + " --duration 0.1 --wait-nodes 0.5 --lcm-url '" + kUrl + "'";
-  const ToolResult alone = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", std::string(kNetwork) + sim}, -1, 0, 60);
+  const std::string sim =
+      kBin + "/formation_sim " + kConfig + " --duration 0.1 --wait-nodes 0.5 --lcm-url '" + kNamespaceUrl + "'";
+  const ToolResult alone = RunInNetworkNamespace(sim, 60);
   EXPECT_EQ(1, alone.exit_code) << alone.stderr_text;
   EXPECT_THAT(alone.stderr_text, HasSubstr("formation_sim: no heartbeat from robots 1, 2, 3 within 0.5 s"));
   EXPECT_THAT(alone.stderr_text, HasSubstr("--allow-missing-nodes"));
   // Allowed: the run goes ahead without them (and ends: 2 ticks).
-  const ToolResult allowed = RunTool(
-      {"/usr/bin/unshare", "-n", "sh", "-c", std::string(kNetwork) + sim + " --allow-missing-nodes"}, -1, 0, 120);
+  const ToolResult allowed = RunInNetworkNamespace(sim + " --allow-missing-nodes", 120);
   EXPECT_EQ(0, allowed.exit_code) << allowed.stderr_text;
   EXPECT_THAT(allowed.stderr_text, HasSubstr("starting without them"));
 }
@@ -179,12 +121,11 @@ TEST(MultiProcess, AKilledFollowerIsNoticedWithinOneAndAHalfSeconds) {
   // stderr), however long the nodes took to come up on this machine; the
   // simulator runs on without it.
   const std::string sim_err = dir + "/sim.err";
-  const std::string script = std::string(kNetwork) + Node(1, dir) + Node(2, dir) + Node(3, dir) +
-                             Sim(kKillRunSeconds, log) + " 2> " + sim_err + " & sim=$!; until grep -q ' robots, ' " + sim_err +
-                             " || ! kill -0 $sim 2>/dev/null; do sleep 0.1; done; sleep 2; kill -9 $node2; "
-                             "wait $sim; status=$?; cat " + sim_err + " >&2; " +
+  const std::string script = Node(1, dir) + Node(2, dir) + Node(3, dir) + Sim(kKillRunSeconds, log) + " 2> " +
+                             sim_err + " & sim=$!; " + UntilInFile(sim_err, " robots, ", "sim", 300) +
+                             "sleep 2; kill -9 $node2; wait $sim; status=$?; cat " + sim_err + " >&2; " +
                              WaitForNodes({1, 2, 3}, dir) + "exit $status";
-  const ToolResult result = RunTool({"/usr/bin/unshare", "-n", "sh", "-c", script}, -1, 0, 600);
+  const ToolResult result = RunInNetworkNamespace(script, 600);
   ASSERT_EQ(0, result.exit_code) << result.stderr_text;
   ExpectNoSanitizerReport("formation_sim", result.stderr_text);
   EXPECT_EQ(128 + 9, ReadNode(2, dir).exit_code) << "R2's node was to be killed by SIGKILL";

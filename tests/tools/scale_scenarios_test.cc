@@ -1,0 +1,117 @@
+// The scale scenarios (configs/scale_*.yaml, tools/gen-scale-configs) end to
+// end, briefly: formation_sim CONFIG --inproc (run.threads: pool) for a few
+// simulated seconds each, so that the three fit a CI budget on two cores.
+// Each run must finish with every lockstep tick answered and no handler
+// error, touch nothing (no robot-robot or robot-obstacle contact), and hold
+// its formation: the robots start at their places, so by the end every
+// follower is still within 5 % of its separations (the report's final
+// separation error, over the last 5 s), but for the convoy (below).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/core/persistence.hpp>
+
+#include <string>
+
+#include "tools/tool_runner.h"
+
+namespace omniform::testing {
+namespace {
+
+const std::string kSim = std::string(OMNIFORM_BINARY_DIR) + "/formation_sim";
+
+std::string Config(const std::string& name) { return std::string(OMNIFORM_SOURCE_DIR) + "/configs/" + name; }
+
+struct ScaleRun {
+  ToolResult result;
+  cv::FileStorage metrics;
+};
+
+ScaleRun RunScale(const std::string& config, const std::string& duration_s) {
+  ScaleRun run;
+  const std::string dir = MakeTempDir();
+  const std::string metrics = dir + "/metrics.json";
+  run.result = RunTool({kSim, Config(config), "--inproc", "--duration", duration_s, "--metrics", metrics}, -1, 0, 300);
+  run.metrics.open(metrics, cv::FileStorage::READ | cv::FileStorage::FORMAT_JSON);
+  return run;
+}
+
+// Ran to the end, every tick answered; no contact; every follower within
+// `max_final_error_pct` of its separations at the end.
+void ExpectHeld(const ScaleRun& run, int robots, double max_final_error_pct) {
+  ASSERT_EQ(0, run.result.exit_code) << run.result.stderr_text;
+  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr("stopped (finished)"));
+  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr(" 0 missed commands"));
+  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr(" 0 handler errors"));
+  ASSERT_TRUE(run.metrics.isOpened());
+  const cv::FileNode collisions = run.metrics["collisions"];
+  EXPECT_EQ(0, static_cast<int>(collisions["robot_robot"]));
+  EXPECT_EQ(0, static_cast<int>(collisions["robot_obstacle"]));
+  const cv::FileNode list = run.metrics["robots"];
+  ASSERT_EQ(static_cast<size_t>(robots), list.size());
+  for (const cv::FileNode& robot : list) {
+    const int id = static_cast<int>(robot["id"]);
+    if (id == 1) continue;
+    ASSERT_FALSE(robot["final_separation_error_pct"].empty()) << "R" << id;
+    EXPECT_LE(static_cast<double>(robot["final_separation_error_pct"]), max_final_error_pct) << "R" << id;
+  }
+}
+
+// Two test programs of this file (tests/tools/CMakeLists.txt): the wedge and
+// the convoy in scale_scenarios_test, the 1 000 robots in scale_1000_test.
+#if !OMNIFORM_SCALE_1000
+
+double TimeInMode(const ScaleRun& run, int robot, const std::string& mode) {
+  for (const cv::FileNode& r : run.metrics["robots"]) {
+    if (static_cast<int>(r["id"]) != robot) continue;
+    const cv::FileNode t = r["time_in_mode_s"][mode];
+    return t.empty() ? 0.0 : static_cast<double>(t);
+  }
+  return 0.0;
+}
+
+// 30 robots, rendered frames and two-band collars: the vision in the loop.
+TEST(ScaleScenarios, Wedge30HoldsItsWedge) {
+  const ScaleRun run = RunScale("scale_wedge30.yaml", "8");
+  ExpectHeld(run, 30, 5.0);
+  // Every follower but R2 keeps two leaders (S S C): R30's, with both leaders
+  // in view, is in force most of the run.
+  EXPECT_GT(TimeInMode(run, 30, "S2230S2430C"), 2.0);
+}
+
+// 100 robots, geometric sensing, the staggered lattice's first seconds (the
+// passage is 12 m ahead, past this run). Every robot must run contact-free;
+// the formation is asserted held only for R2..R10: a long chain of
+// followers amplifies its errors down the chain (measured, seed 1, 12 s:
+// R2..R15 within 5 % at the end, R16..R100 up to 30 %; an in-line SBC chain
+// of 12 robots does the same from R4 on), so beyond its head the end state
+// of a short run says nothing yet.
+TEST(ScaleScenarios, Convoy100RunsAndItsHeadHoldsTheLattice) {
+  const ScaleRun run = RunScale("scale_convoy100.yaml", "10");
+  ASSERT_EQ(0, run.result.exit_code) << run.result.stderr_text;
+  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr(" 0 missed commands"));
+  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr(" 0 handler errors"));
+  ASSERT_TRUE(run.metrics.isOpened());
+  EXPECT_EQ(0, static_cast<int>(run.metrics["collisions"]["robot_robot"]));
+  EXPECT_EQ(0, static_cast<int>(run.metrics["collisions"]["robot_obstacle"]));
+  ASSERT_EQ(100u, run.metrics["robots"].size());
+  for (const cv::FileNode& robot : run.metrics["robots"]) {
+    const int id = static_cast<int>(robot["id"]);
+    if (id < 2 || id > 10) continue;
+    EXPECT_LE(static_cast<double>(robot["final_separation_error_pct"]), 5.0) << "R" << id;
+  }
+  // R3 keeps its two leaders (S S C on R1 and R2) in the lattice.
+  EXPECT_GT(TimeInMode(run, 3, "S13S23C"), 4.0);
+}
+
+#else
+
+// 1 000 robots, geometric sensing, a few seconds of the lattice.
+TEST(ScaleScenarios, Lattice1000HoldsItsLattice) {
+  const ScaleRun run = RunScale("scale_1000.yaml", "3");
+  ExpectHeld(run, 1000, 5.0);
+}
+
+#endif
+
+}  // namespace
+}  // namespace omniform::testing
