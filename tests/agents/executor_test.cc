@@ -17,11 +17,15 @@
 #include <vector>
 
 #include "agents/test_util.h"
+#include "agents/timer_test_objects.h"
 #include "omniform/agents/live_object.h"
 #include "omniform/messages/messages.h"
 
 namespace omniform::agents {
 namespace {
+
+using test_objects::BacklogRecorder;
+using test_objects::Ticker;
 
 using omniform::testing::Command;
 using omniform::testing::WaitFor;
@@ -184,19 +188,6 @@ TEST(Executor, RunsManyObjectsOnFewerThreadsEachOneAtATimeAndInOrder) {
   EXPECT_GT(executor.turns(), 0u);
 }
 
-class Ticker : public LiveObject {
- public:
-  Ticker(Bus& bus, Clock& clock, int64_t period_us) : LiveObject("ticker", bus, clock) {
-    AddTimer(period_us, [this] {
-      times_.push_back(NowMicros());
-      count_.fetch_add(1);
-    });
-  }
-  ~Ticker() override { Stop(); }
-  std::vector<int64_t> times_;  // read only after Stop()
-  std::atomic<int> count_{0};
-};
-
 TEST(Executor, WallClockTimersFireOnTime) {
   Executor executor(2);
   Bus bus("memq://");
@@ -239,34 +230,6 @@ TEST(Executor, SimulatedClockTimersFireOncePerAdvance) {
 
 // The ordering rule of RunTimers (a simulated timer due at D waits for the
 // messages stamped before D) on a pool of one worker, through LCM and direct.
-class BacklogRecorder : public LiveObject {
- public:
-  BacklogRecorder(Bus& bus, Clock& clock) : LiveObject("backlog", bus, clock) {
-    Subscribe<command_t>("A", [this](const command_t& c) {
-      if (c.seq == 1) {
-        started_.store(true);
-        std::this_thread::sleep_for(std::chrono::milliseconds(150));  // a backlog builds up
-      }
-      Note("message " + std::to_string(c.seq));
-    });
-    AddTimer(75000, [this] { Note("timer"); }, 75000);
-  }
-  ~BacklogRecorder() override { Stop(); }
-  std::vector<std::string> events() {
-    std::lock_guard lock(mutex_);
-    return events_;
-  }
-  std::atomic<bool> started_{false};
-
- private:
-  void Note(const std::string& what) {
-    std::lock_guard lock(mutex_);
-    events_.push_back(what);
-  }
-  std::mutex mutex_;
-  std::vector<std::string> events_;
-};
-
 TEST(Executor, SimulatedTimersWaitForMessagesPostedBeforeThem) {
   for (const bool direct : {true, false}) {
     Executor executor(1);

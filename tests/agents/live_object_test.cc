@@ -11,11 +11,15 @@
 #include <vector>
 
 #include "agents/test_util.h"
+#include "agents/timer_test_objects.h"
 #include "omniform/agents/process.h"
 #include "omniform/messages/messages.h"
 
 namespace omniform::agents {
 namespace {
+
+using test_objects::BacklogRecorder;
+using test_objects::Ticker;
 
 using omniform::testing::Command;
 using omniform::testing::WaitFor;
@@ -191,16 +195,6 @@ TEST(LiveObject, ThrowingHandlerIsReportedWithItsNameAndTheAgentGoesOn) {
   EXPECT_THAT(reports[0], ::testing::HasSubstr("even sequence 0"));
 }
 
-class Ticker : public LiveObject {
- public:
-  Ticker(Bus& bus, Clock& clock, int64_t period_us) : LiveObject("ticker", bus, clock) {
-    AddTimer(period_us, [this] { times_.push_back(NowMicros()); count_.fetch_add(1); });
-  }
-  ~Ticker() override { Stop(); }
-  std::vector<int64_t> times_;  // read only after Stop()
-  std::atomic<int> count_{0};
-};
-
 TEST(LiveObject, TimersFollowTheSimulatedClock) {
   Bus bus("memq://");
   SimulatedClock clock;
@@ -218,36 +212,6 @@ TEST(LiveObject, TimersFollowTheSimulatedClock) {
   EXPECT_EQ(2u, ticker.timer_overruns());
   for (int k = 1; k <= 10; ++k) EXPECT_EQ(k * 50000, ticker.times_[static_cast<size_t>(k - 1)]);
 }
-
-// Handles, in order, the messages on "A" (the first one slowly) and a timer
-// due at 75 ms of simulated time; says what it did, in order.
-class BacklogRecorder : public LiveObject {
- public:
-  BacklogRecorder(Bus& bus, Clock& clock) : LiveObject("backlog", bus, clock) {
-    Subscribe<command_t>("A", [this](const command_t& c) {
-      if (c.seq == 1) {
-        started_.store(true);
-        std::this_thread::sleep_for(std::chrono::milliseconds(150));  // a backlog builds up
-      }
-      Note("message " + std::to_string(c.seq));
-    });
-    AddTimer(75000, [this] { Note("timer"); }, 75000);
-  }
-  ~BacklogRecorder() override { Stop(); }
-  std::vector<std::string> events() {
-    std::lock_guard lock(mutex_);
-    return events_;
-  }
-  std::atomic<bool> started_{false};
-
- private:
-  void Note(const std::string& what) {
-    std::lock_guard lock(mutex_);
-    events_.push_back(what);
-  }
-  std::mutex mutex_;
-  std::vector<std::string> events_;
-};
 
 // Simulated time orders the events: a message posted at 50 ms is handled
 // before the timer due at 75 ms, even when the clock has passed 75 ms while
