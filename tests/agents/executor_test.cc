@@ -231,32 +231,8 @@ TEST(Executor, SimulatedClockTimersFireOncePerAdvance) {
 // The ordering rule of RunTimers (a simulated timer due at D waits for the
 // messages stamped before D) on a pool of one worker, through LCM and direct.
 TEST(Executor, SimulatedTimersWaitForMessagesPostedBeforeThem) {
-  for (const bool direct : {true, false}) {
-    Executor executor(1);
-    Bus bus("memq://", BusOptions{direct});
-    SimulatedClock clock;
-    bus.DriveClock(&clock);
-    BacklogRecorder recorder(bus, clock);
-    recorder.RunOn(&executor);
-    bus.Start();
-    recorder.Start();
-    omniform_msgs::sim_clock_t tick{};
-    tick.utime = 50000;
-    bus.Publish(messages::kSimClockChannel, tick);
-    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 50000; }));
-    bus.Publish("A", Command(1));
-    ASSERT_TRUE(WaitFor([&] { return recorder.started_.load(); }));
-    bus.Publish("A", Command(2));  // waits behind message 1, stamped 50 ms
-    tick.utime = 100000;
-    bus.Publish(messages::kSimClockChannel, tick);
-    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 100000; }));
-    bus.Publish("A", Command(3));  // stamped 100 ms
-    ASSERT_TRUE(WaitFor([&] { return recorder.events().size() == 4; })) << direct;
-    EXPECT_EQ((std::vector<std::string>{"message 1", "message 2", "timer", "message 3"}), recorder.events())
-        << (direct ? "direct" : "through LCM");
-    recorder.Stop();
-    bus.Stop();
-  }
+  Executor executor(1);
+  test_objects::ExpectMessagesBeforeTheTimerTheyPreceded(&executor);
 }
 
 class Busy : public LiveObject {

@@ -219,30 +219,7 @@ TEST(LiveObject, TimersFollowTheSimulatedClock) {
 // after the timer. (Without this a loaded machine changed a run: a team
 // localizer solved a tick without a detection already in its mailbox.)
 TEST(LiveObject, SimulatedTimersWaitForMessagesPostedBeforeThem) {
-  for (const bool direct : {true, false}) {
-    Bus bus("memq://", BusOptions{direct});
-    SimulatedClock clock;
-    bus.DriveClock(&clock);
-    BacklogRecorder recorder(bus, clock);
-    bus.Start();
-    recorder.Start();
-    omniform_msgs::sim_clock_t tick{};
-    tick.utime = 50000;
-    bus.Publish(messages::kSimClockChannel, tick);
-    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 50000; }));
-    bus.Publish("A", Command(1));
-    ASSERT_TRUE(WaitFor([&] { return recorder.started_.load(); }));
-    bus.Publish("A", Command(2));  // waits behind message 1, stamped 50 ms
-    tick.utime = 100000;
-    bus.Publish(messages::kSimClockChannel, tick);
-    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 100000; }));
-    bus.Publish("A", Command(3));  // stamped 100 ms
-    ASSERT_TRUE(WaitFor([&] { return recorder.events().size() == 4; })) << direct;
-    EXPECT_EQ((std::vector<std::string>{"message 1", "message 2", "timer", "message 3"}), recorder.events())
-        << (direct ? "direct" : "through LCM");
-    recorder.Stop();
-    bus.Stop();
-  }
+  test_objects::ExpectMessagesBeforeTheTimerTheyPreceded(nullptr);
 }
 
 TEST(LiveObject, TimersFollowTheWallClock) {

@@ -10,6 +10,10 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "agents/test_util.h"
+#include "omniform/agents/executor.h"
 #include "omniform/agents/live_object.h"
 #include "omniform/messages/messages.h"
 
@@ -59,5 +63,39 @@ class BacklogRecorder : public LiveObject {
   std::mutex mutex_;
   std::vector<std::string> events_;
 };
+
+/// Simulated time orders the events: a message posted at 50 ms is handled
+/// before the timer due at 75 ms, even when the clock has passed 75 ms while
+/// the message still waited behind a slow handler; one posted at 100 ms
+/// comes after the timer. Direct and through LCM; on `executor` when given.
+inline void ExpectMessagesBeforeTheTimerTheyPreceded(Executor* executor) {
+  using omniform::testing::Command;
+  using omniform::testing::WaitFor;
+  for (const bool direct : {true, false}) {
+    Bus bus("memq://", BusOptions{direct});
+    SimulatedClock clock;
+    bus.DriveClock(&clock);
+    BacklogRecorder recorder(bus, clock);
+    if (executor != nullptr) recorder.RunOn(executor);
+    bus.Start();
+    recorder.Start();
+    omniform_msgs::sim_clock_t tick{};
+    tick.utime = 50000;
+    bus.Publish(messages::kSimClockChannel, tick);
+    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 50000; }));
+    bus.Publish("A", Command(1));
+    ASSERT_TRUE(WaitFor([&] { return recorder.started_.load(); }));
+    bus.Publish("A", Command(2));  // waits behind message 1, stamped 50 ms
+    tick.utime = 100000;
+    bus.Publish(messages::kSimClockChannel, tick);
+    ASSERT_TRUE(WaitFor([&] { return clock.NowMicros() == 100000; }));
+    bus.Publish("A", Command(3));  // stamped 100 ms
+    ASSERT_TRUE(WaitFor([&] { return recorder.events().size() == 4; })) << direct;
+    EXPECT_EQ((std::vector<std::string>{"message 1", "message 2", "timer", "message 3"}), recorder.events())
+        << (direct ? "direct" : "through LCM");
+    recorder.Stop();
+    bus.Stop();
+  }
+}
 
 }  // namespace omniform::agents::test_objects
