@@ -93,9 +93,16 @@ Bus::Channel& Bus::ChannelLocked(const std::string& pattern) {
   // LCM subscriptions are never removed: an empty entry costs nothing, and
   // unsubscribing while the dispatch thread is inside handle() is not safe
   // in every LCM provider.
-  if (lcm_subscribe(lcm_.getUnderlyingLCM(), pattern.c_str(), &OmniformBusOnMessage, raw) == nullptr) {
+  lcm_subscription_t* subscription =
+      lcm_subscribe(lcm_.getUnderlyingLCM(), pattern.c_str(), &OmniformBusOnMessage, raw);
+  if (subscription == nullptr) {
     throw BusError("LCM refused a subscription to '" + pattern + "' (not a valid channel regex?)");
   }
+  // LCM queues at most 30 received messages per subscription and drops the
+  // rest unseen, before the Bus can count them: a subscription to many
+  // channels (a log recorder's) lost messages at every tick of a 10-robot
+  // team. Room for kLcmQueueCapacity; the Bus's own queues bound the rest.
+  lcm_subscription_set_queue_capacity(subscription, kLcmQueueCapacity);
   return *raw;
 }
 

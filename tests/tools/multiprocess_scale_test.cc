@@ -23,12 +23,11 @@
 //
 // How the outcome is observed. The metrics are formation_sim's --metrics
 // (the report's metrics, as formation_report --json computes them from a
-// log), whose subscriptions are one per channel. Its --log of every channel
-// is not used: over udpm:// with ten robots that log lacked messages (the
-// simulator's own POSE_TRUTH among them) while the recorder counted none
-// dropped, as LCM keeps at most 30 messages waiting for one subscription and
-// the recorder has one for all channels. The commands are logged on their
-// own channels (--log-channels). The simulator starts first and the nodes
+// log), whose subscriptions are one per channel. The simulator's --log of
+// every channel must be whole too: with LCM's default of 30 messages waiting
+// per subscription, the recorder's one subscription for all channels lost
+// some 2 % of the messages (141 commands of 6 000) while it counted none
+// dropped (agents::Bus now raises the limit). The simulator starts first and the nodes
 // once it waits for them: R1's coordinator publishes the initial
 // TEAM.FORMATION when its node starts, and a simulator not yet listening
 // misses it (its report then counts the first switches, at t = 0.1 s, as
@@ -87,6 +86,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 struct LoggedCommands {
   std::map<std::pair<int, int64_t>, std::vector<uint8_t>> encoded;
   int duplicates = 0;
+  int pose_truths = 0;  // R<i>.POSE_TRUTH events of the same log
 };
 
 LoggedCommands ReadCommands(const std::string& path) {
@@ -95,6 +95,11 @@ LoggedCommands ReadCommands(const std::string& path) {
   EXPECT_TRUE(log.good()) << "cannot read " << path;
   if (!log.good()) return commands;
   while (const lcm::LogEvent* event = log.readNextEvent()) {
+    const std::string channel = event->channel;
+    if (channel.size() < 4 || channel.compare(channel.size() - 4, 4, ".CMD") != 0) {
+      if (channel.find(".POSE_TRUTH") != std::string::npos) ++commands.pose_truths;
+      continue;
+    }
     omniform_msgs::command_t command;
     const auto* data = static_cast<const uint8_t*>(event->data);
     const auto size = static_cast<size_t>(event->datalen);
@@ -198,8 +203,8 @@ TEST(MultiProcessScale, TenNodesOverUdpmRunTheInProcessRunBitForBit) {
   }
   const std::string script =
       "timeout 240 " + kBin + "/formation_sim " + kConfig + " --duration " + duration + " --lcm-url '" +
-      kNamespaceUrl + "' --metrics " + metrics + " --log " + commands + " --log-channels '" + kCommandChannels +
-      "' 2>" + sim_err + " & sim=$!; " + UntilInFile(sim_err, "waiting up to", "sim", 60) + nodes +
+      kNamespaceUrl + "' --metrics " + metrics + " --log " + commands + " --log-frames none" +
+      " 2>" + sim_err + " & sim=$!; " + UntilInFile(sim_err, "waiting up to", "sim", 60) + nodes +
       "wait $sim; status=$?; n=0; while [ $n -lt 200 ] && { " + any_node_alive +
       "; }; do sleep 0.1; n=$((n+1)); done; " + stop_nodes + WaitForNodes(robots, dir) + "cat " + sim_err +
       " >&2; exit $status";
@@ -228,6 +233,10 @@ TEST(MultiProcessScale, TenNodesOverUdpmRunTheInProcessRunBitForBit) {
   EXPECT_EQ(static_cast<size_t>(kRobots * kRunSeconds * 20), expected.encoded.size())
       << "in-process: every robot answers every tick";
   EXPECT_EQ(expected.encoded.size(), got.encoded.size()) << "commands logged in-process and over udpm://";
+  // The simulator's log of every channel over udpm:// is whole: its own
+  // POSE_TRUTH of every robot and tick, the last (the run's end) included
+  // (Bus: LCM's queue per subscription).
+  EXPECT_EQ(kRobots * (kRunSeconds * 20 + 1), got.pose_truths) << "POSE_TRUTH events in the log over udpm://";
   EXPECT_EQ(0, expected.duplicates + got.duplicates) << "a (robot, tick) answered twice";
   int differing = 0;
   std::string first_differences;

@@ -103,6 +103,10 @@ class Bus {
   /// burst, and a large one such as a camera frame, is handed over at once.
   static constexpr int kMaxBurst = 64;
   static constexpr size_t kMaxBurstBytes = 64 * 1024;
+  /// Received messages LCM may hold for one subscription before the
+  /// dispatch thread takes them (LCM's default is 30: less than one tick of
+  /// a 10-robot team on a subscription to every channel).
+  static constexpr int kLcmQueueCapacity = 4096;
 
   const std::string& url() const { return url_; }
   /// Whether messages are delivered in the process without LCM.
