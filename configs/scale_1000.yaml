@@ -18,9 +18,9 @@ run:
   control_period_s: 0.05      # ΔT of the paper, 20 Hz
   physics_step_s: 0.002
   time_mode: lockstep
-  lockstep_deadline_s: 5.0    # a tick of a large team takes longer than a small team's
+  lockstep_deadline_s: 30.0   # 5 000 agents start on 2 workers before the first tick
   heartbeat_period_s: 0.5
-  teammate_lost_after_s: 5.0  # wall time: a pool of 2 workers serves every agent's turn
+  teammate_lost_after_s: 30.0 # wall time: the start of 5 000 agents on a pool of 2 workers
   threads: pool               # the robots' agents on a pool (DESIGN.md "Live objects")
 
 robots:

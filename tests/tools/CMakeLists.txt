@@ -52,6 +52,8 @@ if(TARGET formation_sim)
   target_compile_definitions(scale_1000_test PRIVATE
     OMNIFORM_BINARY_DIR="${PROJECT_BINARY_DIR}" OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" OMNIFORM_SCALE_1000=1)
   add_dependencies(scale_1000_test formation_sim)
+  # 5 000 agents on the machine's cores: alone, not beside other tests' processes.
+  set_tests_properties(scale_1000_test PROPERTIES RUN_SERIAL TRUE)
 endif()
 if(TARGET formation_render)
   omniform_test(formation_render_test SOURCES formation_render_test.cc DEPS ${OpenCV_LIBS})
