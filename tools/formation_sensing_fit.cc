@@ -41,14 +41,8 @@ namespace {
 
 using namespace omniform;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegreesPerRadian = 57.29577951308232;
 constexpr double kTruthRange = 20.0;  // [m]
-
-double Wrap(double angle) {
-  angle = std::remainder(angle, 2.0 * kPi);
-  return angle <= -kPi ? angle + 2.0 * kPi : angle;
-}
 
 struct Tick {
   std::map<int, controllers::Pose> robots;
@@ -187,7 +181,7 @@ int main(int argc, char** argv) {
           if (m.teammate == t.teammate) found = &m;
         }
         fitter.AddInView(t.range, found != nullptr);
-        if (found != nullptr) fitter.AddDetection(t.range, Wrap(found->bearing - t.bearing), found->range - t.range);
+        if (found != nullptr) fitter.AddDetection(t.range, controllers::WrapAngle(found->bearing - t.bearing), found->range - t.range);
       }
       const auto obstacle = at.obstacles.find(robot);
       if (obstacle != at.obstacles.end() && obstacle->second.valid && truth_obstacle.valid) {

@@ -15,11 +15,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double Wrap(double angle) {
-  angle = std::remainder(angle, 2.0 * kPi);
-  return angle <= -kPi ? angle + 2.0 * kPi : angle;
-}
-
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 void Bound(FloorShape* shape) {
@@ -347,7 +342,7 @@ bool GeometricSensor::Sense(int robot, int64_t tick, omniform_msgs::detections_t
     omniform_msgs::detection_t d{};
     d.teammate = robots_[static_cast<size_t>(k)].id;
     d.color = static_cast<int8_t>(robots_[static_cast<size_t>(k)].color);
-    d.bearing = Wrap(std::atan2(body.y(), body.x()) + (noise ? bearing_sigma * bearing_noise : 0.0));
+    d.bearing = controllers::WrapAngle(std::atan2(body.y(), body.x()) + (noise ? bearing_sigma * bearing_noise : 0.0));
     d.range = std::max(params_.min_range * 0.5, range + (noise ? range_sigma * range_noise : 0.0));
     d.bearing_sigma = std::max(kMinSigma, bearing_sigma);
     d.range_sigma = std::max(kMinSigma, range_sigma);

@@ -209,23 +209,7 @@ TEST(Executor, WallClockTimersFireOnTime) {
 
 TEST(Executor, SimulatedClockTimersFireOncePerAdvance) {
   Executor executor(1);
-  Bus bus("memq://");
-  SimulatedClock clock;
-  Ticker ticker(bus, clock, 50000);  // 20 Hz, the control period
-  ticker.RunOn(&executor);
-  ticker.Start();
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  EXPECT_EQ(0, ticker.count_.load());  // simulated time has not moved
-  for (int k = 1; k <= 10; ++k) {
-    clock.Advance(k * 50000);
-    ASSERT_TRUE(WaitFor([&] { return ticker.count_.load() == k; })) << k;
-  }
-  clock.Advance(10 * 50000 + 3 * 50000);  // a jump of three periods fires once
-  ASSERT_TRUE(WaitFor([&] { return ticker.count_.load() == 11; }));
-  ticker.Stop();
-  EXPECT_EQ(2u, ticker.timer_overruns());
-  ASSERT_EQ(11u, ticker.times_.size());
-  for (int k = 1; k <= 10; ++k) EXPECT_EQ(k * 50000, ticker.times_[static_cast<size_t>(k - 1)]);
+  test_objects::ExpectTimersFollowTheSimulatedClock(&executor);
 }
 
 // The ordering rule of RunTimers (a simulated timer due at D waits for the

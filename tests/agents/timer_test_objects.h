@@ -64,6 +64,30 @@ class BacklogRecorder : public LiveObject {
   std::vector<std::string> events_;
 };
 
+/// A 20 Hz timer on a simulated clock fires once per period the clock
+/// passes, at the period's time, and a jump of three periods fires once (two
+/// overruns). On `executor` when given.
+inline void ExpectTimersFollowTheSimulatedClock(Executor* executor) {
+  using omniform::testing::WaitFor;
+  Bus bus("memq://");
+  SimulatedClock clock;
+  Ticker ticker(bus, clock, 50000);  // 20 Hz, the control period
+  if (executor != nullptr) ticker.RunOn(executor);
+  ticker.Start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(0, ticker.count_.load());  // simulated time has not moved
+  for (int k = 1; k <= 10; ++k) {
+    clock.Advance(k * 50000);
+    ASSERT_TRUE(WaitFor([&] { return ticker.count_.load() == k; })) << k;
+  }
+  clock.Advance(10 * 50000 + 3 * 50000);  // a jump of three periods fires once
+  ASSERT_TRUE(WaitFor([&] { return ticker.count_.load() == 11; }));
+  ticker.Stop();
+  EXPECT_EQ(2u, ticker.timer_overruns());
+  ASSERT_EQ(11u, ticker.times_.size());
+  for (int k = 1; k <= 10; ++k) EXPECT_EQ(k * 50000, ticker.times_[static_cast<size_t>(k - 1)]);
+}
+
 /// Simulated time orders the events: a message posted at 50 ms is handled
 /// before the timer due at 75 ms, even when the clock has passed 75 ms while
 /// the message still waited behind a slow handler; one posted at 100 ms
