@@ -26,6 +26,15 @@
 #   up the feed-forward. Deeper inside grips better but shoves the leader
 #   (measured, seeds 3000-3002: x = -0.88 contact 0.91, path 0.15 m, R2
 #   7 % off its l12^d; x = -0.86 contact 0.96, path 0.24 m, 10 %).
+#   That squeeze is all the box's friction and no more (2 × 20 N/(m/s) ×
+#   3.8 cm = 1.52 N against 1.5 N; the drive's force is m/τ times the
+#   speed error): R1 is touched with about 0 N on the straights, and its
+#   contact comes and goes there. Pushing R1 too leaves the followers less
+#   (their feed-forward is R1's command, which the push outruns): R1's
+#   force is (40 N/m · e − 1.5 N) / 3 for a squeeze e, 0.5 N at e = 7.5 cm.
+#   R2 ends 4.6-5.1 % off l12^d, holding the box against R1: the verdict
+#   reads that as the grasp (report/run_metrics.h, a follower that carries
+#   an object), not as a separation error.
 #
 # The box: 0.4 m × 0.6 m, 0.12 m high — lower than the collars' bands
 # (0.15-0.25 m), so that it never hides a teammate's collar from a camera at

@@ -261,9 +261,37 @@ std::string ComposeVerdict(const std::vector<std::string>& failures) {
 
 namespace {
 
-/// success and verdict (run_metrics.h) from the metrics already computed.
+/// The grasp of a carried object over the final window (run_metrics.h): the
+/// fraction of a carried object's SIM.OBJECT_TRUTH samples with t ≥ duration −
+/// kFinalWindow whose contact_robots hold `robot` and every one of its leaders,
+/// for the object it holds best; empty when no carried object has a sample there.
+std::optional<double> FinalGraspFractionOf(const RunLog& log, const RunSeries& series, const ReportOptions& options,
+                                           const RobotSeries& robot) {
+  const double final_from = series.duration - kFinalWindow;
+  std::map<int, std::pair<int, int>> samples;  // by object: (samples, samples in which it is held)
+  for (const omniform_msgs::object_truth_t& object : log.object_truths) {
+    if (object.object < 0 || static_cast<size_t>(object.object) >= options.objects.size()) continue;
+    if (!options.objects[static_cast<size_t>(object.object)].carried) continue;
+    if (1e-6 * static_cast<double>(object.utime - series.start_utime) < final_from) continue;
+    const std::set<int> touched(object.contact_robots.begin(), object.contact_robots.end());
+    const bool held = touched.count(robot.id) != 0 &&
+                      std::all_of(robot.leaders.begin(), robot.leaders.end(),
+                                  [&](int leader) { return touched.count(leader) != 0; });
+    auto& [count, held_count] = samples[object.object];
+    ++count;
+    held_count += held ? 1 : 0;
+  }
+  std::optional<double> best;
+  for (const auto& [object, counts] : samples) {
+    best = std::max(best.value_or(0.0), static_cast<double>(counts.second) / counts.first);
+  }
+  return best;
+}
+
+/// success and verdict (run_metrics.h) from the metrics already computed;
+/// `final_grasp` by follower id (FinalGraspFractionOf), for the followers that have one.
 void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>& unrecovered_faults,
-              RunMetrics* metrics) {
+              const std::map<int, double>& final_grasp, RunMetrics* metrics) {
   if (series.robots.empty()) return;
   std::vector<std::string> failures;
   if (metrics->collisions_robot_robot.value_or(0) > 0) {
@@ -283,8 +311,18 @@ void JudgeRun(const RunSeries& series, const std::map<int, std::vector<double>>&
       failures.push_back(name + "final_separation_error_pct unknown (no separation to a leader in force in the last " +
                          Format(kFinalWindow) + " s)");
     } else if (*robot.final_separation_error_pct > kSuccessMaxFinalSeparationErrorPct) {
-      failures.push_back(name + "final_separation_error_pct " + Format(*robot.final_separation_error_pct) + " > " +
-                         Format(kSuccessMaxFinalSeparationErrorPct));
+      // A follower that holds a carried object against its leaders stands
+      // where the object puts it: its desired place is inside the object.
+      const auto grasp = final_grasp.find(robot.id);
+      if (grasp == final_grasp.end()) {
+        failures.push_back(name + "final_separation_error_pct " + Format(*robot.final_separation_error_pct) + " > " +
+                           Format(kSuccessMaxFinalSeparationErrorPct));
+      } else if (grasp->second < kSuccessMinFinalGraspFraction) {
+        failures.push_back(name + "final_separation_error_pct " + Format(*robot.final_separation_error_pct) + " > " +
+                           Format(kSuccessMaxFinalSeparationErrorPct) + " and the carried object held " +
+                           Format(grasp->second) + " of the last " + Format(kFinalWindow) + " s < " +
+                           Format(kSuccessMinFinalGraspFraction));
+      }
     }
     if (robot.longest_recovery_s && *robot.longest_recovery_s > kSuccessMaxRecovery) {
       failures.push_back(name + "longest_recovery_s " + Format(*robot.longest_recovery_s) + " > " +
@@ -565,6 +603,7 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
   MeasureObjects(log, series, options, &metrics);
   const std::vector<double> formation_changes = FormationChangeTimes(log, series.start_utime);
   std::map<int, std::vector<double>> unrecovered_faults;  // by follower id
+  std::map<int, double> final_grasp;                      // by follower id, with a carried object
   std::map<double, double> leader_speed;  // robot 1's truth |v| by row time
   for (const RobotSeries& robot : series.robots) {
     if (robot.id != 1) continue;
@@ -580,6 +619,8 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
       std::vector<double> unrecovered =
           MeasureFaultRecoveryOf(robot, options.faults, series.duration, &metrics.robots.back());
       if (!unrecovered.empty()) unrecovered_faults[robot.id] = std::move(unrecovered);
+      const std::optional<double> grasp = FinalGraspFractionOf(log, series, options, robot);
+      if (grasp) final_grasp[robot.id] = *grasp;
     }
     if (options.safety_enabled && robot.id >= 2) {
       int interventions = 0;
@@ -589,7 +630,7 @@ RunMetrics ComputeRunMetrics(const RunLog& log, const RunSeries& series, const R
       metrics.robots.back().safety_interventions = interventions;
     }
   }
-  JudgeRun(series, unrecovered_faults, &metrics);
+  JudgeRun(series, unrecovered_faults, final_grasp, &metrics);
   MeasureLyapunov(series, &metrics);
   metrics.formation_changes = FormationChangesOf(log, series.start_utime);
   metrics.triangulation =

@@ -2,7 +2,7 @@ omniform_test(report_test
   SOURCES run_log_test.cc run_series_test.cc run_metrics_test.cc collision_counter_test.cc
           csv_export_test.cc report_figures_test.cc object_and_frame_metrics_test.cc run_video_test.cc
           run_verdict_test.cc fault_metrics_test.cc sweep_results_test.cc json_writer_test.cc lyapunov_monitor_test.cc
-          carried_object_metrics_test.cc
+          carried_object_metrics_test.cc carried_grasp_verdict_test.cc
   DEPS omniform::report omniform::sim)
 target_compile_definitions(report_test PRIVATE OMNIFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET formation_report)

@@ -128,12 +128,33 @@
 //   success                             true when no collision (robot_robot, robot_obstacle and robot_object 0
 //                                       where known),
 //                                       every follower's final_separation_error_pct ≤
-//                                       kSuccessMaxFinalSeparationErrorPct (a follower without one fails) and
+//                                       kSuccessMaxFinalSeparationErrorPct (a follower without one fails) or,
+//                                       for a follower that carries an object, the grasp held (below), and
 //                                       no follower's longest_recovery_s > kSuccessMaxRecovery and no
 //                                       follower failed to come back from a restraint that ended at least
 //                                       kFaultRecoveryGrace + kRecoveryHold before the end of the run (a run
 //                                       that ends sooner is not judged on it); else false.
-//                                       Omitted for a run without truth
+//                                       Omitted for a run without truth.
+//                                       A carried object: what "final separation error" means for a follower
+//                                       whose desired place is inside a contact. A follower carries an object
+//                                       when the config declares a movable object `carried` and
+//                                       SIM.OBJECT_TRUTH has samples of it in the last kFinalWindow; its grasp
+//                                       is the fraction of those samples whose contact_robots hold the
+//                                       follower and every one of its leaders (RobotSeries::leaders), for
+//                                       the carried object it holds best. The object then lies between them
+//                                       and sets l: a desired place inside it cannot be reached, and must be
+//                                       inside it, because a follower pushes with its drive's force
+//                                       m/τ · k1 · (l − l_des) (the P-law of eqs. 2–3 and 15–16 through the
+//                                       truck's velocity lag τ), which must carry its share of the object's
+//                                       floor friction (configs/paper_box.yaml: 0.75 N a follower, 3.75 cm of
+//                                       l − l_des, 4.5 % of l_des, before any force is left to hold the box
+//                                       against the leader). There |l − l_des| measures the grasp's squeeze,
+//                                       not the follower's convergence: such a follower meets the final
+//                                       criterion with final_separation_error_pct ≤
+//                                       kSuccessMaxFinalSeparationErrorPct or with its grasp ≥
+//                                       kSuccessMinFinalGraspFraction ("failed: R2 final_separation_error_pct
+//                                       7.2 > 5 and the carried object held 0.80 of the last 5 s < 0.95").
+//                                       final_separation_error_pct itself is unchanged (|l − l_des| / l_des)
 //   verdict                             "success", or "failed: " and every failed criterion, "; "-separated
 //                                       (e.g. "failed: R2 final_separation_error_pct 7.2 > 5"; "R2 not back
 //                                       in formation after the restraint that ended at 70.00 s")
@@ -173,6 +194,10 @@ std::string ComposeVerdict(const std::vector<std::string>& failures);
 /// [m/s] robot 1 "moves" for separation_error_moving_signed_mean_pct.
 inline constexpr double kMovingSpeed = 0.05;
 inline constexpr double kSuccessMaxFinalSeparationErrorPct = 5.0;
+/// Of the last kFinalWindow, the fraction in which a follower that carries an
+/// object must touch it together with its leaders (the verdict, above): the
+/// contact target of the paper's manipulation (§VI-B.4, docs/RESULTS.md: 95 %).
+inline constexpr double kSuccessMinFinalGraspFraction = 0.95;
 inline constexpr double kSuccessMaxRecovery = 3.0;              ///< [s]
 /// [m/s] a truck slower than −kReversingSpeed (truth) is reversing: above
 /// the speed noise of the simulator's contacts.
