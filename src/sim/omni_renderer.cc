@@ -2,6 +2,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -9,6 +13,7 @@
 #include <string>
 
 #include "omniform/vision/catadioptric_camera.h"
+#include "omniform/target_clones.h"
 #include "render_scene.h"
 
 namespace omniform::sim {
@@ -84,45 +89,106 @@ int AzimuthBin(double azimuth) {
 }
 
 // Brightness and sensor noise on Y, in fixed point: clamp(⌊y · gain_256 /
-// 256⌋ + noise, 0, 255) (noise null: y). Written as a 16-bit high multiply
-// so that the compiler vectorizes it.
+// 256⌋ + noise, 0, 255) (noise null: y), computed as the high half of the
+// 16-bit product (y · 256) · gain_256, plus the noise in 16-bit wrapping
+// arithmetic, clamped: exactly what the SSE2 path's pmulhuw, paddw and
+// packuswb do, so that the two agree on every input.
+inline uint8_t LumaOf(uint8_t y, uint16_t gain, int8_t noise) {
+  const auto scaled = static_cast<uint16_t>((static_cast<uint32_t>(static_cast<uint16_t>(y << 8)) * gain) >> 16);
+  const auto value = static_cast<int16_t>(scaled + noise);
+  return static_cast<uint8_t>(value < 0 ? 0 : (value > 255 ? 255 : value));
+}
+
+uint16_t LumaGain(int gain_256) { return static_cast<uint16_t>(std::clamp(gain_256, 0, 65535)); }
+
+#if defined(__SSE2__)
+// Luma of 16 pixels.
+inline __m128i Luma16(__m128i y, __m128i gain, const int8_t* noise) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i n = _mm_loadu_si128(reinterpret_cast<const __m128i*>(noise));
+  const __m128i low = _mm_add_epi16(_mm_mulhi_epu16(_mm_unpacklo_epi8(zero, y), gain),
+                                    _mm_srai_epi16(_mm_unpacklo_epi8(n, n), 8));
+  const __m128i high = _mm_add_epi16(_mm_mulhi_epu16(_mm_unpackhi_epi8(zero, y), gain),
+                                     _mm_srai_epi16(_mm_unpackhi_epi8(n, n), 8));
+  return _mm_packus_epi16(low, high);
+}
+#endif
+
 void Luma(const uint8_t* __restrict y, size_t n, int gain_256, const int8_t* __restrict noise,
           uint8_t* __restrict out) {
   if (noise == nullptr) {
     std::copy(y, y + n, out);
     return;
   }
-  const auto gain = static_cast<uint16_t>(std::clamp(gain_256, 0, 65535));
-  for (size_t i = 0; i < n; ++i) {
-    const auto scaled = static_cast<uint16_t>((static_cast<uint32_t>(static_cast<uint16_t>(y[i] << 8)) * gain) >> 16);
-    const auto value = static_cast<int16_t>(scaled + noise[i]);
-    out[i] = static_cast<uint8_t>(value < 0 ? 0 : (value > 255 ? 255 : value));
+  const uint16_t gain = LumaGain(gain_256);
+  size_t i = 0;
+#if defined(__SSE2__)
+  const __m128i gains = _mm_set1_epi16(static_cast<int16_t>(gain));
+  for (; i + 16 <= n; i += 16) {
+    const __m128i luma = Luma16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(y + i)), gains, noise + i);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), luma);
   }
+#endif
+  for (; i < n; ++i) out[i] = LumaOf(y[i], gain, noise[i]);
 }
 
 // 4:2:2 as a frame grabber delivers it: a pair of pixels shares the mean
-// chroma; Y through Luma. In blocks, each loop simple enough to vectorize.
+// chroma, rounded up ((a + b + 1) / 2, pavgw's rounding); Y through Luma
+// (noise null: Y as it is). An odd last pixel is not written.
 void PackYuyv(const uint8_t* y, const uint8_t* u, const uint8_t* v, size_t pixels, int gain_256,
               const int8_t* noise, uint8_t* out) {
-  constexpr size_t kBlock = 2048;
-  uint8_t luma[kBlock], chroma_u[kBlock / 2], chroma_v[kBlock / 2];
-  for (size_t start = 0; start + 1 < pixels; start += kBlock) {
-    const size_t n = std::min(kBlock, pixels - start) & ~size_t{1};
-    Luma(y + start, n, gain_256, noise == nullptr ? nullptr : noise + start, luma);
-    const uint8_t* block_u = u + start;
-    const uint8_t* block_v = v + start;
-    for (size_t j = 0; j < n / 2; ++j) {
-      chroma_u[j] = static_cast<uint8_t>((block_u[2 * j] + block_u[2 * j + 1] + 1) >> 1);
-      chroma_v[j] = static_cast<uint8_t>((block_v[2 * j] + block_v[2 * j + 1] + 1) >> 1);
-    }
-    uint8_t* o = out + 2 * start;
-    for (size_t j = 0; j < n / 2; ++j) {
-      o[4 * j + 0] = luma[2 * j];
-      o[4 * j + 1] = chroma_u[j];
-      o[4 * j + 2] = luma[2 * j + 1];
-      o[4 * j + 3] = chroma_v[j];
-    }
+  const size_t end = pixels & ~size_t{1};
+  const uint16_t gain = LumaGain(gain_256);
+  size_t i = 0;
+#if defined(__SSE2__)
+  // 16 pixels (8 pairs) a step: each pair's two Y and mean U, V as the
+  // 16-bit words (Y0 | U << 8) and (Y1 | V << 8), interleaved.
+  const __m128i gains = _mm_set1_epi16(static_cast<int16_t>(gain));
+  const __m128i low_byte = _mm_set1_epi16(0x00FF);
+  const auto load = [](const uint8_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); };
+  for (; i + 16 <= end; i += 16) {
+    const __m128i luma = noise == nullptr ? load(y + i) : Luma16(load(y + i), gains, noise + i);
+    const __m128i us = load(u + i), vs = load(v + i);
+    const __m128i mean_u = _mm_avg_epu16(_mm_and_si128(us, low_byte), _mm_srli_epi16(us, 8));
+    const __m128i mean_v = _mm_avg_epu16(_mm_and_si128(vs, low_byte), _mm_srli_epi16(vs, 8));
+    const __m128i first = _mm_or_si128(_mm_and_si128(luma, low_byte), _mm_slli_epi16(mean_u, 8));
+    const __m128i second = _mm_or_si128(_mm_srli_epi16(luma, 8), _mm_slli_epi16(mean_v, 8));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * i), _mm_unpacklo_epi16(first, second));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 2 * i + 16), _mm_unpackhi_epi16(first, second));
   }
+#endif
+  for (; i < end; i += 2) {
+    uint8_t* o = out + 2 * i;
+    o[0] = noise == nullptr ? y[i] : LumaOf(y[i], gain, noise[i]);
+    o[1] = static_cast<uint8_t>((u[i] + u[i + 1] + 1) >> 1);
+    o[2] = noise == nullptr ? y[i + 1] : LumaOf(y[i + 1], gain, noise[i + 1]);
+    o[3] = static_cast<uint8_t>((v[i] + v[i + 1] + 1) >> 1);
+  }
+}
+
+// The floor's texels of n body-frame floor points, written straight into
+// the planes. Branch-free, so the compiler vectorizes it; built for AVX2
+// too (chosen at run time where the CPU has it): the same IEEE float
+// operations per lane, 8 lanes instead of 4 (no FMA: -ffp-contract=off).
+OMNIFORM_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
+void ShadeFloor(const float* __restrict floor_x, const float* __restrict floor_y, int32_t n, FloorPose pose,
+                uint8_t* __restrict y, uint8_t* __restrict u, uint8_t* __restrict v) {
+  for (int32_t j = 0; j < n; ++j) {
+    const FloorTexel texel = FloorTexelAt(floor_x[j], floor_y[j], pose);
+    y[j] = static_cast<uint8_t>(render::TexelY(texel));
+    u[j] = static_cast<uint8_t>(render::TexelU(texel));
+    v[j] = static_cast<uint8_t>(render::TexelV(texel));
+  }
+}
+
+// `data` (n bytes) rotated right by k < n: data[(j + k) % n] = old data[j]
+// (std::rotate(data, data + n − k, data + n), by two copies through
+// `scratch` of n bytes).
+void RotateRight(uint8_t* data, size_t n, size_t k, uint8_t* scratch) {
+  if (k == 0) return;
+  std::copy(data, data + n, scratch);
+  std::copy(scratch + (n - k), scratch + n, data);
+  std::copy(scratch, scratch + (n - k), data + k);
 }
 
 }  // namespace
@@ -152,10 +218,14 @@ int8_t FrameCorruptionCode(Corruption corruption) {
   return Truth::FRAME_CLEAN;
 }
 
-struct OmniRenderer::Camera {
-  explicit Camera(const config::RobotConfig& robot)
-      : model(robot.camera), self(robot), width(robot.camera.width), height(robot.camera.height) {}
+// What a camera's geometry fixes: which pixels see what, as tables built
+// once. Robots whose cameras and own bodies are alike (the usual team) share
+// one: built once, and one copy in the cache for all their frames.
+struct OmniRenderer::CameraTables {
+  explicit CameraTables(const config::RobotConfig& robot);
   size_t pixels() const { return static_cast<size_t>(width) * static_cast<size_t>(height); }
+  // Whether `robot`'s tables are these (the fields the tables depend on).
+  bool Fits(const config::RobotConfig& robot) const;
 
   vision::CatadioptricCamera model;
   config::RobotConfig self;
@@ -175,22 +245,130 @@ struct OmniRenderer::Camera {
   std::vector<float> floor_x, floor_y;    // body-frame floor point
   // The scene pixels again, by azimuth bin, each bin sorted by
   // tan(elevation), with what the surfaces' ray test needs of each, side by
-  // side: its body-frame unit ray (as float), the depth t where it meets the
-  // floor (+∞ if it does not) and the z-buffer.
+  // side: its body-frame unit ray (as float, one array per coordinate, each
+  // padded with render::kRayLanes − 1 zeros for the batched ray test) and
+  // the depth t where it meets the floor (+∞ if it does not).
   std::vector<int32_t> bin_start;         // kAzimuthBins + 1
+  size_t largest_bin = 0;
   std::vector<float> entry_tan;
-  std::vector<Eigen::Vector3f> entry_ray;
+  std::vector<float> entry_x, entry_y, entry_z;
   std::vector<float> entry_floor_depth;
   std::vector<int32_t> entry_pixel;
-  std::vector<double> entry_depth;        // this frame's surfaces, valid where entry_stamp == frame
+};
+
+struct OmniRenderer::Camera {
+  explicit Camera(std::shared_ptr<const CameraTables> shared)
+      : tables(std::move(shared)), width(tables->width), height(tables->height) {}
+  size_t pixels() const { return tables->pixels(); }
+
+  std::shared_ptr<const CameraTables> tables;
+  int width, height;
+  // The z-buffer of this frame's surfaces, per entry of the tables: valid
+  // where entry_stamp == frame, else the floor's depth.
+  std::vector<double> entry_depth;
   std::vector<uint32_t> entry_stamp;
+  uint32_t frame = 0;
+  // One bin's batched ray test.
+  std::vector<double> hit_t;
+  std::vector<int8_t> hit_face;
   // Frame buffers, reused: the clean image's planes (black where nothing is
   // drawn) and the planes of a corrupted frame.
   std::vector<uint8_t> y, u, v;
-  uint32_t frame = 0;
   std::vector<uint8_t> noisy_y, noisy_u, noisy_v;
   std::vector<uint8_t> yuyv;  // BGR output goes through it
+  std::vector<uint8_t> scratch;  // a corruption's working copy
 };
+
+bool OmniRenderer::CameraTables::Fits(const config::RobotConfig& robot) const {
+  const config::CameraParams& a = self.camera;
+  const config::CameraParams& b = robot.camera;
+  return a.width == b.width && a.height == b.height && a.xi == b.xi && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy && a.skew == b.skew && a.distortion == b.distortion &&
+         a.mount_height == b.mount_height && a.max_elevation == b.max_elevation &&
+         self.truck.length == robot.truck.length && self.truck.width == robot.truck.width &&
+         self.collar.radius == robot.collar.radius && self.collar.height == robot.collar.height &&
+         self.collar.band_height == robot.collar.band_height;
+}
+
+OmniRenderer::CameraTables::CameraTables(const config::RobotConfig& robot)
+    : model(robot.camera), self(robot), width(robot.camera.width), height(robot.camera.height) {
+  kind.assign(pixels(), 0);
+  struct Polar {
+    int bin;
+    float tan;
+    int32_t pixel;
+    Eigen::Vector3f ray;
+    float floor_depth;
+    bool operator<(const Polar& other) const {
+      return bin != other.bin ? bin < other.bin : (tan != other.tan ? tan < other.tan : pixel < other.pixel);
+    }
+  };
+  std::vector<Polar> polar;
+  for (int row = 0; row < height; ++row) {
+    for (int col = 0; col < width; ++col) {
+      const auto ray = model.Lift(Eigen::Vector2d(col, row));
+      // Beyond the mirror's rim: no image.
+      if (!ray || std::asin(std::clamp(ray->z(), -1.0, 1.0)) > robot.camera.max_elevation) continue;
+      const size_t index = static_cast<size_t>(row) * static_cast<size_t>(width) + static_cast<size_t>(col);
+      const Eigen::Vector3f stored = render::StoredRay(*ray);
+      const bool own = SeesOwnBody(*ray, robot);
+      kind[index] = own ? 2 : 1;
+      if (own) continue;
+      const FloorPoint floor = FloorOf(stored, robot.camera.mount_height);
+      const auto pixel = static_cast<int32_t>(index);
+      if (floor.near) {
+        const auto k = static_cast<int32_t>(floor_x.size());
+        if (!textured_runs.empty() && textured_runs.back().pixel + textured_runs.back().length == pixel) {
+          ++textured_runs.back().length;
+        } else {
+          textured_runs.push_back({pixel, 1, k, {}});
+        }
+        floor_x.push_back(static_cast<float>(floor.body.x()));
+        floor_y.push_back(static_cast<float>(floor.body.y()));
+      } else {
+        const Yuv colour = floor.far ? render::kFarFloor : render::kAboveHorizon;
+        if (!plain_runs.empty() && plain_runs.back().pixel + plain_runs.back().length == pixel &&
+            plain_runs.back().colour.y == colour.y) {
+          ++plain_runs.back().length;
+        } else {
+          plain_runs.push_back({pixel, 1, 0, colour});
+        }
+      }
+      // The polar index, from the ray exactly as the ray test sees it.
+      const Eigen::Vector3d d = stored.cast<double>();
+      const double horizontal = std::hypot(d.x(), d.y());
+      const double tan_elevation = horizontal > 1e-12 ? d.z() / horizontal : (d.z() > 0 ? 1e30 : -1e30);
+      polar.push_back({AzimuthBin(std::atan2(d.y(), d.x())), static_cast<float>(tan_elevation),
+                       static_cast<int32_t>(index), stored,
+                       floor.near ? static_cast<float>(floor.t) : std::numeric_limits<float>::infinity()});
+    }
+  }
+  std::sort(polar.begin(), polar.end());
+  bin_start.assign(kAzimuthBins + 1, 0);
+  for (const Polar& entry : polar) ++bin_start[static_cast<size_t>(entry.bin) + 1];
+  for (size_t b = 0; b < static_cast<size_t>(kAzimuthBins); ++b) {
+    largest_bin = std::max(largest_bin, static_cast<size_t>(bin_start[b + 1]));
+    bin_start[b + 1] += bin_start[b];
+  }
+  const size_t padded = polar.size() + render::kRayLanes - 1;
+  entry_tan.reserve(polar.size());
+  entry_x.reserve(padded);
+  entry_y.reserve(padded);
+  entry_z.reserve(padded);
+  entry_floor_depth.reserve(polar.size());
+  entry_pixel.reserve(polar.size());
+  for (const Polar& entry : polar) {
+    entry_tan.push_back(entry.tan);
+    entry_x.push_back(entry.ray.x());
+    entry_y.push_back(entry.ray.y());
+    entry_z.push_back(entry.ray.z());
+    entry_floor_depth.push_back(entry.floor_depth);
+    entry_pixel.push_back(entry.pixel);
+  }
+  entry_x.resize(padded, 0.0f);
+  entry_y.resize(padded, 0.0f);
+  entry_z.resize(padded, 0.0f);
+}
 
 struct OmniRenderer::StaticSurfaces {
   std::vector<WorldSurface> surfaces;
@@ -204,74 +382,23 @@ struct OmniRenderer::Scene {
 
 OmniRenderer::OmniRenderer(const config::ScenarioConfig& scenario, RendererOptions options)
     : scenario_(scenario), options_(options), obstacles_(std::make_unique<StaticSurfaces>()) {
+  std::vector<std::shared_ptr<const CameraTables>> built;
   for (const config::RobotConfig& robot : scenario.robots) {
-    auto camera = std::make_unique<Camera>(robot);
+    std::shared_ptr<const CameraTables> tables;
+    for (const auto& candidate : built) {
+      if (candidate->Fits(robot)) tables = candidate;
+    }
+    if (!tables) {
+      tables = std::make_shared<const CameraTables>(robot);
+      built.push_back(tables);
+    }
+    auto camera = std::make_unique<Camera>(tables);
     Camera& c = *camera;
     const size_t pixels = c.pixels();
-    c.kind.assign(pixels, 0);
-    struct Polar {
-      int bin;
-      float tan;
-      int32_t pixel;
-      Eigen::Vector3f ray;
-      float floor_depth;
-      bool operator<(const Polar& other) const {
-        return bin != other.bin ? bin < other.bin : (tan != other.tan ? tan < other.tan : pixel < other.pixel);
-      }
-    };
-    std::vector<Polar> polar;
-    for (int row = 0; row < c.height; ++row) {
-      for (int col = 0; col < c.width; ++col) {
-        const auto ray = c.model.Lift(Eigen::Vector2d(col, row));
-        // Beyond the mirror's rim: no image.
-        if (!ray || std::asin(std::clamp(ray->z(), -1.0, 1.0)) > robot.camera.max_elevation) continue;
-        const size_t index = static_cast<size_t>(row) * static_cast<size_t>(c.width) + static_cast<size_t>(col);
-        const Eigen::Vector3f stored = render::StoredRay(*ray);
-        const bool own = SeesOwnBody(*ray, robot);
-        c.kind[index] = own ? 2 : 1;
-        if (own) continue;
-        const FloorPoint floor = FloorOf(stored, robot.camera.mount_height);
-        const auto pixel = static_cast<int32_t>(index);
-        if (floor.near) {
-          const auto k = static_cast<int32_t>(c.floor_x.size());
-          std::vector<Camera::Run>& runs = c.textured_runs;
-          if (!runs.empty() && runs.back().pixel + runs.back().length == pixel) {
-            ++runs.back().length;
-          } else {
-            runs.push_back({pixel, 1, k, {}});
-          }
-          c.floor_x.push_back(static_cast<float>(floor.body.x()));
-          c.floor_y.push_back(static_cast<float>(floor.body.y()));
-        } else {
-          const Yuv colour = floor.far ? render::kFarFloor : render::kAboveHorizon;
-          std::vector<Camera::Run>& runs = c.plain_runs;
-          if (!runs.empty() && runs.back().pixel + runs.back().length == pixel && runs.back().colour.y == colour.y) {
-            ++runs.back().length;
-          } else {
-            runs.push_back({pixel, 1, 0, colour});
-          }
-        }
-        // The polar index, from the ray exactly as the ray test sees it.
-        const Eigen::Vector3d d = stored.cast<double>();
-        const double horizontal = std::hypot(d.x(), d.y());
-        const double tan_elevation = horizontal > 1e-12 ? d.z() / horizontal : (d.z() > 0 ? 1e30 : -1e30);
-        polar.push_back({AzimuthBin(std::atan2(d.y(), d.x())), static_cast<float>(tan_elevation),
-                         static_cast<int32_t>(index), stored,
-                         floor.near ? static_cast<float>(floor.t) : std::numeric_limits<float>::infinity()});
-      }
-    }
-    std::sort(polar.begin(), polar.end());
-    c.bin_start.assign(kAzimuthBins + 1, 0);
-    for (const Polar& entry : polar) ++c.bin_start[static_cast<size_t>(entry.bin) + 1];
-    for (int b = 0; b < kAzimuthBins; ++b) c.bin_start[b + 1] += c.bin_start[b];
-    for (const Polar& entry : polar) {
-      c.entry_tan.push_back(entry.tan);
-      c.entry_ray.push_back(entry.ray);
-      c.entry_floor_depth.push_back(entry.floor_depth);
-      c.entry_pixel.push_back(entry.pixel);
-    }
-    c.entry_depth.assign(polar.size(), kInfinity);
-    c.entry_stamp.assign(polar.size(), 0);
+    c.entry_depth.assign(tables->entry_tan.size(), kInfinity);
+    c.entry_stamp.assign(tables->entry_tan.size(), 0);
+    c.hit_t.resize(tables->largest_bin + render::kRayLanes - 1);
+    c.hit_face.resize(tables->largest_bin + render::kRayLanes - 1);
     c.y.assign(pixels, kBlack);
     c.u.assign(pixels, 128);
     c.v.assign(pixels, 128);
@@ -384,29 +511,16 @@ OmniRenderer::Scene OmniRenderer::BuildScene(int robot, const SimWorld& world) c
 }
 
 void OmniRenderer::Shade(Camera& camera, const Scene& scene) const {
-  // The floor: a rigid transform and a texture lookup per pixel, in
-  // blocks the compiler vectorizes.
-  constexpr int32_t kBlock = 1024;
-  uint8_t block_y[kBlock], block_u[kBlock], block_v[kBlock];
+  const CameraTables& tables = *camera.tables;
+  // The floor: a rigid transform and a texture lookup per pixel.
   const FloorPose pose = scene.floor;
-  for (const Camera::Run& run : camera.textured_runs) {
-    const float* fx = camera.floor_x.data() + run.first;
-    const float* fy = camera.floor_y.data() + run.first;
-    for (int32_t begin = 0; begin < run.length; begin += kBlock) {
-      const int32_t n = std::min(kBlock, run.length - begin);
-      for (int32_t j = 0; j < n; ++j) {
-        const FloorTexel texel = FloorTexelAt(fx[begin + j], fy[begin + j], pose);
-        block_y[j] = static_cast<uint8_t>(render::TexelY(texel));
-        block_u[j] = static_cast<uint8_t>(render::TexelU(texel));
-        block_v[j] = static_cast<uint8_t>(render::TexelV(texel));
-      }
-      const size_t pixel = static_cast<size_t>(run.pixel) + static_cast<size_t>(begin);
-      std::copy(block_y, block_y + n, camera.y.data() + pixel);
-      std::copy(block_u, block_u + n, camera.u.data() + pixel);
-      std::copy(block_v, block_v + n, camera.v.data() + pixel);
-    }
+  for (const CameraTables::Run& run : tables.textured_runs) {
+    const auto pixel = static_cast<size_t>(run.pixel);
+    const auto first = static_cast<size_t>(run.first);
+    ShadeFloor(tables.floor_x.data() + first, tables.floor_y.data() + first, run.length, pose,
+               camera.y.data() + pixel, camera.u.data() + pixel, camera.v.data() + pixel);
   }
-  for (const Camera::Run& run : camera.plain_runs) {
+  for (const CameraTables::Run& run : tables.plain_runs) {
     const auto pixel = static_cast<size_t>(run.pixel);
     std::fill_n(camera.y.data() + pixel, run.length, run.colour.y);
     std::fill_n(camera.u.data() + pixel, run.length, run.colour.u);
@@ -423,7 +537,19 @@ void OmniRenderer::Shade(Camera& camera, const Scene& scene) const {
   uint8_t* out_y = camera.y.data();
   uint8_t* out_u = camera.u.data();
   uint8_t* out_v = camera.v.data();
-  const float* tans = camera.entry_tan.data();
+  const auto keep_nearest = [&](size_t entry, double t, Yuv colour) {
+    const double current = camera.entry_stamp[entry] == frame ? camera.entry_depth[entry]
+                                                              : static_cast<double>(tables.entry_floor_depth[entry]);
+    if (t < current) {
+      camera.entry_depth[entry] = t;
+      camera.entry_stamp[entry] = frame;
+      const auto index = static_cast<size_t>(tables.entry_pixel[entry]);
+      out_y[index] = colour.y;
+      out_u[index] = colour.u;
+      out_v[index] = colour.v;
+    }
+  };
+  const float* tans = tables.entry_tan.data();
   for (const Surface& s : scene.surfaces) {
     int bin_first = 0, bin_count = kAzimuthBins;
     if (!s.everywhere && s.azimuth_high - s.azimuth_low < 2.0 * kPi) {
@@ -431,24 +557,32 @@ void OmniRenderer::Shade(Camera& camera, const Scene& scene) const {
       bin_count = std::min(kAzimuthBins, (AzimuthBin(s.azimuth_high) - bin_first + kAzimuthBins) % kAzimuthBins + 1);
     }
     const auto tan_low = static_cast<float>(s.tan_low);
+    const double tan_high = s.tan_high;
     for (int b = 0; b < bin_count; ++b) {
+      // The bin's entries with tan(elevation) in [tan_low, tan_high].
       const size_t bin = static_cast<size_t>((bin_first + b) % kAzimuthBins);
-      const float* end = tans + camera.bin_start[bin + 1];
-      for (const float* p = std::lower_bound(tans + camera.bin_start[bin], end, tan_low); p != end; ++p) {
-        if (static_cast<double>(*p) > s.tan_high) break;
-        const auto entry = static_cast<size_t>(p - tans);
-        const Hit hit = render::Intersect(camera.entry_ray[entry].cast<double>(), h, s);
-        if (!(hit.t < kInfinity)) continue;
-        const double current = camera.entry_stamp[entry] == frame
-                                   ? camera.entry_depth[entry]
-                                   : static_cast<double>(camera.entry_floor_depth[entry]);
-        if (hit.t < current) {
-          camera.entry_depth[entry] = hit.t;
-          camera.entry_stamp[entry] = frame;
-          const auto index = static_cast<size_t>(camera.entry_pixel[entry]);
-          out_y[index] = hit.colour.y;
-          out_u[index] = hit.colour.u;
-          out_v[index] = hit.colour.v;
+      const float* end = tans + tables.bin_start[bin + 1];
+      const float* low = std::lower_bound(tans + tables.bin_start[bin], end, tan_low);
+      const float* high = std::upper_bound(low, end, tan_high,
+                                           [](double tan, float entry) { return tan < static_cast<double>(entry); });
+      const auto first = static_cast<size_t>(low - tans);
+      const auto n = static_cast<int>(high - low);
+      if (s.cylinder) {
+        for (size_t entry = first; entry < first + static_cast<size_t>(n); ++entry) {
+          const Eigen::Vector3d ray(static_cast<double>(tables.entry_x[entry]), static_cast<double>(tables.entry_y[entry]),
+                                    static_cast<double>(tables.entry_z[entry]));
+          const Hit hit = render::Intersect(ray, h, s);
+          if (hit.t < kInfinity) keep_nearest(entry, hit.t, hit.colour);
+        }
+        continue;
+      }
+      if (n == 0) continue;
+      render::IntersectPrism(tables.entry_x.data() + first, tables.entry_y.data() + first, tables.entry_z.data() + first,
+                             n, h, s, camera.hit_t.data(), camera.hit_face.data());
+      for (int j = 0; j < n; ++j) {
+        const int8_t face = camera.hit_face[static_cast<size_t>(j)];
+        if (face != render::kNoFace) {
+          keep_nearest(first + static_cast<size_t>(j), camera.hit_t[static_cast<size_t>(j)], render::PrismFaceColour(s, face));
         }
       }
     }
@@ -461,8 +595,8 @@ void OmniRenderer::ShadeExhaustive(Camera& camera, const Scene& scene) const {
   for (int row = 0; row < camera.height; ++row) {
     for (int col = 0; col < camera.width; ++col) {
       const size_t index = static_cast<size_t>(row) * static_cast<size_t>(camera.width) + static_cast<size_t>(col);
-      if (camera.kind[index] != 1) continue;  // outside the mirror or own body: stays black
-      const auto lifted = camera.model.Lift(Eigen::Vector2d(col, row));
+      if (camera.tables->kind[index] != 1) continue;  // outside the mirror or own body: stays black
+      const auto lifted = camera.tables->model.Lift(Eigen::Vector2d(col, row));
       if (!lifted) continue;
       const Eigen::Vector3f body = render::StoredRay(*lifted);
       double best = kInfinity;
@@ -523,16 +657,16 @@ void OmniRenderer::Corrupt(Corruption corruption, std::mt19937_64& rng, Camera& 
   const int width = camera.width, height = camera.height;
   const size_t row_bytes = static_cast<size_t>(width);
   uint8_t* planes[3] = {camera.noisy_y.data(), camera.noisy_u.data(), camera.noisy_v.data()};
+  camera.scratch.resize(camera.pixels());
+  uint8_t* __restrict scratch = camera.scratch.data();
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   switch (corruption) {
     case Corruption::kTearing: {  // the lower part shifted sideways
       const int from = height / 4 + static_cast<int>(rng() % static_cast<uint64_t>(height / 2));
       const int shift = 20 + static_cast<int>(rng() % 80);
       for (uint8_t* plane : planes) {
-        for (int row = from; row < height; ++row) {
-          uint8_t* line = plane + static_cast<size_t>(row) * row_bytes;
-          std::rotate(line, line + (width - shift % width), line + width);
-        }
+        for (int row = from; row < height; ++row) RotateRight(plane + static_cast<size_t>(row) * row_bytes, row_bytes,
+                                                              static_cast<size_t>(shift % width), scratch);
       }
       break;
     }
@@ -543,22 +677,30 @@ void OmniRenderer::Corrupt(Corruption corruption, std::mt19937_64& rng, Camera& 
       const uint8_t* where = snow_.data() + static_cast<size_t>(rng() % span);
       const uint8_t* level = snow_.data() + static_cast<size_t>(rng() % span);
       const int threshold = static_cast<int>(std::lround(density * 256.0));
+      // Branch-free (the specks fall at random): every byte is written.
+      uint8_t* __restrict y = planes[0];
+      uint8_t* __restrict u = planes[1];
+      uint8_t* __restrict v = planes[2];
       for (size_t i = 0; i < pixels; ++i) {
-        if (where[i] >= threshold) continue;
-        planes[0][i] = static_cast<uint8_t>(180 + (75 * level[i] + 127) / 255);
-        planes[1][i] = 128;
-        planes[2][i] = 128;
+        const bool speck = where[i] < threshold;
+        y[i] = speck ? static_cast<uint8_t>(180 + (75 * level[i] + 127) / 255) : y[i];
+        u[i] = speck ? uint8_t{128} : u[i];
+        v[i] = speck ? uint8_t{128} : v[i];
       }
       break;
     }
     case Corruption::kColorBleeding: {  // chroma smeared sideways and saturated
-      const int shift = 20 + static_cast<int>(rng() % 40);
-      uint8_t boost[256];
-      for (int value = 0; value < 256; ++value) boost[value] = ClampByte(1.5 * (value - 128) + 128);
+      // Each row's chroma: new[col] = boost(old[max(0, col − shift)]), with
+      // boost(c) = clamp(1.5 (c − 128) + 128) truncated, i.e. clamp(⌊(3c − 128) / 2⌋).
+      const int shift = std::min(20 + static_cast<int>(rng() % 40), width);
+      const auto boost = [](int c) { return static_cast<uint8_t>(std::clamp((3 * c - 128) >> 1, 0, 255)); };
       for (int p = 1; p < 3; ++p) {
         for (int row = 0; row < height; ++row) {
-          uint8_t* line = planes[p] + static_cast<size_t>(row) * row_bytes;
-          for (int col = width - 1; col >= 0; --col) line[col] = boost[line[std::max(0, col - shift)]];
+          uint8_t* __restrict line = planes[p] + static_cast<size_t>(row) * row_bytes;
+          std::copy(line, line + width, scratch);
+          const uint8_t edge = boost(scratch[0]);
+          std::fill(line, line + shift, edge);
+          for (int col = shift; col < width; ++col) line[col] = boost(scratch[col - shift]);
         }
       }
       break;
@@ -569,8 +711,8 @@ void OmniRenderer::Corrupt(Corruption corruption, std::mt19937_64& rng, Camera& 
       const uint8_t fill[3] = {kBlack, 128, 128};
       for (int p = 0; p < 3; ++p) {
         uint8_t* plane = planes[p];
-        std::rotate(plane, plane + static_cast<size_t>(height - roll % height) * row_bytes,
-                    plane + static_cast<size_t>(height) * row_bytes);
+        RotateRight(plane, static_cast<size_t>(height) * row_bytes, static_cast<size_t>(roll % height) * row_bytes,
+                    scratch);
         std::fill(plane + static_cast<size_t>(roll - bar) * row_bytes, plane + static_cast<size_t>(roll) * row_bytes,
                   fill[p]);
       }

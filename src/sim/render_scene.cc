@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "omniform/target_clones.h"
 
 namespace omniform::sim::render {
 
@@ -205,6 +208,66 @@ Hit Intersect(const Eigen::Vector3d& d, double eye_height, const Surface& s) {
     hit.colour = s.edge_colour[entered];
   }
   return hit;
+}
+
+
+// Four doubles and their lane masks (GCC vector extensions: SSE2 pairs by
+// default, one AVX register in the AVX2 and x86-64-v4 clones). Every lane
+// runs Intersect's prism arithmetic, the same IEEE operations in the same
+// order (no FMA: the file is built with -ffp-contract=off), its branches
+// turned into lane selects, so that the depths are Intersect's to the bit.
+typedef double RayLanes __attribute__((vector_size(32)));
+typedef int64_t LaneMask __attribute__((vector_size(32)));
+typedef float FloatLanes __attribute__((vector_size(16)));
+static_assert(sizeof(RayLanes) / sizeof(double) == kRayLanes, "one lane per ray");
+
+OMNIFORM_TARGET_CLONES("arch=x86-64-v4", "avx2", "default")
+void IntersectPrism(const float* x, const float* y, const float* z, int n, double eye_height, const Surface& s,
+                    double* t, int8_t* face) {
+  const double h = eye_height;
+  const double below = s.z0 - h, above = s.z1 - h;
+  const bool level_misses = h < s.z0 || h > s.z1;  // a level ray misses the slab
+  const RayLanes infinity = RayLanes{} + kInfinity;
+  for (int k = 0; k < n; k += kRayLanes) {
+    FloatLanes fx, fy, fz;
+    std::memcpy(&fx, x + k, sizeof fx);
+    std::memcpy(&fy, y + k, sizeof fy);
+    std::memcpy(&fz, z + k, sizeof fz);
+    const RayLanes dx = __builtin_convertvector(fx, RayLanes);
+    const RayLanes dy = __builtin_convertvector(fy, RayLanes);
+    const RayLanes dz = __builtin_convertvector(fz, RayLanes);
+    // Cyrus–Beck against each side's half-plane.
+    RayLanes t_in = -infinity, t_out = infinity;
+    LaneMask entered = LaneMask{} - 1;
+    LaneMask none = LaneMask{};
+    for (int i = 0; i < s.vertices; ++i) {
+      const RayLanes denominator = s.normal[i].x() * dx + s.normal[i].y() * dy;
+      const LaneMask parallel = (denominator < 1e-18) & (denominator > -1e-18);
+      if (s.numerator[i] < 0.0) none |= parallel;  // parallel and outside
+      const RayLanes ti = s.numerator[i] / denominator;
+      const LaneMask entering = ~parallel & (denominator < 0.0);
+      const LaneMask later = entering & (ti > t_in);
+      t_in = later ? ti : t_in;
+      entered = later ? LaneMask{} + i : entered;
+      const LaneMask leaving = ~parallel & ~(denominator < 0.0);
+      t_out = (leaving & (ti < t_out)) ? ti : t_out;  // std::min(t_out, ti)
+    }
+    none |= (t_in < 0.0) | (entered < 0);  // behind, or the eye is inside
+    // The slab z0 <= z <= z1.
+    const LaneMask level = (dz < 1e-18) & (dz > -1e-18);
+    if (level_misses) none |= level;
+    const RayLanes ta = below / dz, tb = above / dz;
+    const RayLanes tz_in = level ? -infinity : ((tb < ta) ? tb : ta);   // std::min(ta, tb)
+    const RayLanes tz_out = level ? infinity : ((ta < tb) ? tb : ta);   // std::max(ta, tb)
+    const RayLanes hit = (t_in < tz_in) ? tz_in : t_in;                  // std::max(t_in, tz_in)
+    const RayLanes limit = (tz_out < t_out) ? tz_out : t_out;           // std::min(t_out, tz_out)
+    none |= (hit <= 0.0) | (hit > limit);
+    const RayLanes depth = none ? infinity : hit;
+    const LaneMask slab_face = (dz < 0.0) ? LaneMask{} + kTopFace : LaneMask{} + kBottomFace;
+    const LaneMask hit_face = none ? LaneMask{} + kNoFace : ((tz_in > t_in) ? slab_face : entered);
+    std::memcpy(t + k, &depth, sizeof depth);
+    for (int lane = 0; lane < kRayLanes; ++lane) face[k + lane] = static_cast<int8_t>(hit_face[lane]);
+  }
 }
 
 }  // namespace omniform::sim::render

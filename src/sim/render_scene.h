@@ -118,4 +118,23 @@ Surface SeenFrom(const WorldSurface& world, double eye_x, double eye_y, double e
 // viewpoint (0, 0, eye_height), or none (t = ∞).
 Hit Intersect(const Eigen::Vector3d& d, double eye_height, const Surface& s);
 
+// Intersect of many rays with one convex prism at once (the fast
+// renderer's inner loop, several rays per instruction): ray k is
+// (x[k], y[k], z[k]) as stored (float, widened to double as Intersect's
+// caller does), t[k] is exactly the depth Intersect gives (kInfinity: none)
+// and face[k] the face it meets (kNoFace when none), whose colour is
+// PrismFaceColour — the same as Intersect's. Rays are taken kRayLanes at a
+// time: x, y, z, t and face must hold n rounded up to a multiple of
+// kRayLanes (the extra results are meaningless). Precondition: !s.cylinder.
+constexpr int kRayLanes = 4;
+constexpr int8_t kNoFace = -1;
+constexpr int8_t kTopFace = Surface::kMaxVertices;           // entered through the top
+constexpr int8_t kBottomFace = Surface::kMaxVertices + 1;    // through the bottom, looking up
+// 0 .. vertices − 1: the side of edge i.
+void IntersectPrism(const float* x, const float* y, const float* z, int n, double eye_height, const Surface& s,
+                    double* t, int8_t* face);
+inline Yuv PrismFaceColour(const Surface& s, int8_t face) {
+  return face == kTopFace ? s.top : (face == kBottomFace ? s.side : s.edge_colour[face]);
+}
+
 }  // namespace omniform::sim::render

@@ -112,7 +112,7 @@ ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const Obstac
                                    std::abs(s) > 1e-12 ? half_width / std::abs(s) : 1e30);
     // Past the chassis' top edge: ρ = ρ_footprint eye / (eye − body_height).
     ray.first_visible_range = std::max(ray.footprint_range * eye / (eye - params.body_height), collar_clear);
-    ray.begin = samples_.size();
+    ray.begin = sample_offsets_.size();
     const auto edge_pixel = model.Project({ray.first_visible_range * c, ray.first_visible_range * s, -eye});
     long last_u = -1, last_v = -1;
     for (double range = ray.first_visible_range; range <= params.max_range; range *= 1.0 + kTraceStep) {
@@ -128,15 +128,11 @@ ObstacleDetector::ObstacleDetector(const config::RobotConfig& self, const Obstac
       const auto centre_ray = model.Lift(Eigen::Vector2d(static_cast<double>(u), static_cast<double>(v)));
       if (!centre_ray || !(centre_ray->z() < 0.0)) continue;
       const double t = eye / -centre_ray->z();
-      Sample sample;
       const auto pixel_index = static_cast<std::uint32_t>(v * camera.width + u);
-      sample.luma_offset = 2 * pixel_index;
-      sample.chroma_offset = 2 * (pixel_index & ~1u) + 1;
-      sample.x = static_cast<float>(t * centre_ray->x());
-      sample.y = static_cast<float>(t * centre_ray->y());
-      samples_.push_back(sample);
+      sample_offsets_.push_back(2 * pixel_index);
+      sample_points_.push_back({static_cast<float>(t * centre_ray->x()), static_cast<float>(t * centre_ray->y())});
     }
-    ray.end = samples_.size();
+    ray.end = sample_offsets_.size();
   }
   ray_distances_.assign(rays_.size(), std::nullopt);
   contacts_.resize(rays_.size());
@@ -203,6 +199,26 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
     return false;
   };
   const std::uint8_t* data = image.data;
+  const auto is_floor = [&](std::size_t i) {
+    const std::uint32_t luma = sample_offsets_[i];
+    const std::uint32_t chroma = (luma & ~3u) + 1;
+    return floor_.ClassOf(data[luma], data[chroma], data[chroma + 2]) != 0;
+  };
+  // From sample i on, outside any run, an obstacle run (min_obstacle_run
+  // non-floor samples in a row) holds one of the samples i + k − 1,
+  // i + 2k − 1, … (k = min_obstacle_run: any k in a row hold one), so the
+  // walk reads only those until one is not floor, then steps back to where
+  // that sample's non-floor stretch began: the shorter stretches it skips
+  // would have come to nothing. Returns the stretch's first sample, or
+  // `end` when the ray holds no obstacle run past i.
+  const auto stride = static_cast<std::size_t>(params_.min_obstacle_run);
+  const auto next_stretch = [&](std::size_t i, std::size_t end) {
+    std::size_t j = i + stride - 1;
+    while (j < end && is_floor(j)) j += stride;
+    if (j >= end) return end;
+    while (j > i && !is_floor(j - 1)) --j;
+    return j;
+  };
   double nearest = std::numeric_limits<double>::infinity();
   double least_clearance = std::numeric_limits<double>::infinity();
   bool hidden_base = false;
@@ -212,8 +228,11 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
     int run = 0;               // non-floor samples in a row (outside a teammate), or floor ones (inside)
     std::size_t run_start = ray.begin;
     for (std::size_t i = ray.begin; i < ray.end; ++i) {
-      const Sample& s = samples_[i];
-      const bool floor = floor_.ClassOf(data[s.luma_offset], data[s.chroma_offset], data[s.chroma_offset + 2]) != 0;
+      if (!in_teammate && run == 0 && stride > 1) {
+        i = next_stretch(i, ray.end);
+        if (i >= ray.end) break;
+      }
+      const bool floor = is_floor(i);
       if (in_teammate) {
         run = floor ? run + 1 : 0;
         if (run >= params_.min_floor_run) {
@@ -236,7 +255,7 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
         // would see the floor lies in a seen teammate's image (a truck right
         // ahead hides the floor up to the own bumper's view), it is the
         // teammate, as for any other run.
-        const Sample& first = samples_[ray.begin];
+        const FloorPoint& first = sample_points_[ray.begin];
         const Eigen::Vector2d first_point(static_cast<double>(first.x), static_cast<double>(first.y));
         contact = ray.footprint_range * Eigen::Vector2d(std::cos(ray.azimuth), std::sin(ray.azimuth));
         // The carried object pressed against the own body hides the floor
@@ -247,8 +266,8 @@ FrameStatus ObstacleDetector::Detect(const ImageView& image, const std::vector<E
           continue;
         }
       } else {
-        const Sample& before = samples_[run_start - 1];
-        const Sample& after = samples_[run_start];
+        const FloorPoint& before = sample_points_[run_start - 1];
+        const FloorPoint& after = sample_points_[run_start];
         contact = 0.5 * Eigen::Vector2d(static_cast<double>(before.x) + static_cast<double>(after.x),
                                         static_cast<double>(before.y) + static_cast<double>(after.y));
         if (near_teammate(contact) || carried(contact)) {

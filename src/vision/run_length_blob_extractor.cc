@@ -37,8 +37,11 @@ ImageStatus RunLengthBlobExtractor::Extract(const YuvLutSegmenter& segmenter, co
   row_classes_.resize(static_cast<std::size_t>(image.width));
   const std::size_t row_bytes = 2 * static_cast<std::size_t>(image.width);
   for (int row = 0; row < image.height; ++row) {
-    segmenter.ClassifyRow(image.data + static_cast<std::size_t>(row) * row_bytes, image.width, row_classes_.data());
-    AddRow(row_classes_.data(), image.width, row);
+    // A row without a classified pixel adds no run and joins nothing.
+    if (segmenter.ClassifyRow(image.data + static_cast<std::size_t>(row) * row_bytes, image.width,
+                              row_classes_.data())) {
+      AddRow(row_classes_.data(), image.width, row);
+    }
   }
   Finish(blobs);
   return ImageStatus::kOk;

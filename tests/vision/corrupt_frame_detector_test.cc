@@ -228,6 +228,45 @@ TEST(CorruptFrameDetector, MalformedFramesAreRejectedAsSuch) {
   EXPECT_EQ(white.picture_pixels, white.band_pixels);
 }
 
+// The band is read 16 pairs at a time and a black block skipped: the
+// counts must be those of reading it pixel by pixel, for runs that start,
+// end or lie across a block's edge, and for a chroma sum of 256 when
+// black_chroma_max is 255 (which the vector test cannot tell from 255).
+// Row 0's first 100 pixels lie far outside the image circle (radius 257 px
+// round (320, 240)), so they are in the band.
+TEST(CorruptFrameDetector, CountsPictureAndRunsAsAPixelByPixelReading) {
+  config::CameraParams camera;
+  std::vector<std::uint8_t> black(640 * 480 * 2);
+  for (std::size_t i = 0; i < black.size(); i += 2) {
+    black[i] = 16;
+    black[i + 1] = 128;
+  }
+  struct Case {
+    int first, length;  // a run of bright pixels in row 0
+  };
+  for (const Case& c : {Case{0, 1}, Case{30, 2}, Case{31, 1}, Case{29, 5}, Case{32, 32}, Case{60, 7}, Case{33, 64}}) {
+    std::vector<std::uint8_t> frame = black;
+    for (int x = c.first; x < c.first + c.length; ++x) frame[2 * static_cast<std::size_t>(x)] = 200;
+    const FrameCheck check = CorruptFrameDetector(camera).Check({frame.data(), frame.size(), 640, 480, PixelFormat::kYuyv});
+    EXPECT_EQ(check.picture_pixels, c.length) << "run at " << c.first;
+    EXPECT_EQ(check.longest_row_run, c.length) << "run at " << c.first;
+  }
+  // Chroma only: the pair (pixels 40, 41) coloured, both pixels picture.
+  std::vector<std::uint8_t> frame = black;
+  frame[2 * 40 + 1] = 0;  // U of the pair
+  frame[2 * 40 + 3] = 0;  // V: |U − 128| + |V − 128| = 256
+  CorruptFrameParams lenient;
+  lenient.black_chroma_max = 255;
+  const FrameCheck check =
+      CorruptFrameDetector(camera, lenient).Check({frame.data(), frame.size(), 640, 480, PixelFormat::kYuyv});
+  EXPECT_EQ(check.picture_pixels, 2);
+  EXPECT_EQ(check.longest_row_run, 2);
+  frame[2 * 40 + 3] = 1;  // 255: not above the bound
+  EXPECT_EQ(CorruptFrameDetector(camera, lenient).Check({frame.data(), frame.size(), 640, 480, PixelFormat::kYuyv})
+                .picture_pixels,
+            0);
+}
+
 TEST(CorruptFrameDetector, ACircleThatFillsTheFrameLeavesNoReference) {
   config::CameraParams camera;
   camera.fx = camera.fy = 600.0;  // the image circle far larger than the frame

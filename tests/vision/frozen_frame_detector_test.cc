@@ -16,6 +16,19 @@ ImageView View(const std::vector<std::uint8_t>& bytes) {
   return {bytes.data(), bytes.size(), static_cast<int>(bytes.size() / 2), 1, PixelFormat::kYuyv};
 }
 
+// The hash reads 128 bytes a step on 32 lanes, then the tail 8 and 1 at a
+// time: a change of any one byte, in the stripes or in the tail, changes it.
+TEST(FrozenFrameDetector, EveryByteReachesTheHash) {
+  std::vector<std::uint8_t> bytes(3 * 128 + 8 * 3 + 5);
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<std::uint8_t>(i * 37);
+  const std::uint64_t hash = FrozenFrameDetector::PixelHash(bytes.data(), bytes.size());
+  for (std::size_t i = 0; i < bytes.size(); ++i) {
+    std::vector<std::uint8_t> changed = bytes;
+    changed[i] ^= 1;
+    EXPECT_NE(FrozenFrameDetector::PixelHash(changed.data(), changed.size()), hash) << "byte " << i;
+  }
+}
+
 TEST(FrozenFrameDetector, TheSameBytesTwiceAreFrozenAndOneByteOffIsNot) {
   FrozenFrameDetector detector;
   std::vector<std::uint8_t> a(640 * 480 * 2, 16), b = a;

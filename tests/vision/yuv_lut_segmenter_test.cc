@@ -85,6 +85,82 @@ TEST(YuvLutSegmenter, DefaultPaletteSegmentsEachPaintAsItsOwnColourOnly) {
   EXPECT_EQ(segmenter.ColorIndex("magenta"), -1);
 }
 
+// ClassifyRow passes 16 pixels whose chroma lies in the background box
+// without a look-up: on rows of the camera's width mixing such pixels with
+// coloured ones and with chroma just outside the box, it must give each
+// pixel the class of its own Y and its pair's chroma, and say whether any
+// pixel has one.
+TEST(YuvLutSegmenter, ClassifyRowGivesEachPixelItsBoxesOnWideRows) {
+  std::mt19937 rng(7);
+  const std::vector<config::ColorConfig> colors = config::DefaultColors();
+  const YuvLutSegmenter segmenter(colors);
+  ASSERT_TRUE(segmenter.BackgroundChroma().has_value());
+  const YuvLutSegmenter::ChromaBox box = *segmenter.BackgroundChroma();
+  EXPECT_LE(box.u_min, 128);
+  EXPECT_GE(box.u_max, 128);
+  EXPECT_LE(box.v_min, 128);
+  EXPECT_GE(box.v_max, 128);
+  for (int u = box.u_min; u <= box.u_max; ++u) {
+    for (int v = box.v_min; v <= box.v_max; ++v) {
+      for (int y = 0; y < 256; y += 15) {
+        ASSERT_EQ(segmenter.ClassOf(static_cast<std::uint8_t>(y), static_cast<std::uint8_t>(u),
+                                    static_cast<std::uint8_t>(v)),
+                  0)
+            << "the background box holds a colour at " << u << ", " << v;
+      }
+    }
+  }
+  const int width = 640;
+  std::uniform_int_distribution<int> byte(0, 255), kind(0, 9), edge(0, 3);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::vector<std::uint8_t> row(2 * width), classes(width);
+    const bool background_only = trial % 4 == 0;
+    for (int pair = 0; pair < width / 2; ++pair) {
+      std::uint8_t* p = row.data() + 4 * pair;
+      p[0] = static_cast<std::uint8_t>(byte(rng));
+      p[2] = static_cast<std::uint8_t>(byte(rng));
+      const int k = background_only ? 0 : kind(rng);
+      if (k < 6) {  // inside the box, at its edges too
+        p[1] = static_cast<std::uint8_t>(std::uniform_int_distribution<int>(box.u_min, box.u_max)(rng));
+        p[3] = static_cast<std::uint8_t>(std::uniform_int_distribution<int>(box.v_min, box.v_max)(rng));
+      } else if (k < 8) {  // just outside one side
+        const int side = edge(rng);
+        p[1] = static_cast<std::uint8_t>(side == 0 ? std::max(0, box.u_min - 1)
+                                                   : (side == 1 ? std::min(255, box.u_max + 1) : 128));
+        p[3] = static_cast<std::uint8_t>(side == 2 ? std::max(0, box.v_min - 1)
+                                                   : (side == 3 ? std::min(255, box.v_max + 1) : 128));
+      } else {  // anywhere
+        p[1] = static_cast<std::uint8_t>(byte(rng));
+        p[3] = static_cast<std::uint8_t>(byte(rng));
+      }
+    }
+    const bool any = segmenter.ClassifyRow(row.data(), width, classes.data());
+    bool expected_any = false;
+    for (int x = 0; x < width; ++x) {
+      const std::uint8_t* pair = row.data() + 4 * (x / 2);
+      const std::uint8_t expected = segmenter.ClassOf(pair[(x % 2) * 2], pair[1], pair[3]);
+      ASSERT_EQ(classes[static_cast<std::size_t>(x)], expected) << "trial " << trial << ", pixel " << x;
+      expected_any = expected_any || expected != 0;
+    }
+    EXPECT_EQ(any, expected_any) << "trial " << trial;
+    if (background_only) {
+      EXPECT_FALSE(any);
+    }
+  }
+}
+
+TEST(YuvLutSegmenter, NoBackgroundBoxWhenAColourHoldsGrey) {
+  config::ColorConfig grey;
+  grey.name = "grey";
+  grey.y = {0, 255};
+  grey.u = {120, 136};
+  grey.v = {120, 136};
+  EXPECT_FALSE(YuvLutSegmenter({grey}).BackgroundChroma().has_value());
+  std::vector<std::uint8_t> row(2 * 64, 128), classes(64);
+  EXPECT_TRUE(YuvLutSegmenter({grey}).ClassifyRow(row.data(), 64, classes.data()));
+  EXPECT_EQ(classes, std::vector<std::uint8_t>(64, 1));
+}
+
 TEST(YuvLutSegmenter, RejectsMoreThanEightColoursAndBadIntervalsByName) {
   auto colors = config::DefaultColors();
   colors.push_back(colors.front());

@@ -31,13 +31,18 @@
 // Cost (a frame is rendered per robot per tick, so it must be cheap): the camera is rigid on
 // the truck and the floor is a plane a fixed height below it, so each
 // pixel's ray, where it meets the floor in the body frame, and which pixels
-// show the robot's own body are constants, computed once per robot; a frame
-// is a rigid transform and a texture lookup per floor pixel. The pixels are
-// also indexed by azimuth and elevation, so that each surface is tested,
-// with the exact ray test, only on the pixels whose rays can meet it. Noise
-// and snow come from tables drawn once, read at a per-frame seeded offset;
-// brightness, noise and YUYV packing are one pass. Render may be called
-// concurrently for different robots (each robot's buffers are its own),
+// show the robot's own body are constants, computed once per camera
+// geometry (robots whose cameras and own bodies are alike share one set of
+// tables: built once, and one copy in the cache); a frame is a rigid
+// transform and a texture lookup per floor pixel. The pixels are also
+// indexed by azimuth and elevation, so that each surface is tested, with
+// the exact ray test, only on the pixels whose rays can meet it (a prism's
+// four rays at a time, render::IntersectPrism). Noise and snow come from
+// tables drawn once, read at a per-frame seeded offset; brightness, noise
+// and YUYV packing are one pass. The floor and the ray test are also built
+// for AVX2 and x86-64-v4 and chosen at run time (the same IEEE operations,
+// no FMA: the same bytes). Render may be called concurrently for different
+// robots (each robot's buffers are its own; the tables are read only),
 // never twice at once for the same robot.
 //
 // The reference (RendererOptions::exhaustive) lifts every pixel, meets the
@@ -97,6 +102,7 @@ class OmniRenderer {
   void RenderYuv(int robot, const SimWorld& world, cv::Mat* yuv);
 
  private:
+  struct CameraTables;
   struct Camera;
   struct Scene;
   Scene BuildScene(int robot, const SimWorld& world) const;

@@ -33,6 +33,10 @@
 // sparsest salt, under max_picture_fraction of the band and in runs of one
 // or two specks, is not told from a clean frame — and no clean frame.
 //
+// Speed: the band is read 16 pairs at a time, a block all black (as in
+// every clean frame) skipped after one vector test; the others are read
+// pixel by pixel, so that the counts are exact.
+//
 // Limitation: a calibration whose image circle covers the whole frame
 // leaves no black band to read: then every frame passes (HasReference()
 // says so).

@@ -10,7 +10,8 @@
 // its noise per frame). So a frame whose pixels are, to the byte, those of
 // the frame checked just before it is frozen. A 64-bit hash of the pixels
 // stands for the previous frame (no copy kept); two different frames share
-// one with probability 2^-64.
+// one with probability about 2^-64, and frames that differ in one 4-byte
+// word never do (every step of the hash is one to one in its input).
 //
 // Limitation: a scene rendered without noise (RendererOptions::clean, or
 // pixel_noise 0) with nothing moving gives the same frame twice legitimately;

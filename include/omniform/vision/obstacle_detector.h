@@ -21,7 +21,10 @@
 // ±1.2 cm at 1 m with the default camera). A ray's contact counts only
 // when a neighbouring ray has one within 15 % of its distance (angular
 // support: a base spans rays — 0.05 m at 2.5 m is 2.3 of them — while a
-// JPEG artefact that passes the run test is one ray wide).
+// JPEG artefact that passes the run test is one ray wide). Speed: outside
+// a run, the walk reads only every min_obstacle_run-th sample until one is
+// not floor (a run that long holds one of them), then steps back to where
+// that stretch began — the same contacts as reading every sample.
 //   Why not a bare edge image: this floor has edges of its own (tile grout
 // and the tiles' light/dark steps are edges as strong as an obstacle's base,
 // and in one image a grout line looks exactly like the base of a face), so
@@ -165,16 +168,17 @@ class ObstacleDetector {
   const ObstacleDetectorParams& Params() const { return params_; }
 
  private:
-  struct Sample {
-    std::uint32_t luma_offset;    // byte of the pixel's Y in the YUYV frame
-    std::uint32_t chroma_offset;  // byte of its pair's U (V is 2 further)
-    float x, y;                   // [m] body-frame floor point of the pixel's centre ray
+  // A sample of a ray: a pixel, read by the byte of its Y in the YUYV frame
+  // (its pair's U is at (offset & ~3) + 1, V 2 further), and the body-frame
+  // floor point of its centre ray [m], kept apart (read only at a contact).
+  struct FloorPoint {
+    float x, y;
   };
   struct Ray {
     double azimuth = 0.0;
     double footprint_range = 0.0;      // [m] centre to the footprint's boundary
     double first_visible_range = 0.0;  // [m] own body's edge on the floor
-    std::size_t begin = 0, end = 0;    // its samples in samples_
+    std::size_t begin = 0, end = 0;    // its samples in sample_offsets_, sample_points_
   };
 
   struct TeammateShadow {
@@ -188,7 +192,8 @@ class ObstacleDetector {
   ObstacleDetectorParams params_;
   YuvLutSegmenter floor_;
   std::vector<Ray> rays_;
-  std::vector<Sample> samples_;
+  std::vector<std::uint32_t> sample_offsets_;
+  std::vector<FloorPoint> sample_points_;
   std::vector<std::optional<double>> ray_distances_;
   std::vector<TeammateShadow> shadows_;  // of the teammates of the current Detect
   std::vector<RayContact> contacts_;     // per ray, where ray_distances_ has a value

@@ -18,9 +18,17 @@
 // up-sampling that OpenCV's COLOR_YUV2BGR_YUYV also uses. No chroma is
 // interpolated across pairs, so a pixel's class depends on its pair only
 // and a blob's horizontal edges cannot be shifted by a neighbour's colour.
+//
+// Speed: most of a frame is floor, walls and the black outside the mirror,
+// whose chroma is near grey. The constructor finds a chroma box round grey
+// (128, 128) that no colour's (U, V) box meets (grown from grey one step at
+// a time while it stays clear; none when a colour holds grey itself), so
+// that ClassifyRow passes 16 pixels whose pairs all lie in it as class 0
+// after one vector test, and reads the tables only for the others.
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,8 +55,16 @@ class YuvLutSegmenter {
   }
 
   /// Class masks of one row: `yuyv` holds 2 * width bytes, `classes` receives
-  /// width bytes. Precondition: width even and >= 0.
-  void ClassifyRow(const std::uint8_t* yuyv, int width, std::uint8_t* classes) const;
+  /// width bytes. Returns whether any pixel has a class (false: the row is
+  /// all 0). Precondition: width even and >= 0.
+  bool ClassifyRow(const std::uint8_t* yuyv, int width, std::uint8_t* classes) const;
+
+  /// The chroma box round grey that no colour meets (see Speed above):
+  /// [u_min, u_max] x [v_min, v_max], or nullopt when there is none.
+  struct ChromaBox {
+    std::uint8_t u_min, u_max, v_min, v_max;
+  };
+  const std::optional<ChromaBox>& BackgroundChroma() const { return background_; }
 
   /// Class masks of a whole frame, width * height bytes row-major in
   /// `classes` (resized). On a status other than kOk `classes` is cleared.
@@ -59,6 +75,7 @@ class YuvLutSegmenter {
   std::array<std::uint8_t, 256> u_table_{};
   std::array<std::uint8_t, 256> v_table_{};
   std::vector<std::string> names_;
+  std::optional<ChromaBox> background_;
 };
 
 }  // namespace omniform::vision
