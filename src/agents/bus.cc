@@ -25,6 +25,15 @@ namespace omniform::agents {
 namespace {
 // How long the dispatch thread blocks in LCM before it looks at running_.
 constexpr int kDispatchPollMs = 50;
+
+// A channel name as LCM's regex sees it: only letters, digits, '_', '-'
+// (themselves) and '.' (any character but a line break).
+bool IsPlainPattern(const std::string& pattern) {
+  return !pattern.empty() && std::all_of(pattern.begin(), pattern.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+           c == '.';
+  });
+}
 }  // namespace
 
 Bus::Bus(const std::string& lcm_url, BusOptions options)
@@ -82,13 +91,32 @@ Bus::Channel& Bus::ChannelLocked(const std::string& pattern) {
   auto entry = std::make_unique<Channel>();
   entry->bus = this;
   entry->pattern = pattern;
-  try {
-    entry->regex = std::regex(pattern, std::regex::ECMAScript | std::regex::optimize);
-  } catch (const std::regex_error& e) {
-    throw BusError("'" + pattern + "' is not a valid channel regex: " + e.what());
+  entry->plain = IsPlainPattern(pattern);
+  if (!entry->plain) {
+    try {
+      entry->regex = std::regex(pattern, std::regex::ECMAScript | std::regex::optimize);
+    } catch (const std::regex_error& e) {
+      throw BusError("'" + pattern + "' is not a valid channel regex: " + e.what());
+    }
   }
   Channel* raw = entry.get();
   channels_.emplace(pattern, std::move(entry));
+  if (raw->plain) {
+    std::vector<size_t> wildcards;
+    for (size_t i = 0; i < pattern.size(); ++i) {
+      if (pattern[i] == '.') wildcards.push_back(i);
+    }
+    auto group = std::find_if(plain_patterns_.begin(), plain_patterns_.end(), [&](const PlainPatterns& g) {
+      return g.length == pattern.size() && g.wildcards == wildcards;
+    });
+    if (group == plain_patterns_.end()) {
+      plain_patterns_.push_back(PlainPatterns{pattern.size(), std::move(wildcards), {}});
+      group = plain_patterns_.end() - 1;
+    }
+    group->by_pattern.emplace(pattern, raw);
+  } else {
+    regex_patterns_.push_back(raw);
+  }
   routes_.clear();
   // LCM subscriptions are never removed: an empty entry costs nothing, and
   // unsubscribing while the dispatch thread is inside handle() is not safe
@@ -168,6 +196,27 @@ void Bus::Unsubscribe(SubscriptionId id) {
   }
 }
 
+std::vector<Bus::Channel*> Bus::MatchLocked(const std::string& channel) const {
+  std::vector<Channel*> matches;
+  // No plain pattern matches a line break: its letters are not one, its '.'
+  // does not match one.
+  if (channel.find_first_of("\r\n") == std::string::npos) {
+    std::string key;
+    for (const PlainPatterns& group : plain_patterns_) {
+      if (group.length != channel.size()) continue;
+      key = channel;
+      for (size_t i : group.wildcards) key[i] = '.';
+      const auto found = group.by_pattern.find(key);
+      if (found != group.by_pattern.end()) matches.push_back(found->second);
+    }
+  }
+  for (Channel* entry : regex_patterns_) {
+    if (std::regex_match(channel, entry->regex)) matches.push_back(entry);
+  }
+  std::sort(matches.begin(), matches.end(), [](const Channel* a, const Channel* b) { return a->pattern < b->pattern; });
+  return matches;
+}
+
 void Bus::DriveClock(SimulatedClock* clock) {
   driven_clock_ = clock;
   lcm_subscribe(lcm_.getUnderlyingLCM(), messages::kSimClockChannel, &OmniformBusOnClock, this);
@@ -221,13 +270,7 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
   {
     std::lock_guard lock(mutex_);
     auto route = routes_.find(channel);
-    if (route == routes_.end()) {
-      std::vector<Channel*> matches;
-      for (const auto& [pattern, entry] : channels_) {
-        if (std::regex_match(channel, entry->regex)) matches.push_back(entry.get());
-      }
-      route = routes_.emplace(channel, std::move(matches)).first;
-    }
+    if (route == routes_.end()) route = routes_.emplace(channel, MatchLocked(channel)).first;
     snapshots.reserve(route->second.size());
     for (Channel* entry : route->second) snapshots.push_back(entry->subscribers);
   }

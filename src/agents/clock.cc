@@ -26,26 +26,35 @@ bool SimulatedClock::Advance(int64_t utime) {
     }
   }
   if (!moved) return false;
-  std::vector<std::function<void()>> listeners;
+  std::shared_ptr<const Listeners> listeners;
   {
     std::lock_guard lock(mutex_);
-    listeners.reserve(listeners_.size());
-    for (const auto& [id, wake] : listeners_) listeners.push_back(wake);
+    if (changed_) RebuildLocked();
+    listeners = snapshot_;
   }
-  for (const auto& wake : listeners) wake();
+  for (const auto& wake : *listeners) wake();
   return true;
+}
+
+void SimulatedClock::RebuildLocked() {
+  auto listeners = std::make_shared<Listeners>();
+  listeners->reserve(listeners_.size());
+  for (const auto& [id, wake] : listeners_) listeners->push_back(wake);
+  snapshot_ = std::move(listeners);
+  changed_ = false;
 }
 
 SimulatedClock::ListenerId SimulatedClock::AddListener(std::function<void()> wake) {
   std::lock_guard lock(mutex_);
   const ListenerId id = next_id_++;
   listeners_.emplace(id, std::move(wake));
+  changed_ = true;
   return id;
 }
 
 void SimulatedClock::RemoveListener(ListenerId id) {
   std::lock_guard lock(mutex_);
-  listeners_.erase(id);
+  if (listeners_.erase(id) > 0) changed_ = true;
 }
 
 }  // namespace omniform::agents

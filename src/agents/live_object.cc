@@ -55,10 +55,14 @@ void LiveObject::Start() {
   if (started_.load() || stop_requested_.load()) return;  // an object starts once
   started_.store(true);
   if (auto* simulated = dynamic_cast<SimulatedClock*>(&clock_)) {
-    // Simulated time moves only on SIM.CLOCK: wake the loop to look at timers.
+    // Simulated time moves only on SIM.CLOCK: wake the loop to look at
+    // timers, when one is due (an object without one due has nothing to do
+    // at an advance: 1 000 robots' agents woken for nothing cost a turn
+    // each a tick). ParkableAfterTimers() catches an advance that found the
+    // previous due time.
     std::weak_ptr<Mailbox> mailbox = mailbox_;
-    clock_listener_ = simulated->AddListener([mailbox] {
-      if (auto m = mailbox.lock()) m->Wake();
+    clock_listener_ = simulated->AddListener([mailbox, simulated] {
+      if (auto m = mailbox.lock()) m->WakeIfDue(simulated->NowMicros());
     });
   }
   running_.store(true);
@@ -133,11 +137,32 @@ LiveObject::TimerId LiveObject::AddTimer(int64_t period_us, std::function<void()
   const TimerId id = next_timer_id_++;
   const int64_t due = first_due_us >= 0 ? first_due_us : clock_.NowMicros() + period_us;
   timers_.emplace(id, Timer{period_us, due, std::move(callback)});
+  PublishNextDue();
   mailbox_->Wake();
   return id;
 }
 
-void LiveObject::CancelTimer(TimerId id) { timers_.erase(id); }
+void LiveObject::CancelTimer(TimerId id) {
+  timers_.erase(id);
+  PublishNextDue();
+}
+
+void LiveObject::PublishNextDue() {
+  if (!clock_.IsSimulated()) return;
+  int64_t next = INT64_MAX;
+  for (const auto& [id, timer] : timers_) next = std::min(next, timer.due_us);
+  if (next == next_simulated_due_) return;
+  next_simulated_due_ = next;
+  mailbox_->SetTimerDue(next);
+}
+
+bool LiveObject::ParkableAfterTimers() const {
+  // Without timers nothing can fall due (timers are added on this thread).
+  if (!clock_.IsSimulated() || timers_.empty()) return true;
+  // The clock may have moved past the due time set by RunTimers while the
+  // listener still saw the previous one: then look at the timers again.
+  return clock_.NowMicros() < next_simulated_due_;
+}
 
 void LiveObject::Fatal(const std::string& reason) {
   ReportAgentError("agent '" + name_ + "' cannot go on: " + reason);
@@ -157,8 +182,12 @@ void LiveObject::RunGuarded(const char* what, const std::function<void()>& work)
 }
 
 void LiveObject::RunTimers() {
+  if (timers_.empty()) return;
   int64_t now = clock_.NowMicros();
   if (clock_.IsSimulated()) {
+    // None due even at the clock's time: none due at an earlier one either
+    // (the mailbox's lock is not taken for nothing, once per message).
+    if (next_simulated_due_ > now) return;
     // Events in the order of simulated time: a timer due at D waits for the
     // messages posted before D (stamped < D) that are still queued; those
     // posted at D or later come after it. Without this, a thread that fell
@@ -180,8 +209,9 @@ void LiveObject::RunTimers() {
     timer.due_us += (missed + 1) * timer.period_us;
     const std::function<void()> callback = timer.callback;  // the callback may cancel itself
     RunGuarded("timer", callback);
-    if (stop_requested_.load()) return;
+    if (stop_requested_.load()) break;
   }
+  if (!due.empty()) PublishNextDue();
 }
 
 std::optional<Mailbox::Clock::time_point> LiveObject::NextWallDeadline() const {
@@ -198,6 +228,8 @@ void LiveObject::Run() {
   while (!stop_requested_.load()) {
     RunTimers();
     if (stop_requested_.load()) break;
+    // A timer due and nothing queued that must come first: to the timers.
+    if (!ParkableAfterTimers() && mailbox_->size() == 0) continue;
     Mailbox::Item item;
     const Mailbox::WaitResult result = mailbox_->Wait(&item, NextWallDeadline());
     if (result == Mailbox::WaitResult::kClosed) break;
@@ -251,6 +283,7 @@ void LiveObject::RunTurn() {
       continue;
     }
     if (result == Mailbox::WaitResult::kWoken) continue;
+    if (!ParkableAfterTimers()) continue;
     // Nothing to do: park until a post, a wake-up or the next wall deadline.
     ArmWallDeadline();
     turn_thread_.store(std::thread::id());

@@ -90,6 +90,26 @@ void Mailbox::Wake() {
   }
 }
 
+void Mailbox::SetTimerDue(int64_t due_us) {
+  std::lock_guard lock(mutex_);
+  timer_due_ = due_us;
+}
+
+void Mailbox::WakeIfDue(int64_t now_us) {
+  bool claimed = false;
+  {
+    std::lock_guard lock(mutex_);
+    if (now_us < timer_due_) return;
+    woken_ = true;
+    claimed = ClaimParkedLocked();
+  }
+  if (claimed) {
+    ready_callback_();
+  } else {
+    ready_.notify_one();
+  }
+}
+
 Mailbox::WaitResult Mailbox::Wait(Item* item, std::optional<Clock::time_point> deadline) {
   std::unique_lock lock(mutex_);
   const auto ready = [this] { return closed_ || woken_ || !items_.empty(); };

@@ -311,6 +311,28 @@ bool GeometricSensor::Sense(int robot, int64_t tick, omniform_msgs::detections_t
   std::vector<int> near;
   Neighbours(at, params_.max_range, &near);
   std::sort(near.begin(), near.end());  // robot order: the same draws whatever the grid's
+  // The teammates that may hide another, nearest first: one nearer than a
+  // target hides it only if nearer (so the scan of a target stops at its
+  // range), and only if its axis lies within its collar radius of the line
+  // of sight. The cross product tests the latter cheaply and with a margin
+  // (it can only let through more than the exact test, which decides).
+  struct Occluder {
+    int index;
+    Eigen::Vector2d offset;  // axis − at
+    double distance;         // |axis − at|, as the exact test computes it
+    double reach;            // collar radius + margin
+  };
+  constexpr double kMargin = 1e-9;  // [m], far above the rounding of the tests' inputs
+  std::vector<Occluder> occluders;
+  occluders.reserve(near.size());
+  for (int k : near) {
+    if (static_cast<size_t>(k) == self) continue;
+    const controllers::Pose& o = poses_[static_cast<size_t>(k)];
+    const Eigen::Vector2d axis(o.x, o.y);
+    occluders.push_back({k, axis - at, (axis - at).norm(), robots_[static_cast<size_t>(k)].collar_radius + kMargin});
+  }
+  std::sort(occluders.begin(), occluders.end(),
+            [](const Occluder& a, const Occluder& b) { return a.distance < b.distance; });
   for (int k : near) {
     if (static_cast<size_t>(k) == self) continue;
     const controllers::Pose& q = poses_[static_cast<size_t>(k)];
@@ -320,14 +342,18 @@ bool GeometricSensor::Sense(int robot, int64_t tick, omniform_msgs::detections_t
     bool hidden = false;
     for (const FloorShape& shape : obstacles_) hidden = hidden || SegmentMeets(shape, at, target);
     for (const FloorShape& shape : objects_) hidden = hidden || SegmentMeets(shape, at, target);
-    for (int other : near) {
-      if (hidden) break;
-      if (other == k || static_cast<size_t>(other) == self) continue;
-      const controllers::Pose& o = poses_[static_cast<size_t>(other)];
+    const Eigen::Vector2d sight = target - at;
+    for (const Occluder& other : occluders) {
+      if (hidden || other.distance >= range) break;
+      if (other.index == k) continue;
+      // Off the line by more than the reach, and farther than it from the
+      // camera (the segment's end there): the exact test cannot pass.
+      if (other.distance >= other.reach && std::abs(Cross(sight, other.offset)) >= other.reach * range) continue;
+      const controllers::Pose& o = poses_[static_cast<size_t>(other.index)];
       const Eigen::Vector2d axis(o.x, o.y);
-      if ((axis - at).norm() >= range) continue;
       Eigen::Vector2d on_line;
-      hidden = PointSegmentDistance(axis, at, target, &on_line) < robots_[static_cast<size_t>(other)].collar_radius;
+      hidden =
+          PointSegmentDistance(axis, at, target, &on_line) < robots_[static_cast<size_t>(other.index)].collar_radius;
     }
     if (hidden) continue;
     // One draw for detection, two for the noise, for every teammate in view:

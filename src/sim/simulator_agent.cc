@@ -141,8 +141,15 @@ void SimulatorAgent::OnCommand(const omniform_msgs::command_t& message) {
   answered_[index] = true;
   consecutive_misses_[index] = 0;
   if (!lockstep) return;
-  for (int r = 1; r <= world_.robot_count(); ++r) {
-    if (Awaited(r) && !answered_[static_cast<size_t>(r - 1)]) return;
+  // Advance once no robot awaited is unanswered. A robot answered stays so
+  // until the step, so the scan resumes after the leading answered ones
+  // (first_unanswered_) instead of starting at robot 1 for each command:
+  // O(n) a tick rather than O(n²). Whether an unanswered robot is awaited
+  // can change with the wall clock, so those are asked each time.
+  const size_t n = answered_.size();
+  while (first_unanswered_ < n && answered_[first_unanswered_]) ++first_unanswered_;
+  for (size_t i = first_unanswered_; i < n; ++i) {
+    if (!answered_[i] && Awaited(static_cast<int>(i + 1))) return;
   }
   Advance();
 }
@@ -188,6 +195,7 @@ void SimulatorAgent::Advance() {
     world_.SetCommand(r, latest_[i]);
     answered_[i] = false;
   }
+  first_unanswered_ = 0;
   world_.Step(scenario_.run.control_period);
   ++tick_;
   PublishTick();

@@ -4,6 +4,9 @@
 
 #include <atomic>
 #include <mutex>
+#include <random>
+#include <regex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -302,6 +305,50 @@ TEST_P(BusTest, NothingIsDeliveredAfterStop) {
 TEST_P(BusTest, DirectDeliveryIsTheDefaultInProcessOnly) {
   EXPECT_TRUE(Bus("memq://").direct());
   EXPECT_EQ(GetParam(), Bus("memq://", Options()).direct());
+}
+
+// In-process delivery finds a channel's subscribers without a regex match
+// per pattern when the pattern is a plain name ('.' any one character but a
+// line break): on random patterns, plain and not, and random channels
+// (line breaks too), each subscription gets exactly the channels
+// std::regex_match says its pattern matches, as often as it matches.
+TEST(Bus, DirectDeliveryReachesExactlyThePatternsThatMatchTheChannel) {
+  std::mt19937 rng(5);
+  const std::string plain_letters = "R12.Cx_-";
+  const std::string channel_letters = "R12.Cx_-\n\r";
+  const auto random_string = [&](const std::string& letters, int longest) {
+    std::string text(std::uniform_int_distribution<size_t>(1, static_cast<size_t>(longest))(rng), ' ');
+    for (char& c : text) c = letters[std::uniform_int_distribution<size_t>(0, letters.size() - 1)(rng)];
+    return text;
+  };
+  std::vector<std::string> patterns = {"R[12]+\\.C", "R.*", "(R1|C)x?", "..", "R1.C", "R1\\.C", "[^R]*"};
+  while (patterns.size() < 200) patterns.push_back(random_string(plain_letters, 4));
+  std::vector<std::string> channels = {"R1.C", "R1xC", "R1\nC", "R12.C", "Cx", "..", "\n\n"};
+  while (channels.size() < 400) channels.push_back(random_string(channel_letters, 4));
+
+  Bus bus("memq://", BusOptions{true});
+  Drainer drainer;
+  std::vector<std::atomic<int>> received(patterns.size());
+  for (size_t p = 0; p < patterns.size(); ++p) {
+    bus.Subscribe<command_t>(patterns[p], drainer.mailbox, [&received, p](const command_t&) { ++received[p]; });
+  }
+  bus.Start();
+  std::vector<int> expected(patterns.size(), 0);
+  int total = 0;
+  for (const std::string& channel : channels) {
+    bus.Publish(channel, Command(1));
+    for (size_t p = 0; p < patterns.size(); ++p) {
+      if (std::regex_match(channel, std::regex(patterns[p], std::regex::ECMAScript))) ++expected[p], ++total;
+    }
+  }
+  ASSERT_GT(total, 300) << "the channels match many patterns";
+  ASSERT_TRUE(WaitFor([&] {
+    int sum = 0;
+    for (const auto& r : received) sum += r.load();
+    return sum >= total;
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // nothing more comes
+  for (size_t p = 0; p < patterns.size(); ++p) EXPECT_EQ(expected[p], received[p].load()) << "'" << patterns[p] << "'";
 }
 
 INSTANTIATE_TEST_SUITE_P(Paths, BusTest, ::testing::Bool(),

@@ -212,6 +212,48 @@ TEST(Executor, SimulatedClockTimersFireOncePerAdvance) {
   test_objects::ExpectTimersFollowTheSimulatedClock(&executor);
 }
 
+// An advance of the simulated clock wakes only the objects it makes a timer
+// due for: an object without a timer costs no turn per advance (a team of
+// 1 000 robots has thousands), and one whose timer is due every tenth
+// advance gets a turn for that one, fired at its time, however the advances
+// race with its turns (this thread advances while the pool serves).
+TEST(Executor, ClockAdvancesTurnOnlyTheObjectsWithATimerDue) {
+  using omniform::testing::WaitFor;
+  Executor executor(2);
+  Bus bus("memq://");
+  SimulatedClock clock;
+  class Idle : public LiveObject {
+   public:
+    Idle(Bus& b, Clock& c) : LiveObject("idle", b, c) {}
+    ~Idle() override { Stop(); }
+  };
+  Idle idle(bus, clock);
+  Ticker ticker(bus, clock, 10 * 1000);
+  idle.RunOn(&executor);
+  ticker.RunOn(&executor);
+  idle.Start();
+  ticker.Start();
+  ASSERT_TRUE(WaitFor([&] { return executor.turns() >= 2; }));  // the first turns (OnStart)
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const uint64_t before = executor.turns();
+  constexpr int kAdvances = 2000;  // 1 ms each: the ticker is due at every tenth
+  for (int k = 1; k <= kAdvances; ++k) {
+    clock.Advance(k * 1000);
+    if (k % 10 == 0) {
+      ASSERT_TRUE(WaitFor([&] { return ticker.count_.load() == k / 10; })) << k;
+    }
+  }
+  // No lower bound on the turns: a turn still under way when the clock
+  // makes its timer due runs it without a new one (LiveObject::RunTurn looks
+  // at the timers again before it parks), and the firings are checked below.
+  const uint64_t turns = executor.turns() - before;
+  ticker.Stop();
+  EXPECT_LE(turns, static_cast<uint64_t>(kAdvances / 10 + 5)) << "turns for advances that made nothing due";
+  ASSERT_EQ(static_cast<size_t>(kAdvances / 10), ticker.times_.size());
+  for (size_t k = 0; k < ticker.times_.size(); ++k) EXPECT_EQ(static_cast<int64_t>(k + 1) * 10000, ticker.times_[k]);
+  EXPECT_EQ(0u, ticker.timer_overruns());
+}
+
 // The ordering rule of RunTimers (a simulated timer due at D waits for the
 // messages stamped before D) on a pool of one worker, through LCM and direct.
 TEST(Executor, SimulatedTimersWaitForMessagesPostedBeforeThem) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -162,6 +163,86 @@ TEST(GeometricSensor, ObstaclesAndNearerCollarsHideTeammates) {
   // Moved 0.3 m aside, R4's collar no longer hides R3.
   sensor.Update({{{0, 0, 0}, {2.0, 0, 0}, {0, 2.0, 0}, {0.3, 1.0, 0}}, {}});
   EXPECT_NE(nullptr, Of(SenseOnce(sensor, 1), 3));
+}
+
+// The sensor skips the collars that cannot hide a teammate (farther than
+// it, or off its line of sight by more than their radius) before the exact
+// test: on crowded random scenes, with collars grazing the line to within
+// 1e-12 m and robots on top of each other, it hides exactly the teammates
+// the definition (a nearer collar within its radius of the line) hides,
+// and reports the very same numbers.
+TEST(GeometricSensor, HidesExactlyWhatANearerCollarCoversOnCrowdedScenes) {
+  constexpr int kRobots = 120;
+  config::ScenarioConfig s = Scenario(0);
+  for (int r = 1; r <= kRobots; ++r) {
+    config::RobotConfig robot;
+    robot.id = r;
+    robot.color = s.colors[static_cast<size_t>(r - 1) % s.colors.size()].name;
+    robot.collar.radius = 0.05 + 0.1 * ((r * 37) % 11) / 10.0;  // 5 to 15 cm
+    s.robots.push_back(robot);
+  }
+  GeometricSensor sensor(s);
+  const config::GeometricSensingParams& p = sensor.Params();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> coordinate(-4.0, 4.0), angle(-kPi, kPi), unit(0.0, 1.0);
+  int hidden_total = 0, grazing_total = 0;
+  for (int scene = 0; scene < 40; ++scene) {
+    SensedWorld world;
+    for (int r = 0; r < kRobots; ++r) world.robots.push_back({coordinate(rng), coordinate(rng), angle(rng)});
+    // Robots put on the line from robot 1 to another, at their collar
+    // radius from it (± 1e-12 m), and one on top of robot 8.
+    const controllers::Pose& from = world.robots[0];
+    for (int r = 1; r < 20; ++r) {
+      const controllers::Pose& to = world.robots[static_cast<size_t>(r)];
+      const double dx = to.x - from.x, dy = to.y - from.y, length = std::hypot(dx, dy);
+      if (!(length > 0.0)) continue;
+      const size_t grazer = static_cast<size_t>(20 + r);
+      const double offset = s.robots[grazer].collar.radius + (r % 3 - 1) * 1e-12;
+      const double along = unit(rng);
+      world.robots[grazer].x = from.x + along * dx - offset * dy / length;
+      world.robots[grazer].y = from.y + along * dy + offset * dx / length;
+      ++grazing_total;
+    }
+    world.robots[40].x = world.robots[7].x + 1e-3, world.robots[40].y = world.robots[7].y;
+    sensor.Update(world);
+    for (int observer = 1; observer <= kRobots; observer += 7) {
+      const controllers::Pose& at = world.robots[static_cast<size_t>(observer - 1)];
+      const Eigen::Vector2d a(at.x, at.y);
+      // The definition, every pair.
+      std::vector<int> visible;
+      for (int k = 1; k <= kRobots; ++k) {
+        if (k == observer) continue;
+        const Eigen::Vector2d b(world.robots[static_cast<size_t>(k - 1)].x, world.robots[static_cast<size_t>(k - 1)].y);
+        const double range = (b - a).norm();
+        if (range < p.min_range || range > p.max_range) continue;
+        bool hidden = false;
+        for (int o = 1; o <= kRobots && !hidden; ++o) {
+          if (o == observer || o == k) continue;
+          const Eigen::Vector2d c(world.robots[static_cast<size_t>(o - 1)].x,
+                                  world.robots[static_cast<size_t>(o - 1)].y);
+          if ((c - a).norm() >= range) continue;
+          const double t = std::clamp((c - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+          hidden = (c - (a + t * (b - a))).norm() < s.robots[static_cast<size_t>(o - 1)].collar.radius;
+        }
+        if (hidden) {
+          ++hidden_total;
+        } else {
+          visible.push_back(k);
+        }
+      }
+      const Reading reading = SenseOnce(sensor, observer);
+      std::vector<int> seen;
+      for (const auto& d : reading.detections.detections) {
+        seen.push_back(d.teammate);
+        const Eigen::Vector2d b(world.robots[static_cast<size_t>(d.teammate - 1)].x,
+                                world.robots[static_cast<size_t>(d.teammate - 1)].y);
+        EXPECT_EQ((b - a).norm(), d.range) << "scene " << scene << ", R" << observer << " sees R" << d.teammate;
+      }
+      EXPECT_EQ(visible, seen) << "scene " << scene << ", observer R" << observer;
+    }
+  }
+  EXPECT_GT(hidden_total, 1000) << "the scenes hide teammates";
+  EXPECT_GT(grazing_total, 500);
 }
 
 TEST(GeometricSensor, ReportsTheNearestObstacleAndFlagsContactAsTheDetectorDoes) {

@@ -9,7 +9,10 @@
 // simulated time, shorter than the config's. ours_us is wall µs per
 // simulated second, peer_us is real time (1e6 µs per simulated second), so
 // ratio is the real-time factor; the targets are 1 (wedge30, rendered),
-// 10 (convoy100) and 1 (1 000 robots), with no collision.
+// 10 (convoy100) and 1 (1 000 robots), with no collision. The unit line
+// also gives the process's CPU time (all threads) per simulated second over
+// the same span: what the run costs, which the machine's load does not
+// change as much as it changes the wall time.
 //
 // The run is checked: it reaches its duration with every tick answered (no
 // missed lockstep command, no handler error), or the bench fails. The
@@ -17,6 +20,8 @@
 // told in the unit line: over a few simulated seconds the formation is still
 // settling and the report's final-error test may fail without anything
 // being wrong, so it informs rather than fails the bench.
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <future>
@@ -51,8 +56,17 @@ std::string ConfigPath(const std::string& file) {
   return "configs/" + file;
 }
 
+// CPU time of the whole process (every thread), user + system, in seconds.
+double ProcessCpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 struct ScaleRun {
   double wall_seconds = 0.0;
+  double cpu_seconds = 0.0;  // of the process over the same span: what the run costs whatever the machine's load
   sim::SimulatorStats stats;
   uint64_t handler_errors = 0;
   report::RunMetrics metrics;
@@ -94,10 +108,12 @@ ScaleRun RunScenario(const config::ScenarioConfig& scenario) {
   collector.Start();
   for (auto& node : robot_nodes) node->Start();
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = ProcessCpuSeconds();
   simulator.Start();
   done.wait();
   ScaleRun run;
   run.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  run.cpu_seconds = ProcessCpuSeconds() - cpu_start;
   simulator.Stop();
   for (auto& node : robot_nodes) node->Stop();
   const bool complete = collector.Drain();
@@ -142,11 +158,12 @@ Result Scale(const std::string& name, const std::string& file, double simulated_
                              " ticks, " + std::to_string(missed) + " missed commands, " +
                              std::to_string(run.handler_errors) + " handler errors");
   }
-  char duration[32];
+  char duration[32], cpu[64];
   std::snprintf(duration, sizeof(duration), "%g", simulated_seconds);
+  std::snprintf(cpu, sizeof(cpu), "%.2f CPU s per simulated second (all threads)", run.cpu_seconds / simulated_seconds);
   return {name, run.wall_seconds * 1e6 / simulated_seconds, 1e6, "real time",
           "wall us per simulated second, configs/" + file + ", " + what + ", lockstep, one process, agents on a pool, " +
-              duration + " s simulated; ratio = real-time factor; " + Verdict(run.metrics)};
+              duration + " s simulated; ratio = real-time factor; " + cpu + "; " + Verdict(run.metrics)};
 }
 
 // One group per scenario, so that `--only scale_wedge30` runs one.

@@ -169,7 +169,8 @@ class Bus {
   struct Channel {
     Bus* bus = nullptr;
     std::string pattern;
-    std::regex regex;  // in-process delivery: the pattern, matched whole as LCM does
+    bool plain = false;  // a PlainPatterns member (no regex compiled)
+    std::regex regex;    // in-process delivery: the pattern, matched whole as LCM does
     std::shared_ptr<const Subscribers> subscribers = std::make_shared<Subscribers>();
   };
   // In-process delivery of one published message: `typed` (null for raw
@@ -211,6 +212,22 @@ class Bus {
   // In-process delivery: the channel entries whose pattern matches a channel
   // name, as found the first time (cleared when a pattern is added).
   std::unordered_map<std::string, std::vector<Channel*>> routes_;
+  // In-process delivery: the patterns that are plain channel names (letters,
+  // digits, '_', '-', and '.', which matches any one character but a line
+  // break), grouped by length and the places of their '.': a channel's
+  // matches among them are one lookup a group, with its characters at those
+  // places made '.'. The rest are matched by std::regex. (Matching each new
+  // channel against every pattern by regex took seconds at the first tick
+  // of a 1 000-robot team: ~10 channels and patterns a robot.)
+  struct PlainPatterns {
+    size_t length = 0;
+    std::vector<size_t> wildcards;
+    std::unordered_map<std::string, Channel*> by_pattern;
+  };
+  std::vector<PlainPatterns> plain_patterns_;
+  std::vector<Channel*> regex_patterns_;
+  // The entries whose pattern matches `channel`, in channels_' order.
+  std::vector<Channel*> MatchLocked(const std::string& channel) const;
   // In-process delivery: a message is posted to all its subscribers (shared)
   // before the driven clock may move (exclusive). Otherwise a publisher
   // preempted between two subscribers would let the whole next tick run

@@ -9,7 +9,9 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <vector>
 
 namespace omniform::agents {
 
@@ -33,7 +35,8 @@ class WallClock final : public Clock {
 };
 
 /// Simulated time: starts at 0 and moves only when the simulator says so.
-/// Listeners (live objects waiting on timers) are woken on every advance.
+/// Listeners are called on every advance (a live object's wakes it when the
+/// advance makes one of its timers due).
 class SimulatedClock final : public Clock {
  public:
   using ListenerId = uint64_t;
@@ -45,16 +48,26 @@ class SimulatedClock final : public Clock {
   /// reordered or replayed SIM.CLOCK) are ignored. Returns true if it moved.
   bool Advance(int64_t utime);
 
-  /// `wake` is called on the advancing thread after each advance: it must be
-  /// quick and must not call back into the clock.
+  /// `wake` is called on the advancing thread after each advance, in the
+  /// order the listeners were added: it must be quick, may read NowMicros()
+  /// and must not add or remove listeners. A listener removed while an
+  /// advance is under way may still be called by that advance.
   ListenerId AddListener(std::function<void()> wake);
   void RemoveListener(ListenerId id);
 
  private:
+  using Listeners = std::vector<std::function<void()>>;
+  void RebuildLocked();
+
   std::atomic<int64_t> now_{0};
   std::mutex mutex_;
   ListenerId next_id_ = 1;
   std::map<ListenerId, std::function<void()>> listeners_;
+  // listeners_ in id order, rebuilt by the first advance after a change, so
+  // that an advance copies one pointer rather than every listener (a
+  // 1 000-robot team has thousands).
+  std::shared_ptr<const Listeners> snapshot_ = std::make_shared<const Listeners>();
+  bool changed_ = false;
 };
 
 }  // namespace omniform::agents

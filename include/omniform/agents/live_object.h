@@ -139,6 +139,13 @@ class LiveObject {
   // wall-clock timer falls due (once per deadline).
   void ArmWallDeadline();
   void RunTimers();
+  // Simulated clock: hands the earliest timer's due time to the mailbox,
+  // whose clock listener wakes the object only once the clock reaches it.
+  void PublishNextDue();
+  // Simulated clock: false when a timer fell due since the last RunTimers
+  // (the clock moved before the listener saw the due time): run them again
+  // rather than wait.
+  bool ParkableAfterTimers() const;
   void RunGuarded(const char* what, const std::function<void()>& work);
   std::optional<Mailbox::Clock::time_point> NextWallDeadline() const;
 
@@ -148,6 +155,9 @@ class LiveObject {
   std::shared_ptr<Mailbox> mailbox_ = std::make_shared<Mailbox>();
   std::vector<Bus::SubscriptionId> subscriptions_;
   std::map<TimerId, Timer> timers_;
+  // Simulated clock: the earliest due_us of timers_ (INT64_MAX: none), as
+  // last handed to the mailbox (Mailbox::SetTimerDue) for the clock listener.
+  int64_t next_simulated_due_ = INT64_MAX;
   TimerId next_timer_id_ = 1;
   SimulatedClock::ListenerId clock_listener_ = 0;
   std::thread thread_;

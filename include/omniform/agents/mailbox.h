@@ -55,6 +55,14 @@ class Mailbox {
   /// Makes a pending or the next Wait() return kWoken (e.g. the simulated
   /// clock moved and timers must be looked at).
   void Wake();
+  /// Simulated timers: the earliest due time of the owner's timers
+  /// (INT64_MAX: none), set by the owner. WakeIfDue(now) is Wake() when
+  /// `now` has reached it, else nothing: a clock advance that makes no timer
+  /// due costs the owner no turn. An owner that sets the due time and then
+  /// reads the clock sees every advance whose WakeIfDue found the old one
+  /// (both take the lock).
+  void SetTimerDue(int64_t due_us);
+  void WakeIfDue(int64_t now_us);
 
   /// Blocks until an item is queued (returned in *item), Wake() is called,
   /// the deadline passes, or the mailbox is closed. Items still queued when
@@ -89,6 +97,7 @@ class Mailbox {
   std::deque<Item> items_;
   std::unordered_map<uint64_t, size_t> queued_per_source_;
   bool woken_ = false;
+  int64_t timer_due_ = INT64_MAX;  // SetTimerDue()
   bool closed_ = false;
   int waiting_ = 0;  // threads blocked in Wait(): notify only when someone sleeps
   std::function<int64_t()> stamp_;

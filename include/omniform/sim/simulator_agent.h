@@ -144,6 +144,7 @@ class SimulatorAgent final : public agents::LiveObject {
   RealtimePacer pacer_;
   TimerId realtime_timer_ = 0;
   std::vector<bool> answered_;             // lockstep: CMD of tick_ in
+  size_t first_unanswered_ = 0;            // answered_[0 .. first_unanswered_) all true
   std::vector<int> consecutive_misses_;
   std::vector<controllers::VelocityCommand> latest_;
   std::vector<std::deque<PendingCommand>> delayed_;
