@@ -31,12 +31,17 @@ formations:
         - {from: 1, to: 2, controller: SBC, l_m: 0.6, psi_deg: 180}
 
 # k1 sets eq. 4's separation time constant 1/k1 (the paper gives no gains).
-# The restraint leaves the follower 1.5 m beyond its 0.6 m with the leader far
-# off its bearing; under the truck's limits (1 m/s, 1 m/s^2, 30 deg steering)
-# the separation is back within 10 % after 4.9 s at k1 = 1, 3.4 s at k1 = 2
-# and 2.85 s at k1 = 4 (the truck's floor) in an exact truck model. k1 = 2
-# keeps 1/k1 = 0.5 s well above the truck's lag plus the frame period
-# (0.15 + 0.05 s) and tracks the circle to 0.25 % instead of 1.5 % (sweep).
+# The restraint leaves the follower 1.5 m beyond its 0.6 m with the leader
+# 110 deg off its bearing; under the truck's limits (1 m/s, 1 m/s^2, 30 deg
+# steering) the separation is back within 10 % after 4.9 s at k1 = 1 and
+# 3.4 s at k1 = 2 with the paper's constant k2. k1 = 2 keeps 1/k1 = 0.5 s
+# well above the truck's lag plus the frame period (0.15 + 0.05 s) and
+# tracks the circle to 0.25 % instead of 1.5 % (sweep). The rejoin weight on
+# k2 (gains.rejoin_fraction 0.4: separation first while it is more than 40 %
+# off) brings the released follower back in 3.0 s instead of 3.55 s (the
+# truck's floor, full speed straight at the leader, is 2.65 s), but at 40 %
+# frame loss it overshoots into the leader on one seed in 20
+# (docs/DESIGN.md "Controllers"): off here, as by default.
 gains: {k1: 2.0, k2: 1.0, ko: 1.0, d_m: 0.1}
 
 leader:

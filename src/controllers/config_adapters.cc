@@ -15,7 +15,7 @@ TruckLimits TruckLimitsFromConfig(const config::TruckParams& truck) {
 }
 
 ControllerGains GainsFromConfig(const config::GainsParams& gains) {
-  return {gains.k1, gains.k2, gains.ko, gains.d};
+  return {gains.k1, gains.k2, gains.ko, gains.d, gains.rejoin_fraction};
 }
 
 Pose PoseFromConfig(const config::Pose2& pose) { return {pose.x, pose.y, pose.theta}; }

@@ -42,6 +42,11 @@ void ValidateGains(const ControllerGains& gains) {
   CheckPositive("k2", gains.k2);
   CheckPositive("ko", gains.ko);
   CheckPositive("d", gains.d);
+  if (!(std::isfinite(gains.rejoin_fraction) && gains.rejoin_fraction >= 0.0)) {
+    std::ostringstream message;
+    message << "ControllerGains.rejoin_fraction must be finite and >= 0, got " << gains.rejoin_fraction;
+    throw std::invalid_argument(message.str());
+  }
 }
 
 }  // namespace omniform::controllers

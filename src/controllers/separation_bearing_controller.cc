@@ -18,6 +18,14 @@ VelocityCommand SolveSeparationBearing(const SeparationBearingState& state, doub
   return {cos_gamma * q1 - l * sin_gamma * q2, (sin_gamma * q1 + l * cos_gamma * q2) / d};
 }
 
+double RejoinBearingWeight(double separation, double desired_separation, double rejoin_fraction) {
+  if (!(rejoin_fraction > 0.0)) return 1.0;  // the paper's constant k2
+  const double error = std::abs(desired_separation - separation);
+  const double near = rejoin_fraction * desired_separation;
+  if (!(error > near)) return 1.0;  // also for a NaN separation (the law reports it)
+  return (near / error) * (near / error);
+}
+
 ControlOutput SeparationBearingControl(const SeparationBearingState& state,
                                        const SeparationBearingTarget& desired,
                                        const std::optional<VelocityCommand>& leader_velocity,
@@ -27,7 +35,9 @@ ControlOutput SeparationBearingControl(const SeparationBearingState& state,
     return std::isnan(state.separation) ? internal::Invalid() : internal::Singular();
   }
   const double p_separation = gains.k1 * (desired.separation - state.separation);
-  const double p_bearing = gains.k2 * WrapAngle(desired.bearing - state.bearing);
+  const double p_bearing =
+      gains.k2 * RejoinBearingWeight(state.separation, desired.separation, gains.rejoin_fraction) *
+      WrapAngle(desired.bearing - state.bearing);
   return internal::Finish(
       SolveSeparationBearing(state, p_separation, p_bearing, leader_velocity.value_or(VelocityCommand{}), gains.d),
       1.0);

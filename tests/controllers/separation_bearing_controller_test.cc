@@ -10,7 +10,9 @@
 #include <random>
 
 #include "controllers/controller_test_util.h"
+#include "omniform/controllers/car_like_model.h"
 #include "omniform/controllers/relative_state.h"
+#include "omniform/controllers/truck_limits.h"
 #include "omniform/controllers/unicycle_model.h"
 
 namespace omniform::controllers {
@@ -230,6 +232,95 @@ TEST(SeparationBearingControl, BadGainsThrowNamingTheGain) {
   gains.d = 0.0;
   EXPECT_THAT([&] { SeparationBearingControl({1, 0, 0}, {}, std::nullopt, gains); },
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ControllerGains.d must be")));
+  gains = {};
+  gains.rejoin_fraction = -0.1;
+  EXPECT_THAT([&] { SeparationBearingControl({1, 0, 0}, {}, std::nullopt, gains); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ControllerGains.rejoin_fraction")));
+}
+
+TEST(SeparationBearingControl, RejoinWeightIsOneNearThePlaceAndFallsAsTheSquareBeyond) {
+  EXPECT_EQ(RejoinBearingWeight(0.5, 0.6, 0.0), 1.0);        // s = 0: the paper's constant k2
+  EXPECT_EQ(RejoinBearingWeight(0.84, 0.6, 0.4), 1.0);       // |e| = 0.24 = s l^d: still the paper's
+  EXPECT_NEAR(RejoinBearingWeight(1.08, 0.6, 0.4), 0.25, 1e-12);  // |e| = 2 s l^d
+  EXPECT_NEAR(RejoinBearingWeight(0.12, 0.6, 0.4), 0.25, 1e-12);  // too near counts the same as too far
+  EXPECT_NEAR(RejoinBearingWeight(0.84 + 1e-9, 0.6, 0.4), 1.0, 1e-8);  // continuous at the edge
+  // Eq. 4's flow with the weight: l at k1, ψ at w k2 — the bearing error
+  // still falls (V̇ = −k1 e_l² − w k2 e_ψ²).
+  ControllerGains gains{2.0, 1.0, 1.0, 0.1, 0.4};
+  const SeparationBearingState state{2.1, 110.0 * kPi / 180, 0.4};
+  const SeparationBearingTarget desired{0.6, kPi};
+  const VelocityCommand leader{0.4, 0.38};
+  const ControlOutput weighted = SeparationBearingControl(state, desired, leader, gains);
+  const double w = RejoinBearingWeight(state.separation, desired.separation, gains.rejoin_fraction);
+  const VelocityCommand expected =
+      SolveSeparationBearing(state, 2.0 * (0.6 - 2.1), w * WrapAngle(kPi - state.bearing), leader, gains.d);
+  EXPECT_NEAR(weighted.command.v, expected.v, 1e-12);
+  EXPECT_NEAR(weighted.command.omega, expected.omega, 1e-12);
+  EXPECT_LT(w, 0.1);
+}
+
+// The restraint of Fig. 17 on the car-like truck (lag τ 0.15 s, 1 m/s²,
+// 30° steering) with the vision's noise: the follower stood 5 s while its
+// leader drove 2 m round its circle (0.4 m/s, r 1.05 m) and is released at
+// rest, 2.1 m from it and 110° off its bearing. The time until every
+// sample of one second has l within 10 % of l^d (the report's
+// fault_recovery_s). With the paper's constant k2 the truck spends its speed
+// on the bearing; with the rejoin it closes in first and is back within
+// 3 s (the truck's own floor, full speed straight at the leader with no
+// braking, is 2.65 s).
+double RecoveryAfterRestraint(double rejoin_fraction, unsigned seed, double* late_bearing_error) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  constexpr double kDt = 0.05, kRadius = 1.05, kSpeed = 0.4, kHold = 1.0;
+  const VelocityCommand leader_input{kSpeed, kSpeed / kRadius};
+  TruckLimits limits;  // 0.33 m wheelbase, 30°, 1 m/s, 1 m/s², τ 0.15 s
+  const ControllerGains gains{2.0, 1.0, 1.0, 0.1, rejoin_fraction};
+  const SeparationBearingTarget desired{0.6, kPi};
+  // Where the follower stood: 0.6 m behind the leader of 5 s before.
+  const double restrained_at = -5.0 * kSpeed / kRadius;
+  const Pose leader_then{kRadius * std::sin(restrained_at), kRadius * (1 - std::cos(restrained_at)), restrained_at};
+  CarLikeTruck follower(limits, FollowerPoseFromSeparationBearing(leader_then, {0.6, kPi, 0.0}, gains.d));
+  CarLikeTruck leader(limits, {0, 0, 0}, kSpeed);
+  double previous_v = 0.0, inside_since = -1.0, recovered = -1.0;
+  *late_bearing_error = 0.0;
+  for (int k = 0; k * kDt <= 12.0; ++k) {
+    const double t = k * kDt;
+    const SeparationBearingState truth = SeparationBearingFromPoses(leader.pose(), follower.pose(), gains.d);
+    if (std::abs(truth.separation - 0.6) <= 0.06) {
+      if (inside_since < 0) inside_since = t;
+      if (recovered < 0 && t - inside_since >= kHold - 1e-9) recovered = inside_since;
+    } else {
+      inside_since = -1.0;
+    }
+    if (t >= 10.0) *late_bearing_error = std::max(*late_bearing_error, std::abs(WrapAngle(truth.bearing - kPi)));
+    // The follower's view with the detector's noise (0.5 % of the range,
+    // 0.1° of bearing, 1° of relative heading) and its leader's velocity
+    // to 3 %, as the EKF gives them (§V-A).
+    SeparationBearingState seen = truth;
+    seen.separation *= 1.0 + 0.005 * normal(rng);
+    seen.bearing += 0.1 * kPi / 180 * normal(rng);
+    seen.relative_heading += kPi / 180 * normal(rng);
+    const VelocityCommand estimate{kSpeed * (1 + 0.03 * normal(rng)), leader_input.omega * (1 + 0.03 * normal(rng))};
+    const ControlOutput law = SeparationBearingControl(seen, desired, estimate, gains);
+    const VelocityCommand command = SaturateCommand(law.command, limits, previous_v, kDt).command;
+    previous_v = command.v;
+    leader.Step(leader_input, kDt);
+    follower.Step(command, kDt);
+  }
+  return recovered;
+}
+
+TEST(SeparationBearingControl, RejoinBringsARestrainedFollowerBackWithinThreeSeconds) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    double paper_late = 0, rejoin_late = 0;
+    const double paper = RecoveryAfterRestraint(0.0, seed, &paper_late);
+    const double rejoin = RecoveryAfterRestraint(0.4, seed, &rejoin_late);
+    EXPECT_GT(rejoin, 0.0) << "seed " << seed;
+    EXPECT_LE(rejoin, 3.0) << "seed " << seed;
+    EXPECT_GT(paper, rejoin + 0.3) << "seed " << seed;  // the constant k2 is measurably slower
+    // And the bearing is not given up: within 5° of ψ^d by 10 s.
+    EXPECT_LT(rejoin_late, 5.0 * kPi / 180) << "seed " << seed;
+  }
 }
 
 }  // namespace

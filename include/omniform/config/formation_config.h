@@ -65,6 +65,11 @@ struct GainsParams {
   /// 12–13, 15–16, 20–21); false: v_i = ω_i = 0 there, pure feedback on the
   /// estimated relative state (the "feed-forward on vs off" runs, Figs. 16–17).
   bool feed_forward = true;
+  /// SB_ijC's rejoin: while |l^d − l| > rejoin_fraction · l^d, k2 is scaled by
+  /// (rejoin_fraction · l^d / |l^d − l|)², so that a follower far from its
+  /// place closes the separation first (separation_bearing_controller.h);
+  /// 0 (the default): the paper's constant k2.
+  double rejoin_fraction = 0.0;
 };
 
 /// Switching boundaries of §IV (Figs. 6–7) and anti-chatter settings.

@@ -35,6 +35,9 @@ struct ControllerGains {
   double k2 = 1.0;  ///< [1/s] bearing gain (eqs. 3, 16, 21)
   double ko = 1.0;  ///< [1/s] obstacle-distance gain of SDoC (eq. 13)
   double d = 0.1;   ///< [m] offset of the reference point P_j ahead of the robot's centre
+  /// s of SB_ijC's rejoin weight on k2 (separation_bearing_controller.h), ≥ 0;
+  /// 0: the paper's constant k2.
+  double rejoin_fraction = 0.0;
 };
 
 /// When a law refuses to invert its decoupling matrix G (Remark 2; SSC with

@@ -13,6 +13,18 @@
 // which never needs a numerical inverse. The bearing error ψ^d − ψ is wrapped
 // into (-π, π] so that the follower turns the short way.
 //
+// Rejoin (gains.rejoin_fraction s > 0; the paper's gains are constants and it
+// is silent on large errors): the bearing's auxiliary input is
+//   p_ψ = w k2 (ψ^d − ψ),   w = min(1, (s l^d / |l^d − l|)²),
+// the paper's law wherever the separation error is within s of l^d. Far from
+// its place — a follower released from a restraint 1.5 m beyond its 0.6 m and
+// 110° round its leader's circle (Fig. 17) — the tangential term
+// k2 l (ψ^d − ψ) outweighs the radial one; the truck, clipped to its speed and
+// curvature, then circles its leader instead of closing in. With w the radial
+// term leads until the separation is near, and the bearing follows: V =
+// ½ (e_l² + e_ψ²) still falls along eq. 4's flow, V̇ = −k1 e_l² − w k2 e_ψ²
+// with w > 0, so Theorem 1's argument is unchanged; only the rate of ψ.
+//
 // Feed-forward (§VI-B.2 compares both): with an estimate of the leader's
 // velocity u_i the law cancels F1 exactly; without one (std::nullopt) it is
 // pure feedback, u_j = G1⁻¹ p1, and ż_j = p1 + F1 — the steady lag the paper
@@ -39,8 +51,12 @@ struct SeparationBearingTarget {
   double bearing = 3.14159265358979323846;  ///< ψ_ij^d [rad]; π = straight behind the leader
 };
 
-/// Eq. 3: the follower's (v_j, ω_j). Throws std::invalid_argument on bad
-/// gains (ValidateGains); k1, k2 and d are used.
+/// w of the rejoin (above): min(1, (s l^d / |l^d − l|)²); 1 when s is 0.
+double RejoinBearingWeight(double separation, double desired_separation, double rejoin_fraction);
+
+/// Eq. 3: the follower's (v_j, ω_j), with the rejoin weight on k2. Throws
+/// std::invalid_argument on bad gains (ValidateGains); k1, k2, d and
+/// rejoin_fraction are used.
 ControlOutput SeparationBearingControl(const SeparationBearingState& state,
                                        const SeparationBearingTarget& desired,
                                        const std::optional<VelocityCommand>& leader_velocity,
