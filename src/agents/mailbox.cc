@@ -1,6 +1,7 @@
 #include "omniform/agents/mailbox.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace omniform::agents {
 
@@ -76,19 +77,8 @@ std::optional<int64_t> Mailbox::FrontStamp() const {
   return items_.front().stamp;
 }
 
-void Mailbox::Wake() {
-  bool claimed = false;
-  {
-    std::lock_guard lock(mutex_);
-    woken_ = true;
-    claimed = ClaimParkedLocked();
-  }
-  if (claimed) {
-    ready_callback_();
-  } else {
-    ready_.notify_one();
-  }
-}
+// No time is before the end of time: due whatever the owner set.
+void Mailbox::Wake() { WakeIfDue(std::numeric_limits<int64_t>::max()); }
 
 void Mailbox::SetTimerDue(int64_t due_us) {
   std::lock_guard lock(mutex_);

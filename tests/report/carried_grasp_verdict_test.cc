@@ -45,15 +45,8 @@ GraspRun MakeGraspRun(const std::string& name, bool carried, const std::function
   const int ticks = static_cast<int>(std::lround(spec.duration / testing::kTick));
   for (int k = 0; k < ticks; ++k) {
     const double t = k * testing::kTick;
-    omniform_msgs::object_truth_t object{};
-    object.utime = static_cast<int64_t>(std::llround(t * 1e6));
-    object.tick = k;
-    object.object = 0;
-    const std::vector<int> robots = touching(t);
-    object.contact_robots.assign(robots.begin(), robots.end());
-    object.num_contacts = static_cast<int32_t>(robots.size());
-    object.in_contact = !robots.empty();
-    run.log.object_truths.push_back(object);
+    run.log.object_truths.push_back(
+        testing::ObjectTouchedBy(k, static_cast<int64_t>(std::llround(t * 1e6)), touching(t)));
   }
   return run;
 }

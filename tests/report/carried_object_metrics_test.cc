@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "omniform/report/run_metrics.h"
+#include "report_test_util.h"
 
 namespace omniform::report {
 namespace {
@@ -50,15 +51,8 @@ HandRun MakeRun(bool carried, Touching touching, double robot3_y = -1.0) {
       truth.frame_corruption = omniform_msgs::pose_truth_t::FRAME_NONE;
       run.log.truths.push_back(truth);
     }
-    omniform_msgs::object_truth_t object{};
-    object.utime = utime;
-    object.tick = k;
-    object.object = 0;
+    omniform_msgs::object_truth_t object = testing::ObjectTouchedBy(k, utime, touching(t));
     object.x = 10.0;
-    const std::vector<int> robots = touching(t);
-    object.contact_robots.assign(robots.begin(), robots.end());
-    object.num_contacts = static_cast<int32_t>(robots.size());
-    object.in_contact = !robots.empty();
     run.log.object_truths.push_back(object);
   }
   return run;

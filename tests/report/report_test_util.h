@@ -427,6 +427,18 @@ inline std::string LineRunConfigYaml(const std::string& name, double box_x = 1.0
 }
 
 /// A fresh path under /tmp for one test's files.
+/// SIM.OBJECT_TRUTH of object 0 at tick k (utime in µs) touched by `robots`.
+inline omniform_msgs::object_truth_t ObjectTouchedBy(int k, int64_t utime, const std::vector<int>& robots) {
+  omniform_msgs::object_truth_t object{};
+  object.utime = utime;
+  object.tick = k;
+  object.object = 0;
+  object.contact_robots.assign(robots.begin(), robots.end());
+  object.num_contacts = static_cast<int32_t>(robots.size());
+  object.in_contact = !robots.empty();
+  return object;
+}
+
 inline std::string TempPath(const std::string& name) {
   return "/tmp/omniform_report_" + std::to_string(::getpid()) + "_" + name;
 }
