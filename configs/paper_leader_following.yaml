@@ -36,12 +36,12 @@ formations:
 # steering) the separation is back within 10 % after 4.9 s at k1 = 1 and
 # 3.4 s at k1 = 2 with the paper's constant k2. k1 = 2 keeps 1/k1 = 0.5 s
 # well above the truck's lag plus the frame period (0.15 + 0.05 s) and
-# tracks the circle to 0.25 % instead of 1.5 % (sweep). The rejoin weight on
-# k2 (gains.rejoin_fraction 0.4: separation first while it is more than 40 %
-# off) brings the released follower back in 3.0 s instead of 3.55 s (the
-# truck's floor, full speed straight at the leader, is 2.65 s), but at 40 %
-# frame loss it overshoots into the leader on one seed in 20
-# (docs/DESIGN.md "Controllers"): off here, as by default.
+# tracks the circle to 0.25 % instead of 1.5 % (sweep). The rejoin (the
+# default gains.rejoin_fraction 0.4: separation first while it is more than
+# 40 % off, at a closing speed the truck can stop from) brings the released
+# follower back in 3.0 s instead of the paper's law's 3.55 s (the truck's
+# floor, full speed straight at the leader, is 2.65 s; docs/DESIGN.md
+# "Controllers").
 gains: {k1: 2.0, k2: 1.0, ko: 1.0, d_m: 0.1}
 
 leader:

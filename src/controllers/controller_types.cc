@@ -35,6 +35,13 @@ void CheckPositive(const char* name, double value) {
   throw std::invalid_argument(message.str());
 }
 
+void CheckNonNegative(const char* name, double value) {
+  if (std::isfinite(value) && value >= 0.0) return;
+  std::ostringstream message;
+  message << "ControllerGains." << name << " must be finite and >= 0, got " << value;
+  throw std::invalid_argument(message.str());
+}
+
 }  // namespace
 
 void ValidateGains(const ControllerGains& gains) {
@@ -42,11 +49,9 @@ void ValidateGains(const ControllerGains& gains) {
   CheckPositive("k2", gains.k2);
   CheckPositive("ko", gains.ko);
   CheckPositive("d", gains.d);
-  if (!(std::isfinite(gains.rejoin_fraction) && gains.rejoin_fraction >= 0.0)) {
-    std::ostringstream message;
-    message << "ControllerGains.rejoin_fraction must be finite and >= 0, got " << gains.rejoin_fraction;
-    throw std::invalid_argument(message.str());
-  }
+  CheckNonNegative("rejoin_fraction", gains.rejoin_fraction);
+  CheckNonNegative("closing_deceleration", gains.closing_deceleration);
+  CheckNonNegative("closing_delay", gains.closing_delay);
 }
 
 }  // namespace omniform::controllers

@@ -1,5 +1,6 @@
 #include "omniform/controllers/separation_bearing_controller.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "control_output.h"
@@ -26,6 +27,12 @@ double RejoinBearingWeight(double separation, double desired_separation, double 
   return (near / error) * (near / error);
 }
 
+double ClosingSpeedBound(double distance, double deceleration, double delay) {
+  if (!(distance > 0.0)) return 0.0;
+  // The positive root of c² / 2a + τ' c = D.
+  return deceleration * (std::sqrt(delay * delay + 2.0 * distance / deceleration) - delay);
+}
+
 ControlOutput SeparationBearingControl(const SeparationBearingState& state,
                                        const SeparationBearingTarget& desired,
                                        const std::optional<VelocityCommand>& leader_velocity,
@@ -34,7 +41,11 @@ ControlOutput SeparationBearingControl(const SeparationBearingState& state,
   if (!internal::IsUsableDistance(state.separation, singularity)) {
     return std::isnan(state.separation) ? internal::Invalid() : internal::Singular();
   }
-  const double p_separation = gains.k1 * (desired.separation - state.separation);
+  double p_separation = gains.k1 * (desired.separation - state.separation);
+  if (gains.closing_deceleration > 0.0 && state.separation > desired.separation) {
+    p_separation = std::max(p_separation, -ClosingSpeedBound(state.separation - desired.separation,
+                                                              gains.closing_deceleration, gains.closing_delay));
+  }
   const double p_bearing =
       gains.k2 * RejoinBearingWeight(state.separation, desired.separation, gains.rejoin_fraction) *
       WrapAngle(desired.bearing - state.bearing);

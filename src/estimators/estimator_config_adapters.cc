@@ -64,6 +64,12 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   // leaders' trucks bound what the EKF may believe of them (leader_ekf.h):
   // the fastest and most agile of them, when several.
   params.follower_truck = controllers::TruckLimitsFromConfig(scenario.Robot(follower).truck);
+  // The fault hypothesis's bound (leader_ekf.h): anything the follower's
+  // truck can do at all, its top speed and its top turn rate.
+  const bool fault = scenario.estimators.leader_observer.follower_fault_hypothesis;
+  params.ekf.follower_fault_speed = fault ? params.follower_truck->max_speed : 0.0;
+  params.ekf.follower_fault_turn_rate =
+      fault ? params.follower_truck->max_speed * params.follower_truck->MaxCurvature() : 0.0;
   double max_speed = 0.0, max_curvature = 0.0;
   for (int leader : params.leaders) {
     const controllers::TruckLimits limits = controllers::TruckLimitsFromConfig(scenario.Robot(leader).truck);

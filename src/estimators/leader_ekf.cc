@@ -94,6 +94,10 @@ void LeaderEkfParams::Validate() const {
           "a finite value >= 0 [m/s]");
   Require(Finite(heading_gate_chi_square) && heading_gate_chi_square > 0, "heading_gate_chi_square",
           heading_gate_chi_square, "a finite value > 0 (a chi-square quantile with 1 degree of freedom)");
+  Require(Finite(follower_fault_speed) && follower_fault_speed >= 0, "follower_fault_speed", follower_fault_speed,
+          "a finite value >= 0 [m/s]");
+  Require(Finite(follower_fault_turn_rate) && follower_fault_turn_rate >= 0, "follower_fault_turn_rate",
+          follower_fault_turn_rate, "a finite value >= 0 [rad/s]");
 }
 
 LeaderEkf::LeaderEkf(const LeaderEkfParams& params) : params_(params) { params_.Validate(); }
@@ -185,6 +189,7 @@ void LeaderEkf::Clear() {
   consecutive_rejections_ = 0;
   consecutive_heading_rejections_ = 0;
   seconds_since_heading_ = 1e9;
+  fault_jacobian_.setZero();
 }
 
 void LeaderEkf::Reset(const Vector& mean, const Matrix& covariance) {
@@ -199,6 +204,7 @@ void LeaderEkf::Reset(const Vector& mean, const Matrix& covariance) {
   track_ = LeaderTrack::kPredicting;
   seconds_since_measurement_ = 0;
   consecutive_rejections_ = 0;
+  fault_jacobian_.setZero();
   Guard();
 }
 
@@ -226,6 +232,7 @@ void LeaderEkf::Predict(double dt, const FollowerCommand& command) {
     next(kLeaderTurnRate, kLeaderTurnRate) +=
         params_.leader_angular_acceleration_sigma * params_.leader_angular_acceleration_sigma * h;
     covariance_ = next;
+    fault_jacobian_ = F * fault_jacobian_ + G;
     if (!Guard()) return;
   }
   seconds_since_measurement_ += dt;
@@ -251,6 +258,7 @@ void LeaderEkf::InitializeFrom(const RangeBearing& measurement, bool keep_veloci
   seconds_since_measurement_ = 0;
   consecutive_rejections_ = 0;
   consecutive_heading_rejections_ = 0;
+  fault_jacobian_.setZero();
   Guard();
 }
 
@@ -269,22 +277,52 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
     return MeasurementOutcome::kReinitialized;
   }
   const Eigen::Vector2d innovation(measurement.range - mean_(kRho), WrapAngle(measurement.bearing - mean_(kBeta)));
-  Eigen::Matrix2d S = covariance_.topLeftCorner<2, 2>();
-  S(0, 0) += measurement.range_sigma * measurement.range_sigma;
-  S(1, 1) += measurement.bearing_sigma * measurement.bearing_sigma;
-  const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
-  if (!(det > 0) || !Finite(det)) return MeasurementOutcome::kInvalid;  // only with a corrupted P
+  // νᵀS⁻¹ν with S = H P Hᵀ + R for a given P; false for a singular S (only
+  // with a corrupted P).
   Eigen::Matrix2d S_inverse;
-  S_inverse << S(1, 1) / det, -S(0, 1) / det, -S(1, 0) / det, S(0, 0) / det;
-  *chi_square = innovation.dot(S_inverse * innovation);
+  const auto gate = [&](const Matrix& P, double* distance) {
+    Eigen::Matrix2d S = P.topLeftCorner<2, 2>();
+    S(0, 0) += measurement.range_sigma * measurement.range_sigma;
+    S(1, 1) += measurement.bearing_sigma * measurement.bearing_sigma;
+    const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+    if (!(det > 0) || !Finite(det)) return false;
+    S_inverse << S(1, 1) / det, -S(0, 1) / det, -S(1, 0) / det, S(0, 0) / det;
+    *distance = innovation.dot(S_inverse * innovation);
+    return true;
+  };
+  if (!gate(covariance_, chi_square)) return MeasurementOutcome::kInvalid;
+  MeasurementOutcome accepted = MeasurementOutcome::kAccepted;
   if (!(*chi_square <= params_.gate_chi_square)) {
-    if (++consecutive_rejections_ >= params_.max_consecutive_rejections) {
-      InitializeFrom(measurement, false);
-      return MeasurementOutcome::kReinitialized;
+    // The follower-motion fault hypothesis (header comment): P + J Σ_f Jᵀ.
+    bool fault_explains = false;
+    if (params_.follower_fault_speed > 0 || params_.follower_fault_turn_rate > 0) {
+      const Eigen::Vector2d fault_variance(params_.follower_fault_speed * params_.follower_fault_speed,
+                                           params_.follower_fault_turn_rate * params_.follower_fault_turn_rate);
+      const Matrix faulted =
+          covariance_ + fault_jacobian_ * fault_variance.asDiagonal() * fault_jacobian_.transpose();
+      double distance = 0;
+      if (gate(faulted, &distance) && distance <= params_.gate_chi_square) {
+        covariance_ = faulted;
+        fault_explains = true;
+        accepted = MeasurementOutcome::kAcceptedFollowerFault;
+      }
     }
-    return MeasurementOutcome::kGated;
+    if (!fault_explains) {
+      if (++consecutive_rejections_ >= params_.max_consecutive_rejections) {
+        InitializeFrom(measurement, false);
+        return MeasurementOutcome::kReinitialized;
+      }
+      return MeasurementOutcome::kGated;
+    }
   }
-  const Eigen::Matrix<double, kStateSize, 2> gain = covariance_.leftCols<2>() * S_inverse;
+  Eigen::Matrix<double, kStateSize, 2> gain = covariance_.leftCols<2>() * S_inverse;
+  if (accepted == MeasurementOutcome::kAcceptedFollowerFault) {
+    // What the follower's fault explains says nothing of the leader's
+    // velocity (header comment): a Schmidt update, v_i and ω_i not moved.
+    // The Joseph form below keeps P right for this gain too.
+    gain.row(kLeaderSpeed).setZero();
+    gain.row(kLeaderTurnRate).setZero();
+  }
   mean_.noalias() += gain * innovation;
   // Joseph form: stays symmetric positive definite under rounding.
   Matrix I_KH = Matrix::Identity();
@@ -295,7 +333,8 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
   covariance_ = next;
   seconds_since_measurement_ = 0;
   consecutive_rejections_ = 0;
-  return MeasurementOutcome::kAccepted;
+  fault_jacobian_.setZero();
+  return accepted;
 }
 
 MeasurementOutcome LeaderEkf::UpdateLeaderVelocity(const LeaderVelocityMeasurement& measurement) {
@@ -452,6 +491,7 @@ LeaderEkfStep LeaderEkf::Step(double dt, const FollowerCommand& command, const R
     report.mirrored = ApplyLeaderConstraints();
   }
   const bool accepted = report.measurement == MeasurementOutcome::kAccepted ||
+                        report.measurement == MeasurementOutcome::kAcceptedFollowerFault ||
                         report.measurement == MeasurementOutcome::kInitialized ||
                         report.measurement == MeasurementOutcome::kReinitialized;
   if (report.reset_by_guard) {

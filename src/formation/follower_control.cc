@@ -71,6 +71,13 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
   }
   limits_ = controllers::TruckLimitsFromConfig(scenario.Robot(robot).truck);
   controllers::ValidateTruckLimits(limits_);
+  if (gains_.rejoin_fraction > 0.0) {
+    // The rejoin closes at a rate this truck can stop from
+    // (separation_bearing_controller.h): its acceleration limit, after its
+    // lag and one control period.
+    gains_.closing_deceleration = limits_.max_acceleration;
+    gains_.closing_delay = limits_.velocity_time_constant + control_period_;
+  }
   machine_->current.follower = robot;
   Machine* machine = machine_.get();
   using Automaton = Machine::Automaton;

@@ -147,9 +147,10 @@ TEST(ScenarioConfig, RejectsAnOutOfRangeGain) {
             "s.yaml: gains.k1: expected a number > 0, got -1");
 }
 
-TEST(ScenarioConfig, ReadsTheRejoinFractionOffByDefault) {
-  EXPECT_EQ(Load(Scenario()).gains.rejoin_fraction, 0.0);  // the paper's constant k2
-  EXPECT_EQ(Load(Scenario({}, "gains: {rejoin_fraction: 0.4}\n")).gains.rejoin_fraction, 0.4);
+TEST(ScenarioConfig, ReadsTheRejoinFractionOnByDefault) {
+  EXPECT_EQ(Load(Scenario()).gains.rejoin_fraction, 0.4);
+  EXPECT_EQ(Load(Scenario({}, "gains: {rejoin_fraction: 0}\n")).gains.rejoin_fraction, 0.0);  // the paper's k2
+  EXPECT_EQ(Load(Scenario({}, "gains: {rejoin_fraction: 0.25}\n")).gains.rejoin_fraction, 0.25);
   EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "gains: {rejoin_fraction: -0.1}\n")); }),
               HasSubstr("s.yaml: gains.rejoin_fraction: expected a number"));
 }

@@ -236,6 +236,14 @@ TEST(SeparationBearingControl, BadGainsThrowNamingTheGain) {
   gains.rejoin_fraction = -0.1;
   EXPECT_THAT([&] { SeparationBearingControl({1, 0, 0}, {}, std::nullopt, gains); },
               ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ControllerGains.rejoin_fraction")));
+  gains = {};
+  gains.closing_deceleration = -1.0;
+  EXPECT_THAT([&] { SeparationBearingControl({1, 0, 0}, {}, std::nullopt, gains); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ControllerGains.closing_deceleration")));
+  gains = {};
+  gains.closing_delay = std::nan("");
+  EXPECT_THAT([&] { SeparationBearingControl({1, 0, 0}, {}, std::nullopt, gains); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("ControllerGains.closing_delay")));
 }
 
 TEST(SeparationBearingControl, RejoinWeightIsOneNearThePlaceAndFallsAsTheSquareBeyond) {
@@ -262,37 +270,52 @@ TEST(SeparationBearingControl, RejoinWeightIsOneNearThePlaceAndFallsAsTheSquareB
 // The restraint of Fig. 17 on the car-like truck (lag τ 0.15 s, 1 m/s²,
 // 30° steering) with the vision's noise: the follower stood 5 s while its
 // leader drove 2 m round its circle (0.4 m/s, r 1.05 m) and is released at
-// rest, 2.1 m from it and 110° off its bearing. The time until every
-// sample of one second has l within 10 % of l^d (the report's
+// rest, 2.1 m from it and 110° off its bearing. `recovered` is the time until
+// every sample of one second has l within 10 % of l^d (the report's
 // fault_recovery_s). With the paper's constant k2 the truck spends its speed
 // on the bearing; with the rejoin it closes in first and is back within
 // 3 s (the truck's own floor, full speed straight at the leader with no
 // braking, is 2.65 s).
-double RecoveryAfterRestraint(double rejoin_fraction, unsigned seed, double* late_bearing_error) {
+struct Rejoin {
+  double recovered = -1.0;          ///< [s]
+  double late_bearing_error = 0.0;  ///< [rad] worst |ψ − ψ^d| over 10–12 s
+  double closest = 1e9;             ///< [m] smallest l
+};
+
+ControllerGains RejoinGains(double rejoin_fraction, bool braking) {
+  ControllerGains gains{2.0, 1.0, 1.0, 0.1, rejoin_fraction};
+  if (braking) {
+    gains.closing_deceleration = TruckLimits{}.max_acceleration;
+    gains.closing_delay = TruckLimits{}.velocity_time_constant + 0.05;  // τ + ΔT, as FollowerControl sets them
+  }
+  return gains;
+}
+
+Rejoin RecoveryAfterRestraint(const ControllerGains& gains, unsigned seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   constexpr double kDt = 0.05, kRadius = 1.05, kSpeed = 0.4, kHold = 1.0;
   const VelocityCommand leader_input{kSpeed, kSpeed / kRadius};
   TruckLimits limits;  // 0.33 m wheelbase, 30°, 1 m/s, 1 m/s², τ 0.15 s
-  const ControllerGains gains{2.0, 1.0, 1.0, 0.1, rejoin_fraction};
   const SeparationBearingTarget desired{0.6, kPi};
   // Where the follower stood: 0.6 m behind the leader of 5 s before.
   const double restrained_at = -5.0 * kSpeed / kRadius;
   const Pose leader_then{kRadius * std::sin(restrained_at), kRadius * (1 - std::cos(restrained_at)), restrained_at};
   CarLikeTruck follower(limits, FollowerPoseFromSeparationBearing(leader_then, {0.6, kPi, 0.0}, gains.d));
   CarLikeTruck leader(limits, {0, 0, 0}, kSpeed);
-  double previous_v = 0.0, inside_since = -1.0, recovered = -1.0;
-  *late_bearing_error = 0.0;
+  double previous_v = 0.0, inside_since = -1.0;
+  Rejoin out;
   for (int k = 0; k * kDt <= 12.0; ++k) {
     const double t = k * kDt;
     const SeparationBearingState truth = SeparationBearingFromPoses(leader.pose(), follower.pose(), gains.d);
+    out.closest = std::min(out.closest, truth.separation);
     if (std::abs(truth.separation - 0.6) <= 0.06) {
       if (inside_since < 0) inside_since = t;
-      if (recovered < 0 && t - inside_since >= kHold - 1e-9) recovered = inside_since;
+      if (out.recovered < 0 && t - inside_since >= kHold - 1e-9) out.recovered = inside_since;
     } else {
       inside_since = -1.0;
     }
-    if (t >= 10.0) *late_bearing_error = std::max(*late_bearing_error, std::abs(WrapAngle(truth.bearing - kPi)));
+    if (t >= 10.0) out.late_bearing_error = std::max(out.late_bearing_error, std::abs(WrapAngle(truth.bearing - kPi)));
     // The follower's view with the detector's noise (0.5 % of the range,
     // 0.1° of bearing, 1° of relative heading) and its leader's velocity
     // to 3 %, as the EKF gives them (§V-A).
@@ -307,20 +330,95 @@ double RecoveryAfterRestraint(double rejoin_fraction, unsigned seed, double* lat
     leader.Step(leader_input, kDt);
     follower.Step(command, kDt);
   }
-  return recovered;
+  return out;
 }
 
 TEST(SeparationBearingControl, RejoinBringsARestrainedFollowerBackWithinThreeSeconds) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
-    double paper_late = 0, rejoin_late = 0;
-    const double paper = RecoveryAfterRestraint(0.0, seed, &paper_late);
-    const double rejoin = RecoveryAfterRestraint(0.4, seed, &rejoin_late);
-    EXPECT_GT(rejoin, 0.0) << "seed " << seed;
-    EXPECT_LE(rejoin, 3.0) << "seed " << seed;
-    EXPECT_GT(paper, rejoin + 0.3) << "seed " << seed;  // the constant k2 is measurably slower
+    const Rejoin paper = RecoveryAfterRestraint(RejoinGains(0.0, false), seed);
+    const Rejoin rejoin = RecoveryAfterRestraint(RejoinGains(0.4, true), seed);
+    EXPECT_GT(rejoin.recovered, 0.0) << "seed " << seed;
+    EXPECT_LE(rejoin.recovered, 3.0) << "seed " << seed;
+    EXPECT_GT(paper.recovered, rejoin.recovered + 0.3) << "seed " << seed;  // the constant k2 is measurably slower
     // And the bearing is not given up: within 5° of ψ^d by 10 s.
-    EXPECT_LT(rejoin_late, 5.0 * kPi / 180) << "seed " << seed;
+    EXPECT_LT(rejoin.late_bearing_error, 5.0 * kPi / 180) << "seed " << seed;
   }
+}
+
+// Closing at full speed, eq. 4's exponential approach brakes later than the
+// truck can: at k1 = 2 it starts to slow 0.5 m out, while from 1 m/s the
+// truck needs 0.5 m at 1 m/s² plus 0.15 m of lag. A follower rejoining at
+// full speed a leader that has stopped (the vision's noise on the view) runs
+// below 90 % of l^d without the braking bound, and stops inside the band
+// with it.
+double ClosestOnAFullSpeedApproach(const ControllerGains& gains, unsigned seed, double* final_separation = nullptr) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  constexpr double kDt = 0.05;
+  const TruckLimits limits;
+  const SeparationBearingTarget desired{0.6, kPi};
+  CarLikeTruck leader(limits, {0, 0, 0});
+  CarLikeTruck follower(limits, FollowerPoseFromSeparationBearing(leader.pose(), {2.0, kPi, 0.0}, gains.d),
+                        limits.max_speed);
+  double previous_v = limits.max_speed, closest = 1e9;
+  for (int k = 0; k * kDt <= 6.0; ++k) {
+    const SeparationBearingState truth = SeparationBearingFromPoses(leader.pose(), follower.pose(), gains.d);
+    closest = std::min(closest, truth.separation);
+    SeparationBearingState seen = truth;
+    seen.separation *= 1.0 + 0.005 * normal(rng);
+    seen.bearing += 0.1 * kPi / 180 * normal(rng);
+    seen.relative_heading += kPi / 180 * normal(rng);
+    const ControlOutput law = SeparationBearingControl(seen, desired, VelocityCommand{}, gains);
+    const VelocityCommand command = SaturateCommand(law.command, limits, previous_v, kDt).command;
+    previous_v = command.v;
+    follower.Step(command, kDt);
+  }
+  if (final_separation != nullptr) {
+    *final_separation = SeparationBearingFromPoses(leader.pose(), follower.pose(), gains.d).separation;
+  }
+  return closest;
+}
+
+TEST(SeparationBearingControl, RejoinBrakesInTimeToStopAboveTheBand) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    EXPECT_LT(ClosestOnAFullSpeedApproach(RejoinGains(0.4, false), seed), 0.9 * 0.6) << "seed " << seed;
+    double final_separation = 0;
+    EXPECT_GE(ClosestOnAFullSpeedApproach(RejoinGains(0.4, true), seed, &final_separation), 0.9 * 0.6)
+        << "seed " << seed;
+    EXPECT_NEAR(final_separation, 0.6, 0.06) << "seed " << seed;  // and it does get there
+  }
+  // The paper's law alone (no rejoin, no bound) overshoots the same way.
+  EXPECT_LT(ClosestOnAFullSpeedApproach(RejoinGains(0.0, false), 1), 0.9 * 0.6);
+}
+
+TEST(SeparationBearingControl, ClosingSpeedBoundStopsWithinTheDistanceLeft) {
+  EXPECT_EQ(ClosingSpeedBound(0.0, 1.0, 0.2), 0.0);
+  EXPECT_EQ(ClosingSpeedBound(-0.1, 1.0, 0.2), 0.0);
+  EXPECT_NEAR(ClosingSpeedBound(0.5, 1.0, 0.0), 1.0, 1e-12);  // v²/2a = 0.5 m from 1 m/s
+  for (double distance : {0.05, 0.3, 1.2}) {
+    const double c = ClosingSpeedBound(distance, 1.0, 0.2);
+    EXPECT_NEAR(c * c / 2.0 + 0.2 * c, distance, 1e-12);  // τ' at c, then braking at a
+    EXPECT_LT(c, ClosingSpeedBound(distance, 1.0, 0.0));  // a delay costs speed
+  }
+  // The bound enters eq. 3 only beyond l^d and above eq. 4's rate: at 0.1 m
+  // too far, k1 e_l = −0.2 m/s is slower than c(0.1) ≈ 0.26 m/s.
+  const ControllerGains braked = RejoinGains(0.4, true), plain = RejoinGains(0.4, false);
+  const SeparationBearingState near{0.7, 3.0, 0.1}, far{2.0, 3.0, 0.1}, close{0.4, 3.0, 0.1};
+  const SeparationBearingTarget desired{0.6, kPi};
+  const VelocityCommand leader{0.4, 0.38};
+  for (const SeparationBearingState& state : {near, close}) {
+    const VelocityCommand a = SeparationBearingControl(state, desired, leader, braked).command;
+    const VelocityCommand b = SeparationBearingControl(state, desired, leader, plain).command;
+    EXPECT_EQ(a.v, b.v);
+    EXPECT_EQ(a.omega, b.omega);
+  }
+  const double w = RejoinBearingWeight(far.separation, 0.6, 0.4);
+  const VelocityCommand bounded = SeparationBearingControl(far, desired, leader, braked).command;
+  const VelocityCommand expected = SolveSeparationBearing(
+      far, -ClosingSpeedBound(1.4, braked.closing_deceleration, braked.closing_delay),
+      w * WrapAngle(kPi - far.bearing), leader, braked.d);
+  EXPECT_NEAR(bounded.v, expected.v, 1e-12);
+  EXPECT_NEAR(bounded.omega, expected.omega, 1e-12);
 }
 
 }  // namespace

@@ -145,6 +145,23 @@ TEST(EstimatorConfig, AgentParametersComeFromTheScenario) {
   EXPECT_NO_THROW(localizer.Validate());
 }
 
+TEST(EstimatorConfig, TheFollowerFaultBoundIsWhatItsTruckCanDo) {
+  // On by default, at the follower's own truck's top speed and turn rate
+  // (leader_ekf.h); the default truck gives the core's defaults.
+  const LeaderObserverParams on = LeaderObserverParamsFromConfig(Load(""), 2);
+  EXPECT_DOUBLE_EQ(on.ekf.follower_fault_speed, on.follower_truck->max_speed);
+  EXPECT_DOUBLE_EQ(on.ekf.follower_fault_turn_rate, on.follower_truck->max_speed * on.follower_truck->MaxCurvature());
+  EXPECT_NEAR(on.ekf.follower_fault_speed, LeaderEkfParams{}.follower_fault_speed, 1e-9);
+  EXPECT_NEAR(on.ekf.follower_fault_turn_rate, LeaderEkfParams{}.follower_fault_turn_rate, 1e-3);
+  const LeaderObserverParams off =
+      LeaderObserverParamsFromConfig(Load("estimators:\n  leader_observer: {follower_fault_hypothesis: false}\n"), 2);
+  EXPECT_EQ(off.ekf.follower_fault_speed, 0.0);
+  EXPECT_EQ(off.ekf.follower_fault_turn_rate, 0.0);
+  EXPECT_NO_THROW(off.Validate());
+  EXPECT_THAT(ErrorOf("estimators:\n  leader_observer: {follower_fault_hypothesis: 3}\n"),
+              HasSubstr("estimators.leader_observer.follower_fault_hypothesis"));
+}
+
 TEST(EstimatorConfig, TheCommittedScenariosLoadWithEstimatorDefaults) {
   const config::ScenarioConfig c = config::LoadScenarioConfig(OMNIFORM_SOURCE_DIR "/configs/paper_switching.yaml");
   EXPECT_EQ(c.estimators.stale_input_age, config::EstimatorConfig{}.stale_input_age);

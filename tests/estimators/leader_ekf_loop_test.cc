@@ -37,13 +37,30 @@ constexpr double kLostFrames = 0.175;
 struct LoopResult {
   std::vector<double> nees;   // per step: (ρ, β, φ) error against the filter's 3×3 covariance
   int gated = 0, measured = 0;
+  int reinitialized = 0;                        // by repeated rejections
+  double restrained_speed_error = 0;            // mean |v̂ − v| / v while held and 3 s after (restraint runs)
+  double restrained_range_error = 0;            // mean |ρ̂ − ρ| / ρ over the same time
   double speed_error = 0, turn_rate_error = 0;  // mean |v̂ − v| / v, |ω̂ − ω| / ω after 5 s
   double separation_error = 0;                  // mean |l − 0.6| / 0.6 after 5 s (l of eq. 2)
 };
 
-// One run; `model_the_truck`: the filter's input is FollowerMotionModel's
-// executed arc (what LeaderObserver does), else the command (eq. 29 as printed).
-LoopResult RunLoop(unsigned seed, bool model_the_truck, double duration = 40.0) {
+// A run's conditions. `model_the_truck`: the filter's input is
+// FollowerMotionModel's executed arc (what LeaderObserver does), else the
+// command (eq. 29 as printed). `fault_hypothesis`: the filter's follower-motion
+// fault bound (leader_ekf.h) at the truck's top speed and turn rate, else none.
+// `restrain_at` ≥ 0: the follower's truck is held in place for 5 s from then
+// (Fig. 17) while its controller and filter go on as before, and released at rest.
+struct LoopSetup {
+  bool model_the_truck = true;
+  bool fault_hypothesis = true;
+  double restrain_at = -1.0;
+  double duration = 40.0;
+};
+
+LoopResult RunLoop(unsigned seed, const LoopSetup& setup) {
+  const bool model_the_truck = setup.model_the_truck;
+  const double duration = setup.duration;
+  constexpr double kHeld = 5.0;
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::bernoulli_distribution lost(kLostFrames);
@@ -57,12 +74,14 @@ LoopResult RunLoop(unsigned seed, bool model_the_truck, double duration = 40.0) 
   LeaderEkfParams params;
   params.max_leader_speed = limits.max_speed;
   params.max_leader_curvature = limits.MaxCurvature();
+  params.follower_fault_speed = setup.fault_hypothesis ? limits.max_speed : 0.0;
+  params.follower_fault_turn_rate = setup.fault_hypothesis ? limits.max_speed * limits.MaxCurvature() : 0.0;
   LeaderEkf ekf(params);
   const controllers::ControllerGains gains;  // k1 = k2 = 1, d = 0.1 m
   controllers::VelocityCommand command{};
   double previous_v = 0;
   LoopResult result;
-  int samples = 0;
+  int samples = 0, restrained_samples = 0;
   const int steps = static_cast<int>(duration / kDt);
   for (int k = 0; k <= steps; ++k) {
     // The frame of step k: measure the trucks where they are.
@@ -80,7 +99,16 @@ LoopResult RunLoop(unsigned seed, bool model_the_truck, double duration = 40.0) 
     const LeaderEkfStep report = ekf.Step(k == 0 ? 0.0 : kDt, executed, seen ? &measurement : nullptr);
     if (seen) ++result.measured;
     if (report.measurement == MeasurementOutcome::kGated) ++result.gated;
+    if (report.measurement == MeasurementOutcome::kReinitialized) ++result.reinitialized;
     const LeaderEkf::Vector& x = ekf.mean();
+    const double t = k * kDt;
+    const bool restraint = setup.restrain_at >= 0;
+    const bool held = restraint && t >= setup.restrain_at && t < setup.restrain_at + kHeld;
+    if (restraint && t >= setup.restrain_at && t < setup.restrain_at + kHeld + 3.0) {
+      result.restrained_speed_error += std::abs(x(LeaderEkf::kLeaderSpeed) - leader.speed()) / kLeaderSpeed;
+      result.restrained_range_error += std::abs(x(LeaderEkf::kRho) - rho) / rho;
+      ++restrained_samples;
+    }
     if (k * kDt >= 0.5) {
       Eigen::Vector3d error(x(LeaderEkf::kRho) - rho, WrapAngle(x(LeaderEkf::kBeta) - beta),
                             WrapAngle(x(LeaderEkf::kRelativeHeading) - phi));
@@ -108,7 +136,16 @@ LoopResult RunLoop(unsigned seed, bool model_the_truck, double duration = 40.0) 
     previous_v = command.v;
     leader.Step({kLeaderSpeed, kLeaderTurnRate}, kDt);
     const double slip = 1.0 + 0.02 * normal(rng);
-    follower.Step({command.v * slip, command.omega * slip}, kDt);
+    if (held) {
+      // Held: the truck does not move, and is let go at rest.
+      if (t + kDt >= setup.restrain_at + kHeld - 1e-9) follower = controllers::CarLikeTruck(limits, f, 0.0);
+    } else {
+      follower.Step({command.v * slip, command.omega * slip}, kDt);
+    }
+  }
+  if (restrained_samples > 0) {
+    result.restrained_speed_error /= restrained_samples;
+    result.restrained_range_error /= restrained_samples;
   }
   result.speed_error /= samples;
   result.turn_rate_error /= samples;
@@ -130,9 +167,9 @@ double ChiSquareQuantile(double k, double z) {
   return k * std::pow(1.0 - a + z * std::sqrt(a), 3);
 }
 
-Summary Sweep(bool model_the_truck, int runs) {
+Summary Sweep(const LoopSetup& setup, int runs) {
   std::vector<LoopResult> results;
-  for (int run = 0; run < runs; ++run) results.push_back(RunLoop(5000 + static_cast<unsigned>(run), model_the_truck));
+  for (int run = 0; run < runs; ++run) results.push_back(RunLoop(5000 + static_cast<unsigned>(run), setup));
   Summary s;
   s.low = ChiSquareQuantile(3.0 * runs, -1.959964) / runs;
   s.high = ChiSquareQuantile(3.0 * runs, 1.959964) / runs;
@@ -157,7 +194,7 @@ Summary Sweep(bool model_the_truck, int runs) {
 }
 
 TEST(LeaderEkfInTheLoop, IsConsistentAndAccurateWithTheTrucksLagModelled) {
-  const Summary s = Sweep(true, 20);
+  const Summary s = Sweep(LoopSetup{}, 20);
   std::printf("loop, truck modelled: NEES(rho, beta, phi) mean %.2f, band [%.2f, %.2f], %.1f %% of steps above it, "
               "%.2f %% gated; |v err| %.1f %%, |omega err| %.1f %%, separation error %.2f %%\n",
               s.mean_nees, s.low, s.high, 100 * s.above, 100 * s.gated_fraction, 100 * s.speed_error,
@@ -181,9 +218,13 @@ TEST(LeaderEkfInTheLoop, IsConsistentAndAccurateWithTheTrucksLagModelled) {
 TEST(LeaderEkfInTheLoop, TakingTheCommandAsExecutedIsInconsistent) {
   // The negative control of the test above: the same runs with the command
   // as the filter's input (σ 0.01 m/s, 0.01 rad/s, the defaults) — what the
-  // observer did before it modelled the truck. The NEES must fall far
-  // outside the band, or the test above proves nothing.
-  const Summary s = Sweep(false, 20);
+  // observer did before it modelled the truck — and the paper's gate (no
+  // fault hypothesis, which would take the lag for a fault). The NEES must
+  // fall far outside the band, or the test above proves nothing.
+  LoopSetup paper;
+  paper.model_the_truck = false;
+  paper.fault_hypothesis = false;
+  const Summary s = Sweep(paper, 20);
   std::printf("loop, command as input: NEES mean %.2f (band [%.2f, %.2f]), %.1f %% of steps above it, %.2f %% gated; "
               "|v err| %.1f %%, |omega err| %.1f %%\n",
               s.mean_nees, s.low, s.high, 100 * s.above, 100 * s.gated_fraction, 100 * s.speed_error,
@@ -191,6 +232,45 @@ TEST(LeaderEkfInTheLoop, TakingTheCommandAsExecutedIsInconsistent) {
   EXPECT_GT(s.mean_nees, s.high);
   EXPECT_GT(s.above, 0.10);
   EXPECT_GT(s.gated_fraction, 0.005);
+}
+
+// Fig. 17's restraint: the follower's truck is held 5 s while its controller
+// still commands it (full speed to catch up) and its filter still takes
+// the modelled motion of those commands. The paper's filter gates frame
+// after frame, re-initializes with v_i, ω_i, φ at their prior every five,
+// and loses the leader's range; under the fault hypothesis the frames are
+// taken and the range follows what is seen. (What the gate lets through
+// still reads as a faster leader: the range-bearing alone cannot tell a held
+// follower from it; the leader's commands can, use_leader_commands.)
+TEST(LeaderEkfInTheLoop, ARestrainedFollowerIsNotReinitializedAndKeepsItsLeadersRange) {
+  LoopSetup held;
+  held.restrain_at = 25.0;
+  held.duration = 34.0;
+  LoopSetup paper = held;
+  paper.fault_hypothesis = false;
+  int reinitialized = 0, paper_reinitialized = 0;
+  double range_error = 0, paper_range_error = 0, speed_error = 0, paper_speed_error = 0;
+  constexpr int kRuns = 10;
+  for (int run = 0; run < kRuns; ++run) {
+    const LoopResult r = RunLoop(7000 + static_cast<unsigned>(run), held);
+    const LoopResult p = RunLoop(7000 + static_cast<unsigned>(run), paper);
+    reinitialized += r.reinitialized;
+    paper_reinitialized += p.reinitialized;
+    range_error += r.restrained_range_error / kRuns;
+    paper_range_error += p.restrained_range_error / kRuns;
+    speed_error += r.restrained_speed_error / kRuns;
+    paper_speed_error += p.restrained_speed_error / kRuns;
+  }
+  std::printf("restraint, while held and 3 s after: re-initializations %d (paper's filter %d); |rho err| %.1f %% "
+              "(paper's filter %.1f %%); |v err| %.1f %% (paper's filter %.1f %%)\n",
+              reinitialized, paper_reinitialized, 100 * range_error, 100 * paper_range_error, 100 * speed_error,
+              100 * paper_speed_error);
+  EXPECT_GT(paper_reinitialized, kRuns);  // the negative control: the paper's filter does fail here
+  EXPECT_EQ(reinitialized, 0);
+  // The range within the detector's own 3 % on average, and well under the
+  // paper's filter's error.
+  EXPECT_LT(range_error, 0.03);
+  EXPECT_LT(range_error, 0.5 * paper_range_error);
 }
 
 }  // namespace

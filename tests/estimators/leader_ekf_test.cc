@@ -415,6 +415,37 @@ TEST(LeaderEkf, GatesAnOutlierAndReportsIt) {
   EXPECT_EQ(run.Advance(true).measurement, MeasurementOutcome::kAccepted);
 }
 
+// The follower-motion fault hypothesis (leader_ekf.h): a range 8 σ off the
+// prediction, which the follower's own truck could have caused in one frame
+// (1 m/s for 50 ms is 5 cm), is taken as its fault — with the leader's
+// velocity left where it was — while the paper's gate rejects it, and an
+// outlier beyond what the truck can do is still rejected.
+TEST(LeaderEkf, AMeasurementTheFollowersTruckCouldExplainIsItsFault) {
+  LeaderEkfParams paper;
+  paper.follower_fault_speed = 0.0;
+  paper.follower_fault_turn_rate = 0.0;
+  for (const bool fault : {true, false}) {
+    Converged run(fault ? LeaderEkfParams{} : paper);
+    const LeaderEkf::Vector before = run.ekf.mean();
+    RangeBearing off = Measure(run.leader, run.follower, run.rng);
+    off.range += 8.0 * off.range_sigma;
+    const LeaderEkfStep report = run.Advance(true, &off);
+    EXPECT_GT(report.innovation_chi_square, LeaderEkfParams{}.gate_chi_square);  // outside the nominal gate
+    if (fault) {
+      EXPECT_EQ(report.measurement, MeasurementOutcome::kAcceptedFollowerFault);
+      EXPECT_EQ(report.track, LeaderTrack::kTracking);
+      EXPECT_EQ(run.ekf.mean()(LeaderEkf::kLeaderSpeed), before(LeaderEkf::kLeaderSpeed));
+      EXPECT_EQ(run.ekf.mean()(LeaderEkf::kLeaderTurnRate), before(LeaderEkf::kLeaderTurnRate));
+      EXPECT_GT(run.ekf.mean()(LeaderEkf::kRho), before(LeaderEkf::kRho) + 4.0 * off.range_sigma);  // ρ follows
+    } else {
+      EXPECT_EQ(report.measurement, MeasurementOutcome::kGated);
+    }
+    RangeBearing far = Measure(run.leader, run.follower, run.rng);
+    far.range += 0.5;  // ten frames' worth of the truck's top speed
+    EXPECT_EQ(run.Advance(true, &far).measurement, MeasurementOutcome::kGated);
+  }
+}
+
 TEST(LeaderEkf, RepeatedRejectionsReinitialize) {
   Converged run;
   RangeBearing far{};
@@ -489,6 +520,12 @@ TEST(LeaderEkf, BadParametersThrowNamingTheField) {
   }
   params = {};
   params.lost_after = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(LeaderEkf{params}, std::invalid_argument);
+  params = {};
+  params.follower_fault_speed = -0.5;
+  EXPECT_THROW(LeaderEkf{params}, std::invalid_argument);
+  params = {};
+  params.follower_fault_turn_rate = std::numeric_limits<double>::infinity();
   EXPECT_THROW(LeaderEkf{params}, std::invalid_argument);
   LeaderEkf ekf;
   EXPECT_THROW(ekf.Reset(Vector::Zero(), -Matrix::Identity()), std::invalid_argument);

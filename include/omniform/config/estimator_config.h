@@ -30,6 +30,10 @@ struct LeaderObserverConfig {
   bool use_leader_commands = false;
   double leader_command_speed_sigma = 0.02;      ///< [m/s] executed − modelled v_i
   double leader_command_turn_rate_sigma = 0.02;  ///< [rad/s] executed − modelled ω_i
+  /// A gated measurement is tried once more against "the follower's truck
+  /// did not do what its model says" (held back, released, pushed), bounded
+  /// by that truck's top speed and turn rate (estimators/leader_ekf.h).
+  bool follower_fault_hypothesis = true;
 };
 
 /// Mode switching and frame assembly of the centralized localizer.

@@ -67,9 +67,10 @@ struct GainsParams {
   bool feed_forward = true;
   /// SB_ijC's rejoin: while |l^d − l| > rejoin_fraction · l^d, k2 is scaled by
   /// (rejoin_fraction · l^d / |l^d − l|)², so that a follower far from its
-  /// place closes the separation first (separation_bearing_controller.h);
-  /// 0 (the default): the paper's constant k2.
-  double rejoin_fraction = 0.0;
+  /// place closes the separation first, at a closing speed its truck can
+  /// stop from (separation_bearing_controller.h); 0: the paper's constant k2
+  /// and eq. 4's approach. The default 0.4 (docs/DESIGN.md "Controllers").
+  double rejoin_fraction = 0.4;
 };
 
 /// Switching boundaries of §IV (Figs. 6–7) and anti-chatter settings.

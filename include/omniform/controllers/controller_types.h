@@ -38,6 +38,13 @@ struct ControllerGains {
   /// s of SB_ijC's rejoin weight on k2 (separation_bearing_controller.h), ≥ 0;
   /// 0: the paper's constant k2.
   double rejoin_fraction = 0.0;
+  /// [m/s²] ≥ 0: the braking bound of SB_ijC's rejoin
+  /// (separation_bearing_controller.h), the deceleration the truck has; 0:
+  /// no bound, the paper's law.
+  double closing_deceleration = 0.0;
+  /// [s] ≥ 0: what passes before a lower speed command takes effect (the
+  /// truck's lag τ and a control period) in that bound.
+  double closing_delay = 0.0;
 };
 
 /// When a law refuses to invert its decoupling matrix G (Remark 2; SSC with

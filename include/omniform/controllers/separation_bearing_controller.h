@@ -24,6 +24,19 @@
 // term leads until the separation is near, and the bearing follows: V =
 // ½ (e_l² + e_ψ²) still falls along eq. 4's flow, V̇ = −k1 e_l² − w k2 e_ψ²
 // with w > 0, so Theorem 1's argument is unchanged; only the rate of ψ.
+// Separation first also means closing at full speed, and eq. 4's
+// exponential approach, ż = −k1 e_l, brakes later than a truck limited to
+// a_max and lagging τ can: from 1 m/s, released 2 m out, the follower ran
+// 0.1 m into its 0.6 m on a correct estimate. So the closing rate is held
+// to what the truck can still stop from inside the distance left
+// (gains.closing_deceleration a > 0, gains.closing_delay τ'):
+//   p_l ≥ −c(l − l^d),   c(D) = a (√(τ'² + 2D/a) − τ'),
+// the speed from which, after τ' at that speed, braking at a stops in D
+// (c²/2a + τ' c = D). It bounds p_l only while l > l^d and only above
+// eq. 4's rate (k1 e_l > −c: at k1 = 2, a = 1 m/s², τ' = 0.2 s for e_l
+// above ≈ 0.3 m), so near the formation the law is eq. 3 unchanged, and
+// V̇ = −k1 e_l² is replaced by −|p_l e_l| < 0 where it binds: still
+// decreasing.
 //
 // Feed-forward (§VI-B.2 compares both): with an estimate of the leader's
 // velocity u_i the law cancels F1 exactly; without one (std::nullopt) it is
@@ -54,9 +67,15 @@ struct SeparationBearingTarget {
 /// w of the rejoin (above): min(1, (s l^d / |l^d − l|)²); 1 when s is 0.
 double RejoinBearingWeight(double separation, double desired_separation, double rejoin_fraction);
 
-/// Eq. 3: the follower's (v_j, ω_j), with the rejoin weight on k2. Throws
-/// std::invalid_argument on bad gains (ValidateGains); k1, k2, d and
-/// rejoin_fraction are used.
+/// c(D) of the rejoin's braking bound (above): the closing speed [m/s] from
+/// which a truck braking at `deceleration` after `delay` stops within
+/// `distance` ≥ 0 m; 0 for distance ≤ 0.
+double ClosingSpeedBound(double distance, double deceleration, double delay);
+
+/// Eq. 3: the follower's (v_j, ω_j), with the rejoin weight on k2 and its
+/// braking bound on p_l (gains.closing_deceleration > 0). Throws
+/// std::invalid_argument on bad gains (ValidateGains); k1, k2, d,
+/// rejoin_fraction, closing_deceleration and closing_delay are used.
 ControlOutput SeparationBearingControl(const SeparationBearingState& state,
                                        const SeparationBearingTarget& desired,
                                        const std::optional<VelocityCommand>& leader_velocity,

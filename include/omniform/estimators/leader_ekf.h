@@ -77,6 +77,33 @@
 // heading is then observable from the first frame, not only once both have
 // moved enough to tell it from the motion (and the mirror cannot arise).
 //
+// A follower whose truck does not do what its model says (held back, pushed,
+// just released with its modelled speed far from the real one) is not an
+// outlier of the leader's measurement but of the follower's own input, and
+// the paper's filter, which takes the command as executed (eq. 29), has no
+// room for it: every innovation is gated, the filter re-initializes with φ,
+// v_i, ω_i at their prior, and the feed-forward of eqs. 2–3 runs on a
+// leader at rest for as long as the fault lasts. With a fault bound set
+// (follower_fault_speed, follower_fault_turn_rate > 0: what the truck can do
+// at all, its top speed and top turn rate), a measurement that fails the gate
+// is tried once more against the second hypothesis "since the last accepted
+// measurement the follower's executed (v_j, ω_j) differed from the modelled
+// one by a constant error of that size": its effect on the state is J δu,
+// with J = Σ_k (Π F) G_k the input Jacobians propagated over the interval
+// (held errors move the state along one direction, not a random walk), so
+// the innovation covariance becomes S + H J Σ_f Jᵀ Hᵀ. If the measurement
+// passes the same gate under it, it is fused with P + J Σ_f Jᵀ and a gain
+// whose v_i and ω_i rows are zero (kAcceptedFollowerFault; a Schmidt update:
+// what the follower's fault explains says nothing of the leader's velocity,
+// which a constant input error does not touch at first order): ρ, β and φ
+// follow what is seen, and no re-initialization throws the leader's
+// velocity away. An outlier beyond what the truck could have done in the
+// interval is still gated. The frames the nominal gate lets through during
+// such a fault still read as a faster leader: (ρ, β) alone cannot tell the
+// two apart, the leader's own commands can (leader_observer.h,
+// use_leader_commands). (The paper is silent on a follower that cannot move;
+// its §VI-B.2 restraint is exactly that case.)
+//
 // Run-time outcomes are status values, never exceptions: a missing frame
 // predicts only (covariance grows); an innovation whose squared Mahalanobis
 // distance exceeds the gate (χ²₂ quantile, 13.82 = 99.9 % by default) is
@@ -120,6 +147,12 @@ struct LeaderEkfParams {
   double mirror_sigmas = 2.0;                       ///< v_i below min by this many σ_v: the mirror (> 0)
   double mirror_min_speed = 0.05;                   ///< m/s, and by at least this much (≥ 0)
   double heading_gate_chi_square = 10.828;          ///< χ²₁ at 99.9 %: larger heading innovations are outliers
+  /// m/s, ≥ 0: σ of the follower's executed v_j from its model under the
+  /// fault hypothesis (header comment), the top speed of the paper's truck
+  /// (controllers::TruckLimits); 0 with follower_fault_turn_rate 0: no such
+  /// hypothesis, the paper's filter.
+  double follower_fault_speed = 1.0;
+  double follower_fault_turn_rate = 1.75;           ///< rad/s, ≥ 0: the same for ω_j (top speed · tan 30° / 0.33 m)
 
   /// Throws std::invalid_argument naming the first field out of range.
   void Validate() const;
@@ -168,6 +201,7 @@ enum class LeaderTrack : int {
 enum class MeasurementOutcome {
   kNone,           ///< no measurement was given
   kAccepted,       ///< EKF update
+  kAcceptedFollowerFault,  ///< gated, then taken under the follower-motion fault hypothesis (header comment)
   kInitialized,    ///< first measurement: ρ, β from it, the rest from the prior
   kReinitialized,  ///< after a long loss or repeated rejections
   kGated,          ///< innovation outside the χ² gate: rejected as an outlier
@@ -256,6 +290,9 @@ class LeaderEkf {
   FollowerCommand last_valid_command_{};
   double seconds_since_measurement_ = 0;
   int consecutive_rejections_ = 0;
+  /// J of the fault hypothesis (header comment): ∂x/∂(constant input error)
+  /// accumulated since the last accepted range-bearing measurement.
+  InputMatrix fault_jacobian_ = InputMatrix::Zero();
   int consecutive_heading_rejections_ = 0;
   /// [s] since a heading measurement was taken; while below lost_after the
   /// mirror is settled by measurement and v_i is only clamped, never flipped.
