@@ -74,9 +74,10 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
   if (gains_.rejoin_fraction > 0.0) {
     // The rejoin closes at a rate this truck can stop from
     // (separation_bearing_controller.h): its acceleration limit, after its
-    // lag and one control period.
+    // lag and half a control period (a command is held over its period:
+    // a zero-order hold acts, on average, half a period late).
     gains_.closing_deceleration = limits_.max_acceleration;
-    gains_.closing_delay = limits_.velocity_time_constant + control_period_;
+    gains_.closing_delay = limits_.velocity_time_constant + 0.5 * control_period_;
   }
   machine_->current.follower = robot;
   Machine* machine = machine_.get();

@@ -286,7 +286,7 @@ ControllerGains RejoinGains(double rejoin_fraction, bool braking) {
   ControllerGains gains{2.0, 1.0, 1.0, 0.1, rejoin_fraction};
   if (braking) {
     gains.closing_deceleration = TruckLimits{}.max_acceleration;
-    gains.closing_delay = TruckLimits{}.velocity_time_constant + 0.05;  // τ + ΔT, as FollowerControl sets them
+    gains.closing_delay = TruckLimits{}.velocity_time_constant + 0.025;  // τ + ΔT/2, as FollowerControl sets them
   }
   return gains;
 }
@@ -401,7 +401,7 @@ TEST(SeparationBearingControl, ClosingSpeedBoundStopsWithinTheDistanceLeft) {
     EXPECT_LT(c, ClosingSpeedBound(distance, 1.0, 0.0));  // a delay costs speed
   }
   // The bound enters eq. 3 only beyond l^d and above eq. 4's rate: at 0.1 m
-  // too far, k1 e_l = −0.2 m/s is slower than c(0.1) ≈ 0.26 m/s.
+  // too far, k1 e_l = −0.2 m/s is slower than c(0.1) ≈ 0.31 m/s.
   const ControllerGains braked = RejoinGains(0.4, true), plain = RejoinGains(0.4, false);
   const SeparationBearingState near{0.7, 3.0, 0.1}, far{2.0, 3.0, 0.1}, close{0.4, 3.0, 0.1};
   const SeparationBearingTarget desired{0.6, kPi};

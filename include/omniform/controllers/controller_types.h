@@ -43,7 +43,8 @@ struct ControllerGains {
   /// no bound, the paper's law.
   double closing_deceleration = 0.0;
   /// [s] ≥ 0: what passes before a lower speed command takes effect (the
-  /// truck's lag τ and a control period) in that bound.
+  /// truck's lag τ and half a control period, the mean delay of a command
+  /// held over its period) in that bound.
   double closing_delay = 0.0;
 };
 

@@ -33,8 +33,8 @@
 //   p_l ≥ −c(l − l^d),   c(D) = a (√(τ'² + 2D/a) − τ'),
 // the speed from which, after τ' at that speed, braking at a stops in D
 // (c²/2a + τ' c = D). It bounds p_l only while l > l^d and only above
-// eq. 4's rate (k1 e_l > −c: at k1 = 2, a = 1 m/s², τ' = 0.2 s for e_l
-// above ≈ 0.3 m), so near the formation the law is eq. 3 unchanged, and
+// eq. 4's rate (k1 e_l > −c: at k1 = 2, a = 1 m/s², τ' = 0.175 s for e_l
+// above ≈ 0.33 m), so near the formation the law is eq. 3 unchanged, and
 // V̇ = −k1 e_l² is replaced by −|p_l e_l| < 0 where it binds: still
 // decreasing.
 //
