@@ -168,6 +168,16 @@ SeparationBearing FollowerControl::FinalTarget(int leader) const {
   return edge ? *edge : formation_.Desired(leader, robot_);
 }
 
+double FollowerControl::LeadersDistance(int first, int second) const {
+  // R_k's place seen from R_i: the edge i → k's target if H has it (a
+  // config's l_m/psi_deg), else the shape's; P_k is its centre plus (d, 0)
+  // at the equilibrium's aligned headings (formation_shape.h).
+  const std::optional<SeparationBearing> edge = formation_.Target(first, second);
+  const SeparationBearing place = edge ? *edge : formation_.Desired(first, second);
+  return std::hypot(place.separation * std::cos(place.bearing) - formation_.d(),
+                    place.separation * std::sin(place.bearing));
+}
+
 void FollowerControl::StartTransition(const FollowerInputs& inputs) {
   if (!transition_.pending) return;
   transition_.pending = false;
@@ -345,6 +355,18 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
         {view.leader, view.usable, view.range, view.bearing, target.separation, target.bearing});
   }
   observation.obstacle = inputs.obstacle;
+  // The selector's leaders-in-place rule holds only where the laws hold the
+  // shape while moving: with both leaders' velocities fed forward.
+  const auto with_velocity = [&](int leader) {
+    for (const LeaderView& view : inputs.leaders) {
+      if (view.leader == leader) return view.velocity_valid;
+    }
+    return false;
+  };
+  if (preferred.LeaderCount() == 2 && feed_forward_ && with_velocity(preferred.leader) &&
+      with_velocity(preferred.second_leader)) {
+    observation.leaders_distance_desired = LeadersDistance(preferred.leader, preferred.second_leader);
+  }
   const ModeDecision decision = selector_.Decide(observation, preferred);
   step.reason = decision.guard;
 

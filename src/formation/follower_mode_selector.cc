@@ -120,6 +120,28 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
     return seen.count(robot) != 0 && it != triggers_.end() &&
            (r1 ? it->second.within_r1.IsOn() : it->second.within_r2.IsOn());
   };
+  // Rule 4's leaders in place (header comment), judged whenever H asks for a
+  // two-leader controller; not seen both, they count as out of place.
+  const bool pair_rule = preferred.LeaderCount() == 2 && std::isfinite(observation.leaders_distance_desired) &&
+                         observation.leaders_distance_desired > 0.0;
+  if (!pair_rule) {
+    leaders_apart_ = false;
+  } else if (seen.count(preferred.leader) == 0 || seen.count(preferred.second_leader) == 0) {
+    leaders_apart_ = true;
+  } else {
+    const LeaderObservation& first = *seen.at(preferred.leader);
+    const LeaderObservation& second = *seen.at(preferred.second_leader);
+    const double distance =
+        std::hypot(first.separation * std::cos(first.bearing) - second.separation * std::cos(second.bearing),
+                   first.separation * std::sin(first.bearing) - second.separation * std::sin(second.bearing));
+    const double error = std::abs(distance - observation.leaders_distance_desired);
+    const double bound = kLeaderPlaceTolerance * observation.leaders_distance_desired;
+    if (error > bound + margin_) {
+      leaders_apart_ = true;
+    } else if (error < bound) {
+      leaders_apart_ = false;
+    }
+  }
   // The nearest leader within r2, if any.
   int nearest = 0;
   double nearest_separation = std::numeric_limits<double>::infinity();
@@ -162,7 +184,7 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
       decision = {Single(FollowerMode::kSeparationObstacle, single),
                   Fixed("delta < delta_safe, beta_", single, follower_) + "o < pi, l" +
                       std::to_string(single) + std::to_string(follower_) + " < r2"};
-    } else if (preferred.LeaderCount() == 2 && within(preferred.leader, true) &&
+    } else if (preferred.LeaderCount() == 2 && !leaders_apart_ && within(preferred.leader, true) &&
                within(preferred.second_leader, true) &&
                !thin_triangle_.Update(std::abs(std::sin(seen.at(preferred.leader)->bearing -
                                                         seen.at(preferred.second_leader)->bearing)))) {
@@ -170,7 +192,11 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
                                  Fixed("l", preferred.second_leader, follower_) + " < r1"};
     } else {
       std::string guard = Fixed("l", single, follower_) + " < r2";
-      if (preferred.LeaderCount() == 2 && (within(preferred.leader, false) || within(preferred.second_leader, false))) {
+      if (preferred.LeaderCount() == 2 && leaders_apart_) {
+        guard += ", R" + std::to_string(preferred.leader) + " and R" + std::to_string(preferred.second_leader) +
+                 " out of place";
+      } else if (preferred.LeaderCount() == 2 &&
+                 (within(preferred.leader, false) || within(preferred.second_leader, false))) {
         guard += within(preferred.leader, true) && within(preferred.second_leader, true)
                      ? ", leaders collinear"
                      : ", the other leader beyond r1";

@@ -4,12 +4,20 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "omniform/config/scenario_config.h"
 #include "omniform/controllers/car_like_model.h"
 #include "omniform/controllers/config_adapters.h"
+#include "omniform/controllers/leader_reference.h"
 #include "omniform/controllers/lyapunov_functions.h"
 #include "omniform/controllers/relative_state.h"
 
@@ -157,6 +165,126 @@ TEST(FollowerControl, TriangleOnACurvedLeaderPathFromNoisyEstimatesNeitherChatte
   }
 }
 
+// [m] the gap between two truck footprints (length × width rectangles
+// centred on the poses), 0 when they overlap: the least distance from a
+// corner of one to an edge of the other, unless a corner lies inside or two
+// edges cross.
+double FootprintGap(const controllers::Pose& a, const controllers::Pose& b, double length, double width) {
+  using Point = Eigen::Vector2d;
+  const auto corners = [&](const controllers::Pose& p) {
+    const Eigen::Matrix2d rotation = Eigen::Rotation2Dd(p.theta).toRotationMatrix();
+    std::vector<Point> out;
+    for (const auto& [sx, sy] : {std::pair{1, 1}, {-1, 1}, {-1, -1}, {1, -1}}) {
+      out.push_back(Point(p.x, p.y) + rotation * Point(0.5 * length * sx, 0.5 * width * sy));
+    }
+    return out;
+  };
+  const auto cross = [](const Point& u, const Point& v) { return u.x() * v.y() - u.y() * v.x(); };
+  const auto inside = [&](const Point& q, const std::vector<Point>& box) {
+    for (size_t k = 0; k < 4; ++k) {
+      if (cross(box[(k + 1) % 4] - box[k], q - box[k]) < 0.0) return false;  // corners counter-clockwise
+    }
+    return true;
+  };
+  const auto to_segment = [](const Point& q, const Point& s, const Point& e) {
+    const double t = std::clamp((q - s).dot(e - s) / (e - s).squaredNorm(), 0.0, 1.0);
+    return (q - (s + t * (e - s))).norm();
+  };
+  const std::vector<Point> ca = corners(a), cb = corners(b);
+  double gap = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < 4; ++i) {
+    if (inside(ca[i], cb) || inside(cb[i], ca)) return 0.0;
+    for (size_t k = 0; k < 4; ++k) {
+      const Point& s = cb[k];
+      const Point& e = cb[(k + 1) % 4];
+      const Point& p = ca[i];
+      const Point& q = ca[(i + 1) % 4];
+      const bool crossing =
+          cross(e - s, p - s) * cross(e - s, q - s) < 0.0 && cross(q - p, s - p) * cross(q - p, e - p) < 0.0;
+      if (crossing) return 0.0;
+      gap = std::min({gap, to_segment(ca[i], cb[k], cb[(k + 1) % 4]), to_segment(cb[i], ca[k], ca[(k + 1) % 4])});
+    }
+  }
+  return gap;
+}
+
+// Fig. 17's restraint in the switching experiment (§VI-A, the fault of
+// configs/paper_switching.yaml with `restrain` on R_2 at 15-20 s): R_1 on
+// the experiment's own path (its line and sinusoid at 0.3 m/s), R_2 held
+// for 5 s while it keeps commanding SB12C, then released; car-like trucks
+// with their speed lag, every controller on noisy estimates. R_3, whose
+// S13S23C follows R_1 and R_2, must not be dragged by the held R_2 onto the
+// line from R_2 to R_1 — where the released R_2, at full speed to rejoin,
+// drives into it: no two footprints come within contact (report's 2.5 cm,
+// Box2D's skins), and the triangle is back afterwards.
+TEST(FollowerControl, ARestrainedSecondLeaderDoesNotDragTheThirdRobotIntoItsWay) {
+  const config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  const controllers::LeaderReference reference = controllers::LeaderReferenceFromConfig(
+      scenario.leader, controllers::PoseFromConfig(scenario.robots.front().start));
+  const double dt = scenario.run.control_period;
+  const double length = scenario.Robot(2).truck.length, width = scenario.Robot(2).truck.width;
+  constexpr double kContactGap = 0.025;  // report/collision_counter.h
+  constexpr double kHeldFrom = 15.0, kHeldUntil = 20.0;
+  for (uint64_t seed : {21u, 22u, 23u}) {
+    std::mt19937_64 rng(seed);
+    std::vector<controllers::CarLikeTruck> trucks;
+    for (int r = 1; r <= 3; ++r) {
+      trucks.emplace_back(controllers::TruckLimitsFromConfig(scenario.Robot(r).truck),
+                          controllers::PoseFromConfig(scenario.Robot(r).start));
+    }
+    FollowerControl two(2, scenario, triangle), three(3, scenario, triangle);
+    double least_gap = std::numeric_limits<double>::infinity(), least_gap_at = 0.0;
+    double worst_l13_error_held = 0.0;
+    std::string mode3;
+    for (int k = 0; k * dt < 35.0; ++k) {
+      const double t = k * dt;
+      const FollowerStep s2 = two.Step({t, {NoisyView(1, trucks[0], trucks[1], rng)}, {}});
+      const FollowerStep s3 = three.Step(
+          {t, {NoisyView(1, trucks[0], trucks[2], rng), NoisyView(2, trucks[1], trucks[2], rng)}, {}});
+      mode3 = s3.mode;
+      trucks[0].Step(reference.At(t).velocity, dt);
+      if (t >= kHeldFrom && t < kHeldUntil) {
+        // Held: the truck stands (the simulator makes it kinematic at rest),
+        // and is released from rest.
+        trucks[1] = controllers::CarLikeTruck(trucks[1].limits(), trucks[1].pose(), 0.0);
+      } else {
+        trucks[1].Step(s2.command, dt);
+      }
+      trucks[2].Step(s3.command, dt);
+      for (const auto& [i, j] : {std::pair{0, 1}, {0, 2}, {1, 2}}) {
+        const double gap = FootprintGap(trucks[static_cast<size_t>(i)].pose(), trucks[static_cast<size_t>(j)].pose(),
+                                        length, width);
+        if (gap < least_gap) {
+          least_gap = gap;
+          least_gap_at = t;
+        }
+      }
+      if (t >= kHeldFrom && t < kHeldUntil + 3.0) {
+        const auto state =
+            controllers::SeparationBearingFromPoses(trucks[0].pose(), trucks[2].pose(), scenario.gains.d);
+        const double l13_desired = triangle.Desired(1, 3).separation;
+        worst_l13_error_held =
+            std::max(worst_l13_error_held, std::abs(state.separation - l13_desired) / l13_desired);
+      }
+    }
+    const auto relative_error = [&](int i, int j) {
+      const auto state = controllers::SeparationBearingFromPoses(
+          trucks[static_cast<size_t>(i - 1)].pose(), trucks[static_cast<size_t>(j - 1)].pose(), scenario.gains.d);
+      return std::abs(state.separation - triangle.Desired(i, j).separation) / triangle.Desired(i, j).separation;
+    };
+    std::printf("seed %llu: least footprint gap %.3f m at t = %.2f s, R3's l13 off by up to %.1f %% while R2 is held "
+                "and rejoins, at 35 s %s, l12 %.1f %% l13 %.1f %% l23 %.1f %%\n",
+                static_cast<unsigned long long>(seed), least_gap, least_gap_at, 100 * worst_l13_error_held,
+                mode3.c_str(), 100 * relative_error(1, 2), 100 * relative_error(1, 3), 100 * relative_error(2, 3));
+    EXPECT_GT(least_gap, kContactGap) << "seed " << seed << " at t = " << least_gap_at;
+    EXPECT_EQ(mode3, "S13S23C") << "seed " << seed;
+    EXPECT_LT(relative_error(1, 2), 0.05) << "seed " << seed;
+    EXPECT_LT(relative_error(1, 3), 0.05) << "seed " << seed;
+    EXPECT_LT(relative_error(2, 3), 0.05) << "seed " << seed;
+  }
+}
+
 TEST(FollowerControl, Remark6RandomInitialPosesReachTheTriangle) {
   const config::ScenarioConfig scenario = Paper();
   int reached = 0;
@@ -264,15 +392,16 @@ TEST(FollowerControl, SingularSscIsReportedAndLeft) {
   const auto view = [](int leader, double range, double bearing) {
     return LeaderView{leader, true, range, bearing, 0.0, 0.3, 0.0, true};
   };
-  // The triangle: R1 and R2 ahead on either side.
-  FollowerStep step = three.Step({0.0, {view(1, 1.2, 2.6), view(2, 1.2, -2.6)}, {}});
+  // The triangle: R1 and R2 behind on either side, 1 m apart as the shape
+  // has them (the leaders in place: follower_mode_selector.h, rule 4).
+  FollowerStep step = three.Step({0.0, {view(1, 1.0, 5 * kPi / 6), view(2, 1.0, -5 * kPi / 6)}, {}});
   ASSERT_EQ("S13S23C", step.mode);
-  // Collinear: R2 straight behind R3 and R1 straight ahead — P_3, R_1 and R_2
-  // on one line, so eq. 21's matrix is singular.
+  // Collinear: R2 straight behind R3 and R1 straight ahead, still 1 m apart
+  // — P_3, R_1 and R_2 on one line, so eq. 21's matrix is singular.
   bool reported = false, left = false;
   std::string left_for;
   for (int k = 1; k <= 40 && !left; ++k) {
-    step = three.Step({0.05 * k, {view(1, 1.0, 0.0), view(2, 1.0, kPi)}, {}});
+    step = three.Step({0.05 * k, {view(1, 0.5, 0.0), view(2, 0.5, kPi)}, {}});
     if (step.mode == "S13S23C") {
       if (step.status == controllers::ControlStatus::kSingular) {
         reported = true;

@@ -205,6 +205,61 @@ TEST(FollowerModeSelector, CollisionAndLostLeaders) {
   EXPECT_EQ("SB14C", ToString(fourth.Decide(four, {FollowerMode::kSeparationBearing, 3, 0, 4}).choice));
 }
 
+// Rule 4's leaders in place (header comment): R3 sees R1 and R2 (bearings
+// ±150°, 1 m apart as the shape has them); then R2 swings away from R1, the
+// two drawing apart as when R2 is held back and R1 drives on.
+// R3 leaves S13S23C once their distance is off the formation's by more than
+// 10 % plus the hysteresis, for SB23C (R2 the nearer, Fig. 6), and takes
+// S13S23C back only once R2 is within 10 % again. Without the
+// formation's distance (pure feedback) the rule is off.
+TEST(FollowerModeSelector, TwoLeaderControllerOnlyWhileTheLeadersAreInPlace) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.005);  // 5 mm on each range
+  // R1 at 1 m, bearing 150°; R2 at `l23` (nearer), bearing −150° + `swing`: the
+  // distance between them grows with the swing.
+  const auto sees = [&](double l23, double swing) {
+    FollowerObservation o = SeesBoth(1.0 + noise(rng), l23 + noise(rng), 5 * kPi / 6, -5 * kPi / 6 + swing);
+    o.leaders_distance_desired = 1.0;
+    return o;
+  };
+  const auto distance = [](double l23, double swing) {
+    const double b1 = 5 * kPi / 6, b2 = -5 * kPi / 6 + swing;
+    return std::hypot(std::cos(b1) - l23 * std::cos(b2), std::sin(b1) - l23 * std::sin(b2));
+  };
+  FollowerModeSelector selector(3, Params());
+  EXPECT_EQ("S13S23C", ToString(selector.Decide(sees(0.95, 0.0), kSsc).choice));
+  // R2 swings away from R1 round R3: SSC while the leaders are
+  // within 10 % + 5 cm of their 1 m, SB23C beyond.
+  std::string left_at;
+  for (int k = 0; k <= 100; ++k) {
+    const double swing = 0.6 * k / 100.0, l23 = 0.95 - 0.2 * k / 100.0;
+    const ModeDecision d = selector.Decide(sees(l23, swing), kSsc);
+    const double off = std::abs(distance(l23, swing) - 1.0);
+    if (off < 0.10) {
+      EXPECT_EQ("S13S23C", ToString(d.choice)) << "off by " << off;
+    }
+    if (off > 0.16) {
+      EXPECT_EQ("SB23C", ToString(d.choice)) << "off by " << off;
+      EXPECT_NE(std::string::npos, d.guard.find("R1 and R2 out of place")) << d.guard;
+    }
+  }
+  // Back: SB23C until the leaders are within 10 %, then S13S23C.
+  for (int k = 100; k >= 0; --k) {
+    const double swing = 0.6 * k / 100.0, l23 = 0.95 - 0.2 * k / 100.0;
+    const ModeDecision d = selector.Decide(sees(l23, swing), kSsc);
+    const double off = std::abs(distance(l23, swing) - 1.0);
+    if (off > 0.11) {
+      EXPECT_EQ("SB23C", ToString(d.choice)) << "off by " << off;
+    }
+    if (off < 0.09) {
+      EXPECT_EQ("S13S23C", ToString(d.choice)) << "off by " << off;
+    }
+  }
+  // The same leaders far apart without the formation's distance: Fig. 6 alone.
+  FollowerModeSelector plain(3, Params());
+  EXPECT_EQ("S13S23C", ToString(plain.Decide(SeesBoth(1.0, 0.75, 5 * kPi / 6, -5 * kPi / 6 + 0.6), kSsc).choice));
+}
+
 TEST(FollowerModeSelector, NoiseAtABoundaryDoesNotChatter) {
   // l13 ramps slowly through r1 once while l23 stays inside; with noise of
   // 1 cm a plain threshold switches many times, the selector once per way.

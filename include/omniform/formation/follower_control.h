@@ -4,7 +4,10 @@
 // period (ΔT = 50 ms):
 //  1. the switching strategy (FollowerModeSelector, Figs. 6–7) proposes a
 //     controller from what the robot's estimators say of its leaders and
-//     its obstacle detector says of the nearest obstacle;
+//     its obstacle detector says of the nearest obstacle (and, for H's
+//     two-leader controller with the leaders' velocities fed forward, the
+//     formation's distance between those leaders: the selector's
+//     leaders-in-place rule);
 //  2. a hybrid automaton (hybrid/hybrid_automaton.h) decides whether to
 //     take it: main modes "formation" (submodes SBC, SSC, DILATION, each with
 //     the dwell time switching.dwell_s), "SDoC", "AutonNavig" and
@@ -139,6 +142,9 @@ class FollowerControl {
   void UpdateGoal(const FollowerInputs& inputs, const ControllerChoice& preferred);
   /// The active formation's desired values of leader → this robot.
   SeparationBearing FinalTarget(int leader) const;
+  /// [m] the active formation's distance between the centres of leaders
+  /// `first` < `second`, for the selector's leaders-in-place rule.
+  double LeadersDistance(int first, int second) const;
   /// Those in force at `time_s`: on a formation change's ramp (header comment).
   SeparationBearing DesiredOf(int leader, double time_s) const;
   void StartTransition(const FollowerInputs& inputs);

@@ -33,12 +33,34 @@
 //     there cannot be held; and the wall's end, abreast-behind once passed,
 //     would bring it back as the follower turns after its leader.)
 //  4. H asks for a two-leader controller (SSC or dilation) and both leaders
-//     are within r1 and not collinear (the triangle inequality holds)
+//     are within r1, not collinear (the triangle inequality holds) and in
+//     their places with respect to each other (below)
 //                                                → that controller
 //     (paper, Fig. 6: (l13 < r1) & (l23 < r1) → S13S23C);
 //  5. otherwise SB_ijC with H's leader if it is within r2, else with the
 //     nearest leader within r2 (paper: (l13 < l23) & (l23 > r1) & (l13 < r2)
 //     → SB13C, and symmetrically SB23C).
+// Leaders in place (the paper is silent; Theorems 2 and 3 assume the
+// leaders move together, their relative velocity and orientation bounded by
+// small numbers): the two-leader laws hold R_j's place with respect to both
+// leaders, so their equilibrium (Fig. 6, right: the point l13^d from R_1 and
+// l23^d from R_2) is R_j's place in the formation only while the leaders
+// stand at theirs. A second leader held back (Fig. 17's restraint) drags
+// R_j: as l12 grows towards l13^d + l23^d the equilibrium slides onto the
+// segment between the leaders (the triangle inequality of §IV-A fails), the
+// line along which the released R_2 drives back to R_1. So the two-leader
+// controller is taken only while the distance between the leaders' centres,
+// from R_j's two estimates, is within kLeaderPlaceTolerance of the
+// formation's (FollowerObservation::leaders_distance_desired), and left
+// `hysteresis` beyond that; out of place, R_j follows one leader by rule 5
+// until they are back. That distance is the only way the
+// leaders enter the SSC equilibrium; at equilibrium headings it is the
+// shape's, and a follower turned Δθ off its leader's heading moves it by at
+// most 2 d sin(Δθ/2) (2.6 cm at 15°, d = 0.1 m). The rule needs the laws to
+// hold the shape while moving, i.e. the leaders' velocities fed forward:
+// under pure feedback (§VI-B.2) the formation trails its shape by about
+// v1/k1 (25-30 % on the paper's triangles), and the caller leaves the
+// distance NaN (rule off).
 // Every boundary (r1, r2, δ_safe) is a Schmitt trigger entered at the
 // boundary and left `hysteresis` beyond it, and collinearity a trigger on the
 // angle between the two leaders' bearings, so that measurement noise cannot
@@ -80,6 +102,11 @@ struct ObstacleObservation {
 struct FollowerObservation {
   std::vector<LeaderObservation> leaders;  ///< robots i < j; absent = not seen
   ObstacleObservation obstacle;
+  /// [m] the formation's distance between the centres of the two leaders of
+  /// H's two-leader controller (`preferred` of Decide), for the
+  /// leaders-in-place rule (header comment); NaN: not known, or the laws
+  /// run without the leaders' velocities (no such rule).
+  double leaders_distance_desired = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ModeDecision {
@@ -98,6 +125,12 @@ class FollowerModeSelector {
   /// kObstacleAheadAngle, the band between is the hysteresis).
   static constexpr double kObstacleBehindAngle = 120.0 * 3.14159265358979323846 / 180.0;
   static constexpr double kObstacleAheadAngle = 100.0 * 3.14159265358979323846 / 180.0;
+
+  /// The leaders of a two-leader controller are in place while the distance
+  /// between their centres is within this fraction of the formation's (the
+  /// 10 % within which the report counts a separation held, DESIGN.md
+  /// "Contract of the tools", formation_held_fraction).
+  static constexpr double kLeaderPlaceTolerance = 0.10;
 
   /// The wake's half-width in body half-widths: the body's own, plus as much
   /// again for the leader-following error.
@@ -130,6 +163,10 @@ class FollowerModeSelector {
   hybrid::Hysteresis thin_triangle_;  // on: the two leaders are (nearly) collinear seen from R_j
   hybrid::Hysteresis obstacle_ahead_; // on: |direction| below kObstacleAheadAngle, off above kObstacleBehindAngle
   bool collision_flag_ = false;       // the detector's flag at the previous decision
+  // The two-leader controller's leaders out of place (header comment): a
+  // Schmitt trigger by hand, since its threshold scales with the desired
+  // distance, which a formation change may change.
+  bool leaders_apart_ = false;
   ModeDecision last_;
 };
 
