@@ -209,8 +209,8 @@ TEST(FollowerModeSelector, CollisionAndLostLeaders) {
 // ±150°, 1 m apart as the shape has them); then R2 swings away from R1, the
 // two drawing apart as when R2 is held back and R1 drives on.
 // R3 leaves S13S23C once their distance is off the formation's by more than
-// 10 % plus the hysteresis, for SB23C (R2 the nearer, Fig. 6), and takes
-// S13S23C back only once R2 is within 10 % again. Without the
+// kLeaderPlaceTolerance plus the hysteresis, for SB23C (R2 the nearer,
+// Fig. 6), and takes S13S23C back only once R2 is within it again. Without the
 // formation's distance (pure feedback) the rule is off.
 TEST(FollowerModeSelector, TwoLeaderControllerOnlyWhileTheLeadersAreInPlace) {
   std::mt19937_64 rng(5);
@@ -229,29 +229,33 @@ TEST(FollowerModeSelector, TwoLeaderControllerOnlyWhileTheLeadersAreInPlace) {
   FollowerModeSelector selector(3, Params());
   EXPECT_EQ("S13S23C", ToString(selector.Decide(sees(0.95, 0.0), kSsc).choice));
   // R2 swings away from R1 round R3: SSC while the leaders are
-  // within 10 % + 5 cm of their 1 m, SB23C beyond.
-  std::string left_at;
+  // within the tolerance + 5 cm of their 1 m, SB23C beyond.
+  const double tolerance = FollowerModeSelector::kLeaderPlaceTolerance;
+  constexpr double kSwing = 1.5;  // rad: the leaders end 1.68 m apart
+  bool left = false;
   for (int k = 0; k <= 100; ++k) {
-    const double swing = 0.6 * k / 100.0, l23 = 0.95 - 0.2 * k / 100.0;
+    const double swing = kSwing * k / 100.0, l23 = 0.95 - 0.2 * k / 100.0;
     const ModeDecision d = selector.Decide(sees(l23, swing), kSsc);
     const double off = std::abs(distance(l23, swing) - 1.0);
-    if (off < 0.10) {
+    if (off < tolerance) {
       EXPECT_EQ("S13S23C", ToString(d.choice)) << "off by " << off;
     }
-    if (off > 0.16) {
+    if (off > tolerance + 0.06) {
+      left = true;
       EXPECT_EQ("SB23C", ToString(d.choice)) << "off by " << off;
       EXPECT_NE(std::string::npos, d.guard.find("R1 and R2 out of place")) << d.guard;
     }
   }
-  // Back: SB23C until the leaders are within 10 %, then S13S23C.
+  EXPECT_TRUE(left) << "the swing never took the leaders out of place";
+  // Back: SB23C until the leaders are within the tolerance, then S13S23C.
   for (int k = 100; k >= 0; --k) {
-    const double swing = 0.6 * k / 100.0, l23 = 0.95 - 0.2 * k / 100.0;
+    const double swing = kSwing * k / 100.0, l23 = 0.95 - 0.2 * k / 100.0;
     const ModeDecision d = selector.Decide(sees(l23, swing), kSsc);
     const double off = std::abs(distance(l23, swing) - 1.0);
-    if (off > 0.11) {
+    if (off > tolerance + 0.01) {
       EXPECT_EQ("SB23C", ToString(d.choice)) << "off by " << off;
     }
-    if (off < 0.09) {
+    if (off < tolerance - 0.01) {
       EXPECT_EQ("S13S23C", ToString(d.choice)) << "off by " << off;
     }
   }

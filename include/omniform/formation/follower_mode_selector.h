@@ -127,10 +127,16 @@ class FollowerModeSelector {
   static constexpr double kObstacleAheadAngle = 100.0 * 3.14159265358979323846 / 180.0;
 
   /// The leaders of a two-leader controller are in place while the distance
-  /// between their centres is within this fraction of the formation's (the
-  /// 10 % within which the report counts a separation held, DESIGN.md
-  /// "Contract of the tools", formation_held_fraction).
-  static constexpr double kLeaderPlaceTolerance = 0.10;
+  /// between their centres is within this fraction of the formation's. It
+  /// tells a leader that does not move with the formation (held back: on the
+  /// paper's triangle 130 % off within the 5 s restraint, degenerate at
+  /// l13^d + l23^d = 1.91 l12^d) from a chain's tracking errors, which in a
+  /// wedge of followers of followers reach tens of percent: at the report's
+  /// 10 % the rule took scale_wedge30's followers off their S S C laws
+  /// (formation held, median 0.84 → 0.67, and obstacle contacts); at 50 %
+  /// it does not (0.84), and the restrained truck of the switching run is
+  /// still caught (0 contacts over 20 seeds).
+  static constexpr double kLeaderPlaceTolerance = 0.50;
 
   /// The wake's half-width in body half-widths: the body's own, plus as much
   /// again for the leader-following error.
