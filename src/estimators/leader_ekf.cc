@@ -277,8 +277,8 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
     return MeasurementOutcome::kReinitialized;
   }
   const Eigen::Vector2d innovation(measurement.range - mean_(kRho), WrapAngle(measurement.bearing - mean_(kBeta)));
-  // νᵀS⁻¹ν with S = H P Hᵀ + R for a given P; false for a singular S (only
-  // with a corrupted P).
+  // νᵀS⁻¹ν with S = H P Hᵀ + R for a given P, leaving that S⁻¹ in
+  // S_inverse for the gain; false for a singular S (only with a corrupted P).
   Eigen::Matrix2d S_inverse;
   const auto gate = [&](const Matrix& P, double* distance) {
     Eigen::Matrix2d S = P.topLeftCorner<2, 2>();

@@ -290,13 +290,8 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
     }
     for (size_t k = 0; k < pieces.size(); ++k) {
       const bool last = k + 1 == pieces.size();
-      const LeaderEkfStep step =
-          filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr,
-                      last && heading ? &*heading : nullptr);
-      if (step.measurement == MeasurementOutcome::kAcceptedFollowerFault) {
-        std::lock_guard lock(stats_mutex_);
-        ++stats_.follower_faults;
-      }
+      filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr,
+                  last && heading ? &*heading : nullptr);
     }
     if (params_.use_leader_commands) {
       const std::optional<FollowerCommand> velocity = LeaderVelocity(i, from_utime, utime);

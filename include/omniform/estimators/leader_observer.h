@@ -143,7 +143,6 @@ class LeaderObserver final : public agents::LiveObject {
     uint64_t published = 0;           ///< leader_estimate_t sent
     uint64_t headings = 0;            ///< relative headings from a leader's detections given to a filter
     uint64_t leader_frames_missing = 0;  ///< frames fused without a leader's detections (late or lost)
-    uint64_t follower_faults = 0;     ///< measurements taken under the follower-motion fault hypothesis (leader_ekf.h)
   };
 
   /// Subscribes and sets the stall timer; Start() begins. `clock` is the
