@@ -674,5 +674,11 @@ sensing:
   mode: geometric            # the geometric sensor with its measured model (DESIGN.md, Geometric sensing)
   corruption_fraction: 0.175  # geometric: frames lost
 
+estimators:
+  leader_observer:
+    # A leader that is a follower turns faster than a random walk follows: its
+    # commands give its velocity (estimators/leader_observer.h; tools/gen-scale-configs).
+    use_leader_commands: true
+
 report:
   settle_s: 5

@@ -197,5 +197,11 @@ sensing:
 # trucks start collision recoveries that reverse followers into their neighbours.
 safety: {enabled: true, min_distance_m: 0.6, obstacle_min_distance_m: 0.3, gamma: 1.0}
 
+estimators:
+  leader_observer:
+    # A leader that is a follower turns faster than a random walk follows: its
+    # commands give its velocity (estimators/leader_observer.h; tools/gen-scale-configs).
+    use_leader_commands: true
+
 report:
   settle_s: 5

@@ -288,22 +288,34 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
       std::lock_guard lock(stats_mutex_);
       ++stats_.headings;
     }
-    for (size_t k = 0; k < pieces.size(); ++k) {
-      const bool last = k + 1 == pieces.size();
-      filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr,
-                  last && heading ? &*heading : nullptr);
-    }
+    // The leader's velocity over the interval about to be predicted (header
+    // comment): fused first, so that the prediction moves the leader as it
+    // was commanded to move in [t_{k−1}, t_k]; again after a
+    // (re-)initialization, which puts v_i, ω_i back at their prior.
+    std::optional<LeaderVelocityMeasurement> leader_velocity;
     if (params_.use_leader_commands) {
-      const std::optional<FollowerCommand> velocity = LeaderVelocity(i, from_utime, utime);
-      if (velocity) {
-        const LeaderVelocityMeasurement measured{velocity->v, velocity->omega, params_.leader_command_speed_sigma,
-                                                 params_.leader_command_turn_rate_sigma};
-        if (filter.UpdateLeaderVelocity(measured) == MeasurementOutcome::kAccepted) {
-          std::lock_guard lock(stats_mutex_);
-          ++stats_.leader_velocities;
-        }
+      if (const std::optional<FollowerCommand> velocity = LeaderVelocity(i, from_utime, utime)) {
+        leader_velocity = LeaderVelocityMeasurement{velocity->v, velocity->omega, params_.leader_command_speed_sigma,
+                                                    params_.leader_command_turn_rate_sigma};
       }
     }
+    const auto fuse_leader_velocity = [&] {
+      if (leader_velocity && filter.UpdateLeaderVelocity(*leader_velocity) == MeasurementOutcome::kAccepted) {
+        std::lock_guard lock(stats_mutex_);
+        ++stats_.leader_velocities;
+      }
+    };
+    fuse_leader_velocity();
+    bool initialized = false;
+    for (size_t k = 0; k < pieces.size(); ++k) {
+      const bool last = k + 1 == pieces.size();
+      const LeaderEkfStep report =
+          filter.Step(pieces[k].first, pieces[k].second, last && detection != nullptr ? &measurement : nullptr,
+                      last && heading ? &*heading : nullptr);
+      initialized = initialized || report.measurement == MeasurementOutcome::kInitialized ||
+                    report.measurement == MeasurementOutcome::kReinitialized || report.reset_by_guard;
+    }
+    if (initialized) fuse_leader_velocity();
     PublishEstimate(static_cast<int>(i), utime, tick);
   }
 }

@@ -591,6 +591,57 @@ TEST(LeaderObserver, LeaderCommandsKeepAHeldBackFollowerFromWindingUp) {
   EXPECT_NEAR(LeaderSpeedOfHeldBackFollower(true), 0.2, 0.02);
 }
 
+// A leader that is itself a follower deep in a chain (the scale scenarios'
+// S S C robots on their curvature limit) swings its turn rate from one
+// control period to the next: here ±0.5 rad/s, switched every 0.4 s, at
+// 0.3 m/s. Its command for [t_k, t_k+1] is known at frame k + 1
+// (use_leader_commands, lockstep); the relative heading φ of the state
+// integrates ω_i − ω_j over that interval (eq. 29), so the command must be
+// fused before the interval is predicted: one period late, every switch
+// puts Δω ΔT = 0.05 rad into φ, which the range-bearing frames correct only
+// slowly. Returns the mean |φ̂ − φ| over the last 10 s of 15 (the follower
+// under FollowerLaw, the detector's noise).
+double RelativeHeadingErrorBehindASwingingLeader() {
+  LeaderObserverParams params;
+  params.use_leader_detections = false;
+  params.use_leader_commands = true;
+  ObserverRun run(params);
+  std::mt19937 rng(7);
+  Pose leader{1.0, 0.0, 0.0};
+  Pose follower{0.45, 0.05, 0.0};
+  constexpr int kFrames = 300;
+  double error_sum = 0;
+  int error_count = 0;
+  for (int64_t tick = 0; tick < kFrames; ++tick) {
+    const int64_t utime = tick * kPeriodUs;
+    PublishClock(run.bus, utime, tick);
+    if (!run.FrameAndWait(Frame(2, tick, utime, {NoisyDetection(1, follower, leader, rng)}),
+                          static_cast<size_t>(tick) + 1)) {
+      return NAN;
+    }
+    const leader_estimate_t& e = run.estimates->Messages().back();
+    if (tick >= 100) {
+      error_sum += std::abs(WrapAngle(e.relative_heading - (leader.theta - follower.theta)));
+      ++error_count;
+    }
+    const double leader_omega = (tick / 8) % 2 == 0 ? 0.5 : -0.5;
+    const auto [v, omega] = FollowerLaw(leader, 0.3, leader_omega, follower);
+    run.Command(1, tick, utime, 0.3, leader_omega);  // the leader's, for [t_k, t_k+1]
+    run.Command(2, tick, utime, v, omega);           // the follower's own
+    leader = ExactStep(leader, 0.3, leader_omega, 0.05);
+    follower = ExactStep(follower, v, omega, 0.05);
+  }
+  if (run.observer->stats().leader_velocities < kFrames - 5) return NAN;
+  return error_sum / error_count;
+}
+
+TEST(LeaderObserver, ALeadersCommandMovesItOverTheIntervalItIsFor) {
+  // Bound: a quarter of the 0.05 rad one late command puts into φ; the
+  // bearing noise alone (0.75°, two lines of sight) leaves about 0.005 rad.
+  // Measured: 0.003 rad fused first, 0.019 fused after the interval.
+  EXPECT_LT(RelativeHeadingErrorBehindASwingingLeader(), 0.0125);
+}
+
 TEST(LeaderObserver, RejectsBadLeaderCommandParams) {
   LeaderObserverParams params;
   params.leader_command_speed_sigma = 0.0;

@@ -52,12 +52,18 @@
 // The leaders' commands (use_leader_commands): leader i's own command_t on
 // R<i>.CMD, which its truck's drive model (leader_trucks, as for the
 // follower's) turns into the velocity it executes, is a measurement of the
-// filter's v_i, ω_i (LeaderEkf::UpdateLeaderVelocity), taken at each frame
-// after the range-bearing: the velocity of the leader's command in force at
-// the frame's time. Without it only the relative motion is observed, and
-// what the follower's model misses of its own motion (held back by a load
-// it pushes) goes into v_i, ω_i — a feed-forward (eqs. 2–3, 15–16) that
-// winds up. A command is in force as the follower's own are (from its
+// filter's v_i, ω_i (LeaderEkf::UpdateLeaderVelocity): at frame k, the
+// velocity its commands gave it over [t_{k−1}, t_k], fused *before* that
+// interval is predicted (and again after a re-initialization), so that φ,
+// which integrates ω_i − ω_j (eq. 29), moves with the leader's turn rate of
+// that interval and not the one before (a leader that is itself a follower
+// on its curvature limit switches it from one period to the next). Without
+// it only the relative motion is observed, and what the follower's model
+// misses of its own motion (held back by a load it pushes) goes into v_i,
+// ω_i — a feed-forward (eqs. 2–3, 15–16) that winds up; and a leader that is
+// a follower, whose (v_i, ω_i) change faster than any random walk a filter
+// can assume and stay informative, is estimated tens of percent off (the
+// scale scenarios, DESIGN.md "Geometric sensing"). A command is in force as the follower's own are (from its
 // utime; stopped from stale_input_age after the last one); the leader's
 // command for frame k − 1 precedes frame k in a lockstep run (the simulator
 // steps on it), so the input is deterministic.
