@@ -19,7 +19,7 @@
 name: scale_wedge30
 
 run:
-  duration_s: 89               # the leader's line ends here
+  duration_s: 122              # the leader's line ends here
   seed: 1
   control_period_s: 0.05      # ΔT of the paper, 20 Hz
   physics_step_s: 0.002
@@ -174,7 +174,7 @@ leader:
     - {type: line, length_m: 0.2, speed_mps: 0.05}
     - {type: line, length_m: 0.5, speed_mps: 0.1}
     - {type: line, length_m: 1, speed_mps: 0.2}
-    - {type: line, length_m: 22.3, speed_mps: 0.3}
+    - {type: line, length_m: 32.3, speed_mps: 0.3}
 
 obstacles:
   # Posts of 0.1 m radius, each midway between two lanes (tools/gen-scale-configs).

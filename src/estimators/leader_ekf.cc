@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +21,12 @@ void Require(bool ok, const char* field, double value, const char* expected) {
 }
 
 bool Finite(double x) { return std::isfinite(x); }
+
+// A range-bearing the filter can use: finite, range and sigmas > 0.
+bool Valid(const RangeBearing& m) {
+  return Finite(m.range) && Finite(m.bearing) && Finite(m.range_sigma) && Finite(m.bearing_sigma) && m.range > 0 &&
+         m.range_sigma > 0 && m.bearing_sigma > 0;
+}
 
 constexpr double kPiForMirror = 3.14159265358979323846;
 
@@ -264,10 +271,7 @@ void LeaderEkf::InitializeFrom(const RangeBearing& measurement, bool keep_veloci
 
 MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* chi_square) {
   *chi_square = 0;
-  const bool valid = Finite(measurement.range) && Finite(measurement.bearing) && Finite(measurement.range_sigma) &&
-                     Finite(measurement.bearing_sigma) && measurement.range > 0 && measurement.range_sigma > 0 &&
-                     measurement.bearing_sigma > 0;
-  if (!valid) return MeasurementOutcome::kInvalid;
+  if (!Valid(measurement)) return MeasurementOutcome::kInvalid;
   if (track_ == LeaderTrack::kUninitialized) {
     InitializeFrom(measurement, false);
     return MeasurementOutcome::kInitialized;
@@ -276,19 +280,10 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
     InitializeFrom(measurement, true);
     return MeasurementOutcome::kReinitialized;
   }
-  const Eigen::Vector2d innovation(measurement.range - mean_(kRho), WrapAngle(measurement.bearing - mean_(kBeta)));
-  // νᵀS⁻¹ν with S = H P Hᵀ + R for a given P, leaving that S⁻¹ in
-  // S_inverse for the gain; false for a singular S (only with a corrupted P).
+  Eigen::Vector2d innovation;
   Eigen::Matrix2d S_inverse;
   const auto gate = [&](const Matrix& P, double* distance) {
-    Eigen::Matrix2d S = P.topLeftCorner<2, 2>();
-    S(0, 0) += measurement.range_sigma * measurement.range_sigma;
-    S(1, 1) += measurement.bearing_sigma * measurement.bearing_sigma;
-    const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
-    if (!(det > 0) || !Finite(det)) return false;
-    S_inverse << S(1, 1) / det, -S(0, 1) / det, -S(1, 0) / det, S(0, 0) / det;
-    *distance = innovation.dot(S_inverse * innovation);
-    return true;
+    return Innovation(measurement, P, &innovation, &S_inverse, distance);
   };
   if (!gate(covariance_, chi_square)) return MeasurementOutcome::kInvalid;
   MeasurementOutcome accepted = MeasurementOutcome::kAccepted;
@@ -335,6 +330,28 @@ MeasurementOutcome LeaderEkf::Update(const RangeBearing& measurement, double* ch
   consecutive_rejections_ = 0;
   fault_jacobian_.setZero();
   return accepted;
+}
+
+bool LeaderEkf::Innovation(const RangeBearing& measurement, const Matrix& P, Eigen::Vector2d* innovation,
+                           Eigen::Matrix2d* S_inverse, double* distance) const {
+  *innovation = Eigen::Vector2d(measurement.range - mean_(kRho), WrapAngle(measurement.bearing - mean_(kBeta)));
+  Eigen::Matrix2d S = P.topLeftCorner<2, 2>();
+  S(0, 0) += measurement.range_sigma * measurement.range_sigma;
+  S(1, 1) += measurement.bearing_sigma * measurement.bearing_sigma;
+  const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
+  if (!(det > 0) || !Finite(det)) return false;
+  *S_inverse << S(1, 1) / det, -S(0, 1) / det, -S(1, 0) / det, S(0, 0) / det;
+  *distance = innovation->dot(*S_inverse * *innovation);
+  return Finite(*distance);
+}
+
+double LeaderEkf::SquaredMahalanobis(const RangeBearing& measurement) const {
+  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  if (!Valid(measurement) || track_ == LeaderTrack::kUninitialized || Lost()) return kInfinity;
+  Eigen::Vector2d innovation;
+  Eigen::Matrix2d S_inverse;
+  double distance = 0;
+  return Innovation(measurement, covariance_, &innovation, &S_inverse, &distance) ? distance : kInfinity;
 }
 
 MeasurementOutcome LeaderEkf::UpdateLeaderVelocity(const LeaderVelocityMeasurement& measurement) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,28 @@ const omniform_msgs::detection_t* DetectionOf(const omniform_msgs::detections_t&
     if (best == nullptr || d.quality > best->quality) best = &d;
   }
   return best;
+}
+
+RangeBearing RangeBearingOf(const omniform_msgs::detection_t& d) {
+  return {d.range, d.bearing, d.range_sigma, d.bearing_sigma};
+}
+
+// The leader's detection for its filter (header comment): of several
+// candidates, the one nearest the filter's state (smallest νᵀS⁻¹ν); the
+// best quality when the filter has no state to judge by.
+const omniform_msgs::detection_t* TrackedDetectionOf(const omniform_msgs::detections_t& frame, int leader,
+                                                     const LeaderEkf& filter) {
+  const omniform_msgs::detection_t* nearest = nullptr;
+  double nearest_distance = std::numeric_limits<double>::infinity();
+  for (const omniform_msgs::detection_t& d : frame.detections) {
+    if (d.teammate != leader) continue;
+    const double distance = filter.SquaredMahalanobis(RangeBearingOf(d));
+    if (distance < nearest_distance) {
+      nearest = &d;
+      nearest_distance = distance;
+    }
+  }
+  return nearest != nullptr ? nearest : DetectionOf(frame, leader);
 }
 
 }  // namespace
@@ -266,10 +289,8 @@ void LeaderObserver::StepTo(int64_t utime, int64_t tick, const omniform_msgs::de
     LeaderEkf& filter = filters_[i];
     RangeBearing measurement;
     const omniform_msgs::detection_t* detection =
-        frame != nullptr ? DetectionOf(*frame, params_.leaders[i]) : nullptr;
-    if (detection != nullptr) {
-      measurement = {detection->range, detection->bearing, detection->range_sigma, detection->bearing_sigma};
-    }
+        frame != nullptr ? TrackedDetectionOf(*frame, params_.leaders[i], filter) : nullptr;
+    if (detection != nullptr) measurement = RangeBearingOf(*detection);
     // The leader's bearing of us in the same tick: φ = β_ij − β_ji + π.
     std::optional<HeadingMeasurement> heading;
     if (detection != nullptr && leader_frames != nullptr) {

@@ -323,8 +323,8 @@ ImageStatus TeammateDetector::Detect(const ImageView& image, std::vector<Detecti
   image_height_ = image.height;
 
   // Two-band collars: every (upper, lower) pair of blobs some teammate
-  // wears, best first; a blob goes to one collar at most, a collar takes
-  // one pair.
+  // wears, best first; a blob goes to one collar at most. A collar may take
+  // more than one pair (header comment: the observer tells them apart).
   struct Pair {
     Detection detection;
     std::size_t upper, lower;
@@ -344,18 +344,14 @@ ImageStatus TeammateDetector::Detect(const ImageView& image, std::vector<Detecti
                                                       : a.detection.area > b.detection.area;
   });
   std::vector<bool> used(blobs_.size(), false);
-  std::vector<bool> seen(two_band_.size(), false);
   std::vector<Detection> found;
   struct Box {
     int left, top, right, bottom;  // inclusive
   };
   std::vector<Box> collars;
   for (const Pair& pair : pairs) {
-    const int index = two_band_of_pair_[static_cast<std::size_t>(pair.detection.color * segmenter_.NumColors() +
-                                                                 pair.detection.lower_color)];
-    if (used[pair.upper] || used[pair.lower] || seen[static_cast<std::size_t>(index)]) continue;
+    if (used[pair.upper] || used[pair.lower]) continue;
     used[pair.upper] = used[pair.lower] = true;
-    seen[static_cast<std::size_t>(index)] = true;
     found.push_back(pair.detection);
     const Blob& a = blobs_[pair.upper];
     const Blob& b = blobs_[pair.lower];
@@ -366,7 +362,6 @@ ImageStatus TeammateDetector::Detect(const ImageView& image, std::vector<Detecti
     if (band_color_[static_cast<std::size_t>(blobs_[i].color)] && !used[i]) ++rejected_blobs_;
   }
 
-  std::vector<std::optional<Detection>> best(static_cast<std::size_t>(segmenter_.NumColors()));
   for (const Blob& blob : blobs_) {
     if (robot_of_color_[static_cast<std::size_t>(blob.color)] == 0) continue;
     const bool inside_a_collar = std::any_of(collars.begin(), collars.end(), [&blob](const Box& box) {
@@ -382,21 +377,15 @@ ImageStatus TeammateDetector::Detect(const ImageView& image, std::vector<Detecti
       ++rejected_blobs_;
       continue;
     }
-    std::optional<Detection>& slot = best[static_cast<std::size_t>(blob.color)];
-    if (!slot || detection->quality > slot->quality ||
-        (detection->quality == slot->quality && detection->area > slot->area)) {
-      slot = detection;
-    }
+    detections->push_back(*detection);
   }
-  for (const std::optional<Detection>& detection : best) {
-    if (detection) detections->push_back(*detection);
-  }
-  if (!found.empty()) {
-    detections->insert(detections->end(), found.begin(), found.end());
-    std::stable_sort(detections->begin(), detections->end(), [](const Detection& a, const Detection& b) {
-      return a.color != b.color ? a.color < b.color : a.lower_color < b.lower_color;
-    });
-  }
+  detections->insert(detections->end(), found.begin(), found.end());
+  // By identity, each identity's candidates best first (quality, then area).
+  std::stable_sort(detections->begin(), detections->end(), [](const Detection& a, const Detection& b) {
+    if (a.color != b.color) return a.color < b.color;
+    if (a.lower_color != b.lower_color) return a.lower_color < b.lower_color;
+    return a.quality != b.quality ? a.quality > b.quality : a.area > b.area;
+  });
   return ImageStatus::kOk;
 }
 

@@ -642,6 +642,41 @@ TEST(LeaderObserver, ALeadersCommandMovesItOverTheIntervalItIsFor) {
   EXPECT_LT(RelativeHeadingErrorBehindASwingingLeader(), 0.0125);
 }
 
+// A teammate behind the follower read as its leader (a band's colour
+// misread far away: the 30-robot wedge's green-orange collar at 3.8 m taken
+// for the green-yellow leader at 2 m) in every frame for 1 s, scoring a
+// better shape than the real collar, which is seen too. The observer takes
+// the candidate its track explains: the estimate stays on the leader.
+// Taking the best quality instead, the filter gates the phantom, re-
+// initializes on it after max_consecutive_rejections frames and jumps 1.8 m.
+TEST(LeaderObserver, OfTwoCandidatesOfItsLeaderItTakesTheOneItsTrackExplains) {
+  LeaderObserverParams params;
+  params.use_leader_detections = false;
+  ObserverRun run(params);
+  std::mt19937 rng(11);
+  const Pose follower{0.0, 0.0, 0.0};
+  const Pose leader{1.7, 1.0, 0.0};   // 1.97 m at 30°
+  const Pose phantom{-3.8, 0.0, 0.0};  // 3.8 m behind
+  double worst_range_error = 0;
+  for (int64_t tick = 0; tick < 60; ++tick) {
+    const int64_t utime = tick * kPeriodUs;
+    PublishClock(run.bus, utime, tick);
+    std::vector<detection_t> seen{NoisyDetection(1, follower, leader, rng)};
+    seen.back().quality = 0.56f;
+    if (tick >= 20 && tick < 40) {
+      seen.push_back(NoisyDetection(1, follower, phantom, rng));
+      seen.back().quality = 0.60f;
+    }
+    ASSERT_TRUE(run.FrameAndWait(Frame(2, tick, utime, seen), static_cast<size_t>(tick) + 1));
+    const leader_estimate_t& e = run.estimates->Messages().back();
+    if (tick >= 5) worst_range_error = std::max(worst_range_error, std::abs(e.rho - std::hypot(1.7, 1.0)));
+    run.Command(2, tick, utime, 0.0, 0.0);
+  }
+  // σ_ρ is 4 % of the range (8 cm); the phantom is 1.8 m off.
+  EXPECT_LT(worst_range_error, 0.15);
+  EXPECT_EQ(run.estimates->Messages().back().status, kTracking);
+}
+
 TEST(LeaderObserver, RejectsBadLeaderCommandParams) {
   LeaderObserverParams params;
   params.leader_command_speed_sigma = 0.0;

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "vision_test_util.h"
@@ -265,6 +267,37 @@ TEST(TeammateDetector, BlobsCutByTheImageBorderAreRefused) {
 // [178, 218] to [170, 218], yellow's U [38, 78] to [38, 86], a V interval
 // round grey untouched; never past grey; and the default palette's boxes
 // stay disjoint (their gaps are 9-10), so no pixel is two teammates' colour.
+// Two collars of one teammate's colour in one frame (a misread band, a
+// collar cut in two, a look-alike): both are reported, the better first, so
+// that a leader's observer can take the one its track explains rather than
+// whichever shape scores higher (leader_observer.h).
+TEST(TeammateDetector, EveryCandidateOfAnIdentityIsReportedBestFirst) {
+  const config::CameraParams camera;
+  const config::CollarParams collar;
+  TeammateDetector detector(camera, config::DefaultColors(), EightTeammates(collar));
+  const std::vector<Placed> scene{{3, 1.2, 0.4}, {3, -0.9, -1.3}, {5, 0.3, 1.5}};
+  const auto bytes = Render(scene, camera, collar, 7);
+  std::vector<Detection> detections;
+  ASSERT_EQ(detector.Detect(testing::View(bytes, kWidth, kHeight), &detections), ImageStatus::kOk);
+  std::vector<Detection> of_three;
+  for (const Detection& d : detections) {
+    if (d.color == 3) of_three.push_back(d);
+  }
+  ASSERT_EQ(of_three.size(), 2u);
+  EXPECT_EQ(of_three[0].teammate, 5);
+  EXPECT_EQ(of_three[1].teammate, 5);
+  EXPECT_GE(of_three[0].quality, of_three[1].quality);
+  for (const Placed& p : {scene[0], scene[1]}) {
+    const double range = std::hypot(p.x, p.y);
+    const bool found = std::any_of(of_three.begin(), of_three.end(), [&](const Detection& d) {
+      return std::abs(std::remainder(d.bearing - std::atan2(p.y, p.x), 2 * kPi)) < 0.02 &&
+             std::abs(d.range - range) < 0.05 * range;
+    });
+    EXPECT_TRUE(found) << "the collar at (" << p.x << ", " << p.y << ")";
+  }
+  EXPECT_EQ(std::count_if(detections.begin(), detections.end(), [](const Detection& d) { return d.color == 5; }), 1);
+}
+
 TEST(TeammateDetector, DesaturationToleranceWidensTowardGreyOnly) {
   const std::vector<config::ColorConfig> palette = config::DefaultColors();
   const std::vector<config::ColorConfig> widened = WidenTowardGrey(palette, 8);

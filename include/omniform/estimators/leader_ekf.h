@@ -248,6 +248,12 @@ class LeaderEkf {
   /// a non-finite value or a sigma ≤ 0.
   MeasurementOutcome UpdateLeaderVelocity(const LeaderVelocityMeasurement& measurement);
 
+  /// νᵀS⁻¹ν of `measurement` against the current state (ν its innovation,
+  /// S = H P Hᵀ + R), to choose among several candidates of one leader in a
+  /// frame (leader_observer.h); +∞ before initialization, once lost, or for
+  /// an invalid measurement.
+  double SquaredMahalanobis(const RangeBearing& measurement) const;
+
   /// Forgets everything; the next measurement initializes.
   void Clear();
   /// Sets the estimate explicitly (e.g. from another source). Throws
@@ -280,6 +286,10 @@ class LeaderEkf {
   void InitializeFrom(const RangeBearing& measurement, bool keep_velocity);
   bool Guard();  // clamps, wraps, symmetrizes; false if the state was non-finite and got cleared
   bool Lost() const;
+  /// ν and νᵀS⁻¹ν for covariance P, with S⁻¹ for the gain; false for a
+  /// singular S (only with a corrupted P).
+  bool Innovation(const RangeBearing& measurement, const Matrix& P, Eigen::Vector2d* innovation,
+                  Eigen::Matrix2d* S_inverse, double* distance) const;
   /// The car-like leader's feasible set (header comment); true if it flipped the state.
   bool ApplyLeaderConstraints();
 

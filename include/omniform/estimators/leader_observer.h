@@ -12,7 +12,10 @@
 //
 // Per frame (a detections_t with utime t_k): every leader's filter is
 // predicted from the previous frame's t_{k−1} to t_k and updated with the
-// detection whose teammate is that leader (the best `quality` if several);
+// detection whose teammate is that leader — of several (the detector keeps
+// every candidate of an identity: a misread band, a cut collar), the one
+// nearest the filter's state, smallest νᵀS⁻¹ν (LeaderEkf::SquaredMahalanobis:
+// gated nearest neighbour; the best `quality` before the filter has a state);
 // a frame_rejected frame, or a leader absent from it, predicts only. The
 // estimate is published with the frame's tick and utime. dt comes from utime
 // differences; the first frame initializes (dt = 0); a huge dt is the core's

@@ -119,10 +119,16 @@ class TeammateDetector {
   TeammateDetector(const config::CameraParams& camera, const std::vector<config::ColorConfig>& colors,
                    const std::vector<Teammate>& teammates, const TeammateDetectorParams& params = {});
 
-  /// Every teammate visible in `image`, at most one per identity (the blob,
-  /// or pair of band blobs, of best quality, then largest area, among those
-  /// that pass the checks; a blob serves one pair at most), ordered by colour
-  /// (then lower band). A single-colour blob whose centroid lies inside a
+  /// Every teammate candidate visible in `image`: each blob, or pair of band
+  /// blobs, that passes the checks (a blob serves one pair at most), ordered
+  /// by colour (then lower band), each identity's candidates best first
+  /// (quality, then area). An identity may have more than one: a collar cut
+  /// in two by an occluder, or a colour misread on a far, small band (a
+  /// green-orange collar read as green-yellow at 3.8 m, 40 px, in the
+  /// 30-robot wedge). Keeping only the best would hand that phantom to the
+  /// observers whenever its shape scores higher than the real collar; they
+  /// choose instead, a leader's observer by its innovation (leader_observer.h),
+  /// the others the first. A single-colour blob whose centroid lies inside a
   /// decoded two-band collar's bounding box is refused: it is the chroma of
   /// the two bands mixed at their boundary (4:2:2 pairs, JPEG), which may
   /// fall in a third colour's box. A malformed frame returns its status and
