@@ -19,22 +19,36 @@
 #   at l12 = 0.864-0.872 m, not the nominal 0.830 m. The shape puts the
 #   followers at the nominal contact, x = -0.90 (l12^d = hypot(0.80, 0.22)
 #   = 0.830 m): 3.8 cm inside the contact geometry measured, the steady
-#   error through which the P-law of eqs. 15-16 squeezes (k1 · 3.8 cm/s over
-#   the leader's speed: about 0.75 N a follower through the drive, half the
-#   box's friction each). The followers' observers measure the leader's
-#   velocity from its commands (below), so that steady error does not wind
-#   up the feed-forward. Deeper inside grips better but shoves the leader
-#   (measured, seeds 3000-3002: x = -0.88 contact 0.91, path 0.15 m, R2
-#   7 % off its l12^d; x = -0.86 contact 0.96, path 0.24 m, 10 %).
-#   That squeeze is all the box's friction and no more (2 × 20 N/(m/s) ×
-#   3.8 cm = 1.52 N against 1.5 N; the drive's force is m/τ times the
-#   speed error): R1 is touched with about 0 N on the straights, and its
-#   contact comes and goes there. Pushing R1 too leaves the followers less
-#   (their feed-forward is R1's command, which the push outruns): R1's
-#   force is (40 N/m · e − 1.5 N) / 3 for a squeeze e, 0.5 N at e = 7.5 cm.
-#   R2 ends 4.6-5.1 % off l12^d, holding the box against R1: the verdict
-#   reads that as the grasp (report/run_metrics.h, a follower that carries
-#   an object), not as a separation error.
+#   error through which the P-law of eqs. 15-16 pushes (k1 · 3.8 cm/s over
+#   the leader's pace: about 0.75 N a follower through the drive, whose
+#   force is m/τ = 20 N/(m/s) times the speed error): the box's friction,
+#   1.5 N, and no more.
+#
+# The squeeze (squeeze_n below; controllers/grasp_pressure.h): with the
+# shape alone R1 is touched with about 0 N on the straights — its force is
+# (40 N/m · e − 1.5 N) / 3 for the laws' error e, whatever R1 commands, the
+# followers feeding its command forward — and its contact came and went
+# (seeds 42000-42019: contact with all three 0.81 median; on seeds 40000,
+# 42000, 44000 R1 touched 0.80-0.81 of the time, R2 and R3 0.99-1.00: the
+# box's front face 2.0 cm from R1's core, the edge of Box2D's touching
+# distance, its two 1 cm skins; R1's drive 0.01 N). A deeper shape presses
+# harder but pushes R1 faster than g(t), whose open-loop arc (ω = κ v)
+# then turns too far (x = -0.86: 0.96, box path 0.24 m, R1 at 0.227 m/s).
+# So the squeeze is explicit: 0.5 N on R1, a third of the box's friction
+# (the drives' forces vary by 0.03 N on the straights, but R3's falls from
+# +1.05 to -0.28 N at the arc's start, below), R1 holding back by
+# 0.5 N / 20 N/(m/s) = 0.025 m/s so that it keeps g(t)'s pace and
+# curvature, R2 and R3 pushing 0.0125 m/s each beyond their laws, and every
+# follower feeding forward its leader's pace (the leader's command less its
+# offset), not the command (measured, seeds 50000-50009: 0.5 N contact 0.98,
+# box path 0.07 m; 1.0 N 0.996 but 0.10 m, the box turned on the arc takes
+# less of the squeeze than R1 holds back for, and R1, slower than g(t),
+# turns less). R2 ends
+# about 4.6 % off l12^d, holding the box against R1: the verdict reads that
+# as the grasp (report/run_metrics.h, a follower that carries an object),
+# not as a separation error. What is left: the arc's start (15 s), where
+# the followers' places swing outwards as R1 turns, a kink in their paths
+# that the car-like trucks round off: about 0.5 s without R1 or R3.
 #
 # The box: 0.4 m × 0.6 m, 0.12 m high — lower than the collars' bands
 # (0.15-0.25 m), so that it never hides a teammate's collar from a camera at
@@ -106,7 +120,7 @@ leader:
 
 objects:
   - {x_m: -0.46, y_m: 0.0, theta_deg: 0, length_m: 0.4, width_m: 0.6, height_m: 0.12, mass_kg: 0.5,
-     friction: 0.3, carried: true, grasp_margin_m: 0.1}
+     friction: 0.3, carried: true, grasp_margin_m: 0.1, squeeze_n: 0.5}
 
 estimators:
   leader_observer:

@@ -79,6 +79,8 @@ ObjectConfig ReadObjectConfig(const ConfigNode& n) {
   o.friction = n.Double("friction", o.friction, Range::NonNegative());
   o.carried = n.Bool("carried", o.carried);
   o.grasp_margin = n.Double("grasp_margin_m", o.grasp_margin, Range::NonNegative());
+  o.squeeze = n.Double("squeeze_n", o.squeeze, Range::NonNegative());
+  if (o.squeeze > 0.0 && !o.carried) n.Fail("squeeze_n", "a squeeze needs a carried object (carried: true)");
   return o;
 }
 

@@ -22,5 +22,6 @@ omniform_library(controllers
     path_segment.cc
     leader_reference.cc
     reactive_explorer.cc
+    grasp_pressure.cc
     config_adapters.cc
   DEPS omniform::config)

@@ -61,4 +61,33 @@ LeaderReference LeaderReferenceFromConfig(const config::LeaderConfig& leader, co
   return LeaderReference(specs, start);
 }
 
+namespace {
+
+Footprint TruckFootprint(const config::RobotConfig& robot) {
+  return {PoseFromConfig(robot.start), robot.truck.length, robot.truck.width};
+}
+
+}  // namespace
+
+double GraspSpeedOffsetFromConfig(const config::ScenarioConfig& scenario, int robot) {
+  const config::RobotConfig& self = scenario.RobotOrThrow(robot);
+  const double stiffness = self.truck.velocity_time_constant > 0.0
+                               ? self.truck.mass / self.truck.velocity_time_constant
+                               : 0.0;
+  double offset = 0.0;
+  for (const config::ObjectConfig& object : scenario.objects) {
+    if (!object.carried || !(object.squeeze > 0.0)) continue;
+    const Footprint footprint{{object.x, object.y, object.theta}, object.length, object.width};
+    GraspSqueeze grasp;
+    grasp.squeeze = object.squeeze;
+    for (const config::RobotConfig& other : scenario.robots) {
+      const GraspSide side = GraspSideOf(TruckFootprint(other), footprint, object.grasp_margin);
+      grasp.pushing += side == GraspSide::kPushing ? 1 : 0;
+      grasp.held += side == GraspSide::kHeld ? 1 : 0;
+    }
+    offset += GraspSpeedOffset(GraspSideOf(TruckFootprint(self), footprint, object.grasp_margin), grasp, stiffness);
+  }
+  return offset;
+}
+
 }  // namespace omniform::controllers

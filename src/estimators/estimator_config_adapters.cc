@@ -74,6 +74,7 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   for (int leader : params.leaders) {
     const controllers::TruckLimits limits = controllers::TruckLimitsFromConfig(scenario.Robot(leader).truck);
     params.leader_trucks.push_back(limits);  // the drive model of its commands (use_leader_commands)
+    params.leader_grasp_offsets.push_back(controllers::GraspSpeedOffsetFromConfig(scenario, leader));
     max_speed = std::max(max_speed, limits.max_speed);
     max_curvature = std::max(max_curvature, limits.MaxCurvature());
   }

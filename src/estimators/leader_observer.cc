@@ -1,5 +1,6 @@
 #include "omniform/estimators/leader_observer.h"
 
+#include "omniform/controllers/grasp_pressure.h"
 #include "omniform/estimators/angles.h"
 
 #include <algorithm>
@@ -84,6 +85,13 @@ void LeaderObserverParams::Validate() const {
           "leader_trucks: " + std::to_string(leader_trucks.size()) + " entries for " +
               std::to_string(leaders.size()) + " leaders: expected none or one a leader");
   for (const controllers::TruckLimits& truck : leader_trucks) controllers::ValidateTruckLimits(truck);
+  Require(leader_grasp_offsets.empty() || leader_grasp_offsets.size() == leaders.size(),
+          "leader_grasp_offsets: " + std::to_string(leader_grasp_offsets.size()) + " entries for " +
+              std::to_string(leaders.size()) + " leaders: expected none or one a leader");
+  for (double offset : leader_grasp_offsets) {
+    Require(std::isfinite(offset),
+            "leader_grasp_offsets: " + std::to_string(offset) + ": expected finite values [m/s]");
+  }
   Require(std::isfinite(leader_command_speed_sigma) && leader_command_speed_sigma > 0,
           "leader_command_speed_sigma = " + std::to_string(leader_command_speed_sigma) +
               ": expected a finite value > 0 [m/s]");
@@ -228,6 +236,12 @@ std::optional<FollowerCommand> LeaderObserver::LeaderVelocity(size_t leader_inde
   FollowerCommand velocity = pieces.back().second;
   if (model) {
     for (const auto& [duration, command] : pieces) velocity = model->Executed(command, duration);
+  }
+  if (leader_index < params_.leader_grasp_offsets.size()) {
+    const controllers::VelocityCommand pace =
+        controllers::GraspPace({velocity.v, velocity.omega}, params_.leader_grasp_offsets[leader_index]);
+    velocity.v = pace.v;
+    velocity.omega = pace.omega;
   }
   return velocity;
 }

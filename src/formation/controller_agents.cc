@@ -324,6 +324,7 @@ LeaderController::LeaderController(agents::Bus& bus, agents::Clock& clock, const
   if (scenario.leader.mode == config::LeaderMode::kPath) {
     reference_.emplace(controllers::LeaderReferenceFromConfig(scenario.leader,
                                                              controllers::PoseFromConfig(scenario.Robot(1).start)));
+    grasp_offset_ = controllers::GraspSpeedOffsetFromConfig(scenario, 1);
   }
   Subscribe<omniform_msgs::detections_t>(RobotChannel(1, messages::kDetections),
                                          [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
@@ -360,8 +361,11 @@ void LeaderController::TryFrame(int64_t tick) {
   std::string mode;
   if (reference_) {
     // g(t): the reference's own (v, ω), open loop: the leader has no
-    // position sensor (no GPS) to close a loop on.
-    wanted = reference_->At(t).velocity;
+    // position sensor (no GPS) to close a loop on. Holding a carried object
+    // behind it, it holds back on it by its grasp pressure, which the
+    // object's squeeze makes up: it keeps g(t)'s pace and curvature
+    // (controllers/grasp_pressure.h; DESIGN.md "Controllers").
+    wanted = controllers::WithGraspPressure(reference_->At(t).velocity, grasp_offset_);
     mode = t < reference_->Duration() ? "FollowReference" : "ReferenceDone";
   } else {
     controllers::ObstacleReading reading;

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "omniform/controllers/autonomous_navigation.h"
 #include "omniform/controllers/config_adapters.h"
 #include "omniform/controllers/dilation_controller.h"
+#include "omniform/controllers/grasp_pressure.h"
 #include "omniform/controllers/lyapunov_functions.h"
 #include "omniform/controllers/relative_state.h"
 #include "omniform/controllers/separation_bearing_controller.h"
@@ -40,6 +42,10 @@ const char* ModeName(FollowerMode mode) {
 
 constexpr FollowerMode kFormationModes[] = {FollowerMode::kSeparationBearing, FollowerMode::kSeparationSeparation,
                                             FollowerMode::kDilation};
+bool IsFormationMode(FollowerMode mode) {
+  return std::find(std::begin(kFormationModes), std::end(kFormationModes), mode) != std::end(kFormationModes);
+}
+
 constexpr FollowerMode kOtherModes[] = {FollowerMode::kSeparationObstacle, FollowerMode::kAutonomousNavigation,
                                         FollowerMode::kCollisionRecovery};
 
@@ -71,6 +77,7 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
   }
   limits_ = controllers::TruckLimitsFromConfig(scenario.Robot(robot).truck);
   controllers::ValidateTruckLimits(limits_);
+  grasp_offset_ = controllers::GraspSpeedOffsetFromConfig(scenario, robot);
   if (gains_.rejoin_fraction > 0.0) {
     // The rejoin closes at a rate this truck can stop from
     // (separation_bearing_controller.h): its acceleration limit, after its
@@ -395,8 +402,19 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   step.choice = machine_->current;
   step.mode = ToString(step.choice);
 
-  const controllers::ControlOutput law = Law(step.choice, inputs, &step.lyapunov);
+  controllers::ControlOutput law = Law(step.choice, inputs, &step.lyapunov);
   step.status = law.status;
+  if (grasp_offset_ != 0.0 && law.status == controllers::ControlStatus::kOk && IsFormationMode(step.choice.mode)) {
+    // The grasp's squeeze (controllers/grasp_pressure.h): pressed against
+    // the carried object by its offset beyond the law's command, while the
+    // leader it keeps its place to — whose pace the law fed forward — moves
+    // forward; the law's curvature is kept.
+    for (const LeaderView& view : inputs.leaders) {
+      if (view.leader == step.choice.leader && view.velocity_valid && view.v > 0.0) {
+        law.command = controllers::WithGraspPressure(law.command, grasp_offset_);
+      }
+    }
+  }
   step.saturation = controllers::SaturateCommand(law.command, limits_, previous_v_, control_period_);
   step.command = step.saturation.command;
   previous_v_ = step.command.v;

@@ -460,5 +460,20 @@ TEST(ScenarioConfig, ValidatesConfigsBuiltInCode) {
   EXPECT_THAT(ErrorOf([&] { ValidateScenarioConfig(c); }), HasSubstr("code: switching.r1_m:"));
 }
 
+
+// objects[k].squeeze_n (controllers/grasp_pressure.h): read in newtons,
+// 0 by default, only on a carried object.
+TEST(ScenarioConfig, ReadsTheGraspSqueezeOfACarriedObject) {
+  const auto with_object = [](const std::string& object) {
+    return Scenario({}, "objects:\n  - {x_m: 2, y_m: 0, " + object + "}\n");
+  };
+  EXPECT_DOUBLE_EQ(0.0, Load(with_object("carried: true")).objects.at(0).squeeze);
+  EXPECT_DOUBLE_EQ(0.5, Load(with_object("carried: true, squeeze_n: 0.5")).objects.at(0).squeeze);
+  EXPECT_THAT(ErrorOf([&] { Load(with_object("squeeze_n: 0.5")); }),
+              HasSubstr("s.yaml: objects[0].squeeze_n: a squeeze needs a carried object (carried: true)"));
+  EXPECT_THAT(ErrorOf([&] { Load(with_object("carried: true, squeeze_n: -1")); }),
+              HasSubstr("s.yaml: objects[0].squeeze_n:"));
+}
+
 }  // namespace
 }  // namespace omniform::config

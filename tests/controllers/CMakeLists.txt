@@ -8,4 +8,5 @@ omniform_test(controllers_test
     robot_models_test.cc
     reactive_behaviours_test.cc
     leader_reference_test.cc
+    grasp_pressure_test.cc
   DEPS omniform::controllers GTest::gmock)

@@ -677,12 +677,48 @@ TEST(LeaderObserver, OfTwoCandidatesOfItsLeaderItTakesTheOneItsTrackExplains) {
   EXPECT_EQ(run.estimates->Messages().back().status, kTracking);
 }
 
+// A leader that holds back on a carried object by its grasp pressure
+// (controllers/grasp_pressure.h): it commands 0.175 m/s and, pushed by the
+// object's squeeze, makes 0.2 m/s, as its follower does 0.8 m behind it. Its
+// pace, not its command, is what the laws feed forward: with its offset
+// known the observer measures 0.2 m/s from its commands; without, the
+// command's 0.175 m/s, and the offsets would cancel through the feed-forward.
+double LeaderSpeedOfAHeldLeader(bool offset_known) {
+  LeaderObserverParams params;
+  params.use_leader_detections = false;
+  params.use_leader_commands = true;
+  if (offset_known) params.leader_grasp_offsets = {-0.025};
+  ObserverRun run(params);
+  constexpr int kFrames = 200;  // 10 s
+  for (int64_t tick = 0; tick < kFrames; ++tick) {
+    const int64_t utime = tick * kPeriodUs;
+    PublishClock(run.bus, utime, tick);
+    const bool ok = run.FrameAndWait(Frame(2, tick, utime, {Detection(1, 0.8, 0.0, 0.02, kBearingSigma)}),
+                                     static_cast<size_t>(tick) + 1);
+    if (!ok) return NAN;
+    run.Command(1, tick, utime, 0.175, 0.0);
+    run.Command(2, tick, utime, 0.2, 0.0);
+  }
+  return run.estimates->Messages().back().leader_v;
+}
+
+TEST(LeaderObserver, ALeaderHoldingBackOnACarriedObjectIsMeasuredAtItsPace) {
+  EXPECT_NEAR(LeaderSpeedOfAHeldLeader(false), 0.175, 0.005) << "its command, without its offset";
+  EXPECT_NEAR(LeaderSpeedOfAHeldLeader(true), 0.2, 0.005);
+}
+
 TEST(LeaderObserver, RejectsBadLeaderCommandParams) {
   LeaderObserverParams params;
   params.leader_command_speed_sigma = 0.0;
   EXPECT_THROW(params.Validate(), std::invalid_argument);
   params = {};
   params.leader_trucks.resize(2);  // one leader
+  EXPECT_THROW(params.Validate(), std::invalid_argument);
+  params = {};
+  params.leader_grasp_offsets = {-0.025, 0.0125};  // one leader
+  EXPECT_THROW(params.Validate(), std::invalid_argument);
+  params = {};
+  params.leader_grasp_offsets = {NAN};
   EXPECT_THROW(params.Validate(), std::invalid_argument);
 }
 

@@ -4,8 +4,7 @@
 // midst: the box, declared carried, is no obstacle to any robot's vision
 // (no SDoC, no CollisionRecovery) and no collision in the verdict; and the
 // targets of the scenario: contact with all three trucks ≥ 95 % of the time
-// after settling (not met: see the test), the box within 0.15 m of the path
-// g(t) carries it along.
+// after settling, the box within 0.15 m of the path g(t) carries it along.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <opencv2/core/persistence.hpp>
@@ -65,22 +64,19 @@ TEST(PaperBox, TheCarriedBoxIsNeitherAnObstacleNorACollision) {
   EXPECT_THAT(static_cast<std::string>(box.metrics["verdict"]), ::testing::Not(::testing::HasSubstr("collisions")));
 }
 
-TEST(PaperBox, TheBoxStaysOnThePathAndTheGripDoesNotRegress) {
+TEST(PaperBox, TheBoxStaysInContactWithAllThreeAndOnThePath) {
   const BoxRun& box = TheBoxRun();
   ASSERT_TRUE(box.metrics.isOpened());
-  // The path target is asserted; the grip only as a regression bound (below),
-  // over the run's first 15 s. The path is
-  // g(t)'s line, on which a box pushed ahead of or behind its place
-  // along the path is still on it.
-  //
-  // Target contact_all_fraction ≥ 0.95 is NOT met: measured 0.80 on this
-  // 15 s run (40 s sweep, seeds 3100-3119: median 0.81, worst 0.75). The
-  // squeeze comes from the P-law's steady error only (shape 3.8 cm inside
-  // the contact geometry, configs/paper_box.yaml); a deeper shape grips
-  // better and shoves the leader off g(t). The bound below guards the
-  // level reached with the leaders' commands measured (before: 0.47 worst).
-  EXPECT_GE(static_cast<double>(box.metrics["object"]["contact_all_fraction"]), 0.70);
-  // Met: measured 0.07 m (sweep worst 0.076 m over 40 s, the arc included).
+  // The targets of docs/RESULTS.md over the run's first 15 s (g(t)'s first
+  // line). The grasp's squeeze (objects[0].squeeze_n, controllers/
+  // grasp_pressure.h) keeps the box pressed against R1 as well; the shape
+  // alone left R1 about 0 N and this run at 0.80. Measured 1.00 here (40 s
+  // sweeps with the arc, seeds 42000-42019 and 44000-44019: median 0.98,
+  // worst 0.97).
+  EXPECT_GE(static_cast<double>(box.metrics["object"]["contact_all_fraction"]), 0.95);
+  // Measured 0.005 m here (sweeps: 0.07 m worst over 40 s, the arc included).
+  // The path is g(t)'s line, on which a box pushed ahead of or behind its
+  // place along the path is still on it.
   EXPECT_LE(static_cast<double>(box.metrics["object"]["path_error_max_m"]), 0.15);
 }
 

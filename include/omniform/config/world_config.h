@@ -46,6 +46,12 @@ struct ObjectConfig {
   /// robot's start frame, grown by this on every side (what the object may
   /// shift or turn against the trucks while carried).
   double grasp_margin = 0.10;
+  /// [N] the grasp's internal force (controllers/grasp_pressure.h): each
+  /// truck that holds the carried object presses it by this much more than
+  /// the formation's laws do, R1 holding back on it and the trucks behind it
+  /// pushing, so that the object stays pressed against every truck; 0 (the
+  /// default) leaves the grasp to the shape alone. Only with `carried`.
+  double squeeze = 0.0;
 };
 
 /// How the robots sense: frames rendered and perceived by the vision

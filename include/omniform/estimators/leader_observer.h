@@ -126,6 +126,13 @@ struct LeaderObserverParams {
   /// Each leader's truck (the drive model of its commands), parallel to
   /// `leaders`; empty: the command is the velocity.
   std::vector<controllers::TruckLimits> leader_trucks;
+  /// [m/s] each leader's grasp pressure on a carried object
+  /// (controllers/grasp_pressure.h), parallel to `leaders`; empty: none. A
+  /// leader pressing a carried object moves at its pace, its command less
+  /// that offset (the object's squeeze makes it up): with
+  /// use_leader_commands its command's velocity is taken so
+  /// (controllers::GraspPace), the pace the laws feed forward.
+  std::vector<double> leader_grasp_offsets;
   double leader_command_speed_sigma = 0.02;      ///< m/s, > 0: executed − modelled v_i
   double leader_command_turn_rate_sigma = 0.02;  ///< rad/s, > 0: executed − modelled ω_i
   /// With use_leader_detections: a leader silent (R<i>.HEARTBEAT) for longer

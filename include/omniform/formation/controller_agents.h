@@ -192,6 +192,7 @@ class LeaderController final : public agents::LiveObject {
   ControllerAgentParams params_;
   std::optional<controllers::LeaderReference> reference_;
   controllers::TruckLimits limits_;
+  double grasp_offset_ = 0.0;  // [m/s] its grasp pressure on g(t) (controllers/grasp_pressure.h)
   struct Frame {
     int64_t utime = 0;
     bool rejected = false;

@@ -130,6 +130,9 @@ class FollowerControl {
   controllers::CollisionRecoveryParams recovery_;
   double delta_o_;
   double control_period_;
+  /// [m/s] its grasp pressure on a carried object (controllers/grasp_pressure.h),
+  /// added in the formation modes while its leader moves forward; 0 holding none.
+  double grasp_offset_ = 0.0;
   FollowerModeSelector selector_;
   /// Where autonomous navigation heads (header comment), in the body frame.
   struct LeaderGoal {
