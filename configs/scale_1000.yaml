@@ -4026,11 +4026,15 @@ sensing:
   mode: geometric            # the geometric sensor with its measured model (DESIGN.md, Geometric sensing)
   corruption_fraction: 0.175  # geometric: frames lost
 
+# Feed-forward in a long chain (tools/gen-scale-configs explains):
 estimators:
   leader_observer:
-    # A leader that is a follower turns faster than a random walk follows: its
-    # commands give its velocity (estimators/leader_observer.h; tools/gen-scale-configs).
-    use_leader_commands: true
+    use_leader_commands: true  # v_i of eqs. 20-21 from the leaders' commands
+
+gains:
+  k1: 0.3                      # each link's gain on its leaders' velocity error
+  k2: 0.3                      # <= v / l: an SBC chain's weave does not grow
+  feed_forward_turn_rate: false  # v_i only (eq. 3's omega_i makes a weave grow down a chain)
 
 report:
   settle_s: 5

@@ -58,6 +58,7 @@ GainsParams ReadGainsParams(const ConfigNode& n) {
   p.ko = n.Double("ko", p.ko, Range::Positive());
   p.d = n.Double("d_m", p.d, Range::Positive());
   p.feed_forward = n.Bool("feed_forward", p.feed_forward);
+  p.feed_forward_turn_rate = n.Bool("feed_forward_turn_rate", p.feed_forward_turn_rate);
   p.rejoin_fraction = n.Double("rejoin_fraction", p.rejoin_fraction, Range::NonNegative());
   return p;
 }

@@ -64,6 +64,7 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
       formation_(formation),
       gains_(controllers::GainsFromConfig(scenario.gains)),
       feed_forward_(scenario.gains.feed_forward),
+      feed_forward_turn_rate_(scenario.gains.feed_forward_turn_rate),
       delta_o_(scenario.switching.delta_o),
       control_period_(scenario.run.control_period),
       selector_(robot, scenario.switching,
@@ -231,10 +232,14 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
     return controllers::SeparationBearingFromFollowerView(view.range, view.bearing, view.relative_heading, gains_.d);
   };
   // Without feed-forward (gains.feed_forward false) every law runs on
-  // v_i = ω_i = 0: pure feedback on the estimated relative state.
-  const auto velocity_of = [this](const LeaderView& view) -> std::optional<controllers::VelocityCommand> {
+  // v_i = ω_i = 0: pure feedback on the estimated relative state; with
+  // gains.feed_forward_turn_rate false on ω_i = 0 only.
+  const auto fed_forward = [this](const LeaderView& view) {
+    return controllers::VelocityCommand{view.v, feed_forward_turn_rate_ ? view.omega : 0.0};
+  };
+  const auto velocity_of = [&](const LeaderView& view) -> std::optional<controllers::VelocityCommand> {
     if (!feed_forward_ || !view.velocity_valid) return std::nullopt;
-    return controllers::VelocityCommand{view.v, view.omega};
+    return fed_forward(view);
   };
   const auto desired = [&](int leader) { return DesiredOf(leader, inputs.time_s); };
   controllers::ControlOutput stop;
@@ -255,8 +260,7 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
       if (first == nullptr || second == nullptr) return stop;
       const SeparationBearing a = desired(choice.leader), b = desired(choice.second_leader);
       const controllers::VelocityCommand middle =
-          feed_forward_ && second->velocity_valid ? controllers::VelocityCommand{second->v, second->omega}
-                                                     : controllers::VelocityCommand{};
+          feed_forward_ && second->velocity_valid ? fed_forward(*second) : controllers::VelocityCommand{};
       const auto sa = state_of(*first), sb = state_of(*second);
       // V3 of eq. 23 without its orientation term: the separation errors.
       *lyapunov = 0.5 * (std::pow(a.separation - sa.separation, 2) + std::pow(b.separation - sb.separation, 2));

@@ -159,10 +159,14 @@ TEST(ScenarioConfig, ReadsTheControllerInputAndFeedForward) {
   const ScenarioConfig defaults = Load(Scenario());
   EXPECT_EQ(defaults.estimators.controller_input, ControllerInput::kLeaderObserver);
   EXPECT_TRUE(defaults.gains.feed_forward);
+  EXPECT_TRUE(defaults.gains.feed_forward_turn_rate);
   const ScenarioConfig c =
       Load(Scenario({}, "estimators: {controller_input: team_localizer}\ngains: {feed_forward: false}\n"));
   EXPECT_EQ(c.estimators.controller_input, ControllerInput::kTeamLocalizer);
   EXPECT_FALSE(c.gains.feed_forward);
+  const ScenarioConfig v_only = Load(Scenario({}, "gains: {feed_forward_turn_rate: false}\n"));
+  EXPECT_TRUE(v_only.gains.feed_forward);
+  EXPECT_FALSE(v_only.gains.feed_forward_turn_rate);
 }
 
 TEST(ScenarioConfig, RejectsAnUnknownControllerInputAndANonBooleanFeedForward) {
@@ -170,6 +174,8 @@ TEST(ScenarioConfig, RejectsAnUnknownControllerInputAndANonBooleanFeedForward) {
             "s.yaml: estimators.controller_input: expected one of leader_observer|team_localizer, got \"ekf\"");
   EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "gains: {feed_forward: maybe}\n")); }),
               HasSubstr("s.yaml: gains.feed_forward: expected"));
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "gains: {feed_forward_turn_rate: 2}\n")); }),
+              HasSubstr("s.yaml: gains.feed_forward_turn_rate: expected"));
 }
 
 TEST(ScenarioConfig, RejectsAMissingRequiredKey) {

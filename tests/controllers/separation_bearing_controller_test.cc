@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <random>
+#include <vector>
 
 #include "controllers/controller_test_util.h"
 #include "omniform/controllers/car_like_model.h"
@@ -419,6 +422,94 @@ TEST(SeparationBearingControl, ClosingSpeedBoundStopsWithinTheDistanceLeft) {
       w * WrapAngle(kPi - far.bearing), leader, braked.d);
   EXPECT_NEAR(bounded.v, expected.v, 1e-12);
   EXPECT_NEAR(bounded.omega, expected.omega, 1e-12);
+}
+
+// An in-line chain of SB_(k-1)kC followers (eqs. 2–3) on car-like trucks
+// (car_like_model.h: lag, acceleration and curvature limits, every command
+// saturated as the follower control does), each fed its leader's true
+// velocity. R1 weaves across its line, y1 = a sin Ωt at speed v.
+//
+// Eq. 3 cancels F1 exactly, the leader's turn rate ω_i included, so P_j
+// tracks the place l behind its leader in the leader's frame; that place
+// swings sideways with the leader's heading, y_i − l sin θ_i with
+// θ_i ≈ (a Ω / v) cos Ωt, a weave sqrt(1 + (l Ω / v)²) times the leader's
+// — larger at every frequency, so it grows down the chain. Fed v_i only
+// (gains.feed_forward_turn_rate false), the bearing follows at the rate k2,
+// and the weave passes on scaled by sqrt(1 + (l Ω / v)²) · k2 / sqrt(Ω² + k2²),
+// at most 1 when k2 ≤ v / l (docs/DESIGN.md "Controllers").
+
+struct Weave {
+  std::vector<double> amplitude;  ///< per robot (index 0 = R1): half the peak-to-peak y over the last periods
+};
+
+// R1 and `followers` trucks 1 m apart on the x axis; SB_(k-1)kC at
+// (1 m, π), gains k1 = k2 = `gain`; 20 Hz, zero-order hold.
+Weave RunChain(int followers, double gain, bool feed_forward_turn_rate) {
+  const TruckLimits limits;  // Clodbuster-like: 30° steering, τ = 0.15 s, 1 m/s²
+  const double v = 0.3, a = 0.05, omega_weave = 0.5, l = 1.0, dt = 0.05;
+  ControllerGains gains;
+  gains.k1 = gains.k2 = gain;
+  gains.d = 0.1;
+  const SeparationBearingTarget target{l, kPi};
+  std::vector<CarLikeTruck> trucks;
+  // R1 enters its weave tangent to it: heading a Ω / v at t = 0.
+  trucks.emplace_back(limits, Pose{0.0, 0.0, std::atan(a * omega_weave / v)}, v);
+  for (int k = 1; k <= followers; ++k) trucks.emplace_back(limits, Pose{-k * l - gains.d, 0.0, 0.0}, v);
+  std::vector<std::optional<double>> previous_v(trucks.size());
+  const double period = 2.0 * kPi / omega_weave;
+  const double duration = 12.0 * period, measure_from = 8.0 * period;
+  std::vector<double> low(trucks.size(), 1e9), high(trucks.size(), -1e9);
+  for (double t = 0.0; t < duration; t += dt) {
+    std::vector<VelocityCommand> command(trucks.size());
+    // R1: y = a sin Ωt at speed v, θ = atan(ẏ / v), ω = θ̇.
+    const double slope = a * omega_weave * std::cos(omega_weave * t) / v;
+    const double slope_rate = -a * omega_weave * omega_weave * std::sin(omega_weave * t) / v;
+    command[0] = {v * std::sqrt(1.0 + slope * slope), slope_rate / (1.0 + slope * slope)};
+    for (size_t k = 1; k < trucks.size(); ++k) {
+      const CarLikeTruck& leader = trucks[k - 1];
+      const VelocityCommand leader_velocity{leader.speed(),
+                                            feed_forward_turn_rate ? leader.angular_velocity() : 0.0};
+      const ControlOutput out = SeparationBearingControl(
+          SeparationBearingFromPoses(leader.pose(), trucks[k].pose(), gains.d), target, leader_velocity, gains);
+      EXPECT_EQ(out.status, ControlStatus::kOk);
+      const SaturationReport saturated = SaturateCommand(out.command, limits, previous_v[k], dt);
+      previous_v[k] = saturated.command.v;
+      command[k] = saturated.command;
+    }
+    for (size_t k = 0; k < trucks.size(); ++k) trucks[k].Step(command[k], dt);
+    if (t >= measure_from) {
+      for (size_t k = 0; k < trucks.size(); ++k) {
+        low[k] = std::min(low[k], trucks[k].pose().y);
+        high[k] = std::max(high[k], trucks[k].pose().y);
+      }
+    }
+  }
+  Weave weave;
+  for (size_t k = 0; k < trucks.size(); ++k) weave.amplitude.push_back(0.5 * (high[k] - low[k]));
+  return weave;
+}
+
+TEST(SeparationBearingChain, TurnRateFedForwardMakesTheWeaveGrowDownTheChain) {
+  const Weave weave = RunChain(6, 0.2, /*feed_forward_turn_rate=*/true);
+  for (size_t k = 0; k < weave.amplitude.size(); ++k) std::printf("with w_i: R%zu weave %.4f m\n", k + 1, weave.amplitude[k]);
+  // Per link sqrt(1 + (l Ω / v)²) = 1.94 for exact tracking; the trucks'
+  // curvature limit caps it. At least doubled by R7.
+  EXPECT_GT(weave.amplitude.back(), 2.0 * weave.amplitude.front());
+}
+
+TEST(SeparationBearingChain, WithoutTheTurnRateTheWeaveDoesNotGrowWhileK2IsAtMostVOverL) {
+  // Per link at most sqrt(1 + (0.5/0.3)²) · k2 / sqrt(0.25 + k2²) at
+  // Ω = 0.5: 0.72 for k2 = 0.2, 1 for k2 = v / l = 0.3 (the scale configs').
+  for (const double k2 : {0.2, 0.3}) {
+    const Weave weave = RunChain(6, k2, /*feed_forward_turn_rate=*/false);
+    for (size_t k = 0; k < weave.amplitude.size(); ++k) {
+      std::printf("v_i only, k2 %.1f: R%zu weave %.4f m\n", k2, k + 1, weave.amplitude[k]);
+    }
+    for (size_t k = 1; k < weave.amplitude.size(); ++k) {
+      EXPECT_LE(weave.amplitude[k], 1.02 * weave.amplitude[k - 1]) << "k2 " << k2 << ", R" << k + 1;
+    }
+    EXPECT_LT(weave.amplitude.back(), weave.amplitude.front()) << "k2 " << k2;
+  }
 }
 
 }  // namespace

@@ -126,5 +126,35 @@ TEST(FeedForward, AViewWithoutVelocityIsPureFeedbackEvenWithFeedForwardOn) {
   EXPECT_NEAR(off.l13, unknown.l13, 1e-9);
 }
 
+// gains.feed_forward_turn_rate false (docs/DESIGN.md "Controllers": an
+// in-line chain of SBC followers grows its leaders' weaves when ω_i is fed
+// forward): the laws get the leader's v_i and ω_i = 0.
+TEST(FeedForward, WithoutTheTurnRateTheLawGetsTheLeadersSpeedOnly) {
+  config::ScenarioConfig scenario = Paper();
+  const FormationShape triangle = FormationShape::FromConfig(*scenario.Formation("triangle"), scenario.gains.d);
+  const controllers::TruckLimits limits = controllers::TruckLimitsFromConfig(scenario.Robot(1).truck);
+  const Eigen::Vector2d slot1 = triangle.ShapeVector(1), slot2 = triangle.ShapeVector(2);
+  controllers::CarLikeTruck leader(limits, {slot1.x(), slot1.y(), 0.0}, kLeaderSpeed);
+  const controllers::CarLikeTruck follower(limits, {slot2.x() - 0.05, slot2.y() + 0.03, 0.1}, kLeaderSpeed);
+  leader.Step({kLeaderSpeed, 0.4}, scenario.run.control_period);  // turning: ω_1 ≠ 0
+  LeaderView turning = ExactView(1, leader, follower, /*with_velocity=*/true);
+  ASSERT_GT(std::abs(turning.omega), 0.1);
+  LeaderView straight = turning;
+  straight.omega = 0.0;
+  const auto requested = [&](bool turn_rate, const LeaderView& view) {
+    scenario.gains.feed_forward_turn_rate = turn_rate;
+    FollowerControl control(2, scenario, triangle);
+    const FollowerStep step = control.Step({0.0, {view}, {}});
+    EXPECT_EQ("SB12C", step.mode);
+    return step.saturation.requested;
+  };
+  const controllers::VelocityCommand speed_only = requested(false, turning);
+  const controllers::VelocityCommand reference = requested(true, straight);
+  EXPECT_DOUBLE_EQ(reference.v, speed_only.v);
+  EXPECT_DOUBLE_EQ(reference.omega, speed_only.omega);
+  // With it (the paper's eq. 3) ω_1 enters: the same view asks for another turn.
+  EXPECT_GT(std::abs(requested(true, turning).omega - speed_only.omega), 0.1);
+}
+
 }  // namespace
 }  // namespace omniform::formation

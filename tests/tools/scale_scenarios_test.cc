@@ -79,26 +79,17 @@ TEST(ScaleScenarios, Wedge30HoldsItsWedge) {
 }
 
 // 100 robots, geometric sensing, the staggered lattice's first seconds (the
-// passage is 12 m ahead, past this run). Every robot must run contact-free;
-// the formation is asserted held only for R2..R10: a long chain of
-// followers amplifies its errors down the chain (measured, seed 1, 12 s:
-// R2..R15 within 5 % at the end, R16..R100 up to 30 %; an in-line SBC chain
-// of 12 robots does the same from R4 on), so beyond its head the end state
-// of a short run says nothing yet.
-TEST(ScaleScenarios, Convoy100RunsAndItsHeadHoldsTheLattice) {
+// passage is 12 m ahead, past this run). A chain of 99 followers, each
+// feeding its leaders' velocities forward (eqs. 20-21), amplifies their
+// estimates' errors down it; with the scale configs' feed-forward (the
+// leaders' commands measure them, k1 = k2 = 0.3, v_i only:
+// tools/gen-scale-configs) every follower holds its place
+// (measured, seeds 310106-310113, 10 s: the worst final separation error of
+// the 99 at most 1.8 %; with the EKF's v_i, k1 = k2 = 1 and ω_i fed forward,
+// seed 1: 66 of them beyond 5 %, the worst 15.6 %).
+TEST(ScaleScenarios, Convoy100HoldsTheLattice) {
   const ScaleRun run = RunScale("scale_convoy100.yaml", "10");
-  ASSERT_EQ(0, run.result.exit_code) << run.result.stderr_text;
-  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr(" 0 missed commands"));
-  EXPECT_THAT(run.result.stderr_text, ::testing::HasSubstr(" 0 handler errors"));
-  ASSERT_TRUE(run.metrics.isOpened());
-  EXPECT_EQ(0, static_cast<int>(run.metrics["collisions"]["robot_robot"]));
-  EXPECT_EQ(0, static_cast<int>(run.metrics["collisions"]["robot_obstacle"]));
-  ASSERT_EQ(100u, run.metrics["robots"].size());
-  for (const cv::FileNode& robot : run.metrics["robots"]) {
-    const int id = static_cast<int>(robot["id"]);
-    if (id < 2 || id > 10) continue;
-    EXPECT_LE(static_cast<double>(robot["final_separation_error_pct"]), 5.0) << "R" << id;
-  }
+  ExpectHeld(run, 100, 5.0);
   // R3 keeps its two leaders (S S C on R1 and R2) in the lattice.
   EXPECT_GT(TimeInMode(run, 3, "S13S23C"), 4.0);
 }

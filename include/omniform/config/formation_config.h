@@ -65,6 +65,14 @@ struct GainsParams {
   /// 12–13, 15–16, 20–21); false: v_i = ω_i = 0 there, pure feedback on the
   /// estimated relative state (the "feed-forward on vs off" runs, Figs. 16–17).
   bool feed_forward = true;
+  /// With feed_forward: also the leaders' turn rates ω_i (F1 of eqs. 2–3,
+  /// F2 of 15–16); false: v_i only, ω_i = 0 there. In a chain of SB_ijC
+  /// followers (an in-line convoy) the exact cancellation of ω_i makes each
+  /// follower's place swing with its leader's heading, l behind it, so a
+  /// weave grows down the chain at every frequency; without ω_i the bearing
+  /// follows at the rate k2, and a weave does not grow while k2 ≤ v / l
+  /// (docs/DESIGN.md "Controllers"; tools/gen-scale-configs).
+  bool feed_forward_turn_rate = true;
   /// SB_ijC's rejoin: while |l^d − l| > rejoin_fraction · l^d, k2 is scaled by
   /// (rejoin_fraction · l^d / |l^d − l|)², so that a follower far from its
   /// place closes the separation first, at a closing speed its truck can

@@ -18,7 +18,8 @@
 //  3. the active mode's law gives (v, ω) — SB_ijC (eqs. 2–3) with the
 //     leader's estimated velocity as feed-forward (none with
 //     gains.feed_forward false, nor for a view without a velocity: the
-//     team localizer's, §V-B), S_ij S_kj C (eqs. 20–21,
+//     team localizer's, §V-B; v_i only with gains.feed_forward_turn_rate
+//     false), S_ij S_kj C (eqs. 20–21,
 //     R_j's rows), the dilation bearings (eqs. 15–16, R_j's rows), SD_oC
 //     (eqs. 12–13), autonomous navigation, or collision recovery (away
 //     from the contact latched at entry, then turn; bounded); a singular
@@ -126,6 +127,7 @@ class FollowerControl {
   FormationShape formation_;
   controllers::ControllerGains gains_;
   bool feed_forward_ = true;  ///< gains.feed_forward: the leaders' (v, ω) enter the laws
+  bool feed_forward_turn_rate_ = true;  ///< gains.feed_forward_turn_rate: ω of the leaders too
   controllers::TruckLimits limits_;
   controllers::CollisionRecoveryParams recovery_;
   double delta_o_;
