@@ -1,5 +1,6 @@
 #include "omniform/formation/controller_agents.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -405,7 +406,10 @@ Coordinator::Coordinator(agents::Bus& bus, agents::Clock& clock, const config::S
       coordinator_(scenario.formations, scenario.switching.hysteresis) {
   Subscribe<omniform_msgs::obstacle_t>(RobotChannel(1, messages::kObstacle),
                                        [this](const omniform_msgs::obstacle_t& o) { OnObstacle(o); });
-  AddTimer(1000000, [this] { PublishFormation(last_tick_); });
+  ticks_per_repeat_ = std::max<int64_t>(1, std::llround(1.0 / scenario.run.control_period));
+  AddTimer(1000000, [this] {
+    if (NowMicros() - last_obstacle_utime_ >= 1000000) PublishFormation(last_tick_);
+  });
 }
 
 Coordinator::~Coordinator() { Stop(); }
@@ -414,6 +418,7 @@ void Coordinator::OnStart() { PublishFormation(0); }
 
 void Coordinator::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
   last_tick_ = obstacle.tick;
+  last_obstacle_utime_ = NowMicros();
   if (!announced_) {
     // The formation in force, again on the run's first frame: a node started
     // before the simulator published it at its start to nobody (no log, no
@@ -424,7 +429,7 @@ void Coordinator::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
   try {
     const FormationCoordinator::Decision decision =
         coordinator_.Update(static_cast<double>(obstacle.utime) * 1e-6, ObservationOf(obstacle));
-    if (decision.changed) PublishFormation(obstacle.tick);
+    if (decision.changed || obstacle.tick >= next_repeat_tick_) PublishFormation(obstacle.tick);
   } catch (...) {
     if (on_decided_) on_decided_(obstacle.tick);  // robot 1 must not wait for a decision that failed
     throw;
@@ -433,6 +438,7 @@ void Coordinator::OnObstacle(const omniform_msgs::obstacle_t& obstacle) {
 }
 
 void Coordinator::PublishFormation(int64_t tick) {
+  next_repeat_tick_ = tick + ticks_per_repeat_;
   const FormationCoordinator::Decision& current = coordinator_.current();
   seq_.store(current.seq);
   Publish(messages::kTeamFormationChannel,

@@ -4,11 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <mutex>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "agents/test_util.h"
@@ -272,6 +275,69 @@ TEST(ControllerAgents, CoordinatorPublishesTheFormationAndItsChanges) {
   ASSERT_TRUE(WaitFor([&] { return formations.messages().back().shape == "in_line"; }));
   EXPECT_EQ(1, formations.messages().back().seq);
   EXPECT_NEAR(kPi, formations.messages().back().edges[0].desired_psi, 1e-12);
+}
+
+// The once-a-second repeat of the formation is on the same tick whichever
+// comes first on the coordinator's thread, the run's clock reaching the
+// second or R1's obstacle reading of that tick (a lockstep run is the same
+// run on any thread pool): run A lets the clock reach 1 s before frame 20's
+// reading, run B after. The ticks of the repeats are the same, 20 and 40.
+std::vector<int64_t> FormationTicks(bool clock_first) {
+  config::ScenarioConfig scenario = Paper();
+  agents::Bus bus("memq://");
+  agents::SimulatedClock clock;
+  bus.DriveClock(&clock);
+  Coordinator coordinator(bus, clock, scenario);
+  std::atomic<int> decided{0};
+  coordinator.OnDecided([&](int64_t) { ++decided; });
+  Collector<omniform_msgs::formation_t> formations(bus, clock, "TEAM.FORMATION");
+  bus.Start();
+  formations.Start();
+  coordinator.Start();
+  const auto advance = [&](int64_t tick) {
+    omniform_msgs::sim_clock_t c{};
+    c.utime = tick * 50000;
+    c.tick = tick;
+    c.real_time_factor = 1.0;
+    c.running = true;
+    bus.Publish(messages::kSimClockChannel, c);
+  };
+  const auto reading = [&](int64_t tick) {
+    omniform_msgs::obstacle_t none{};
+    none.robot = 1;
+    none.tick = tick;
+    none.utime = tick * 50000;
+    none.valid = false;
+    bus.Publish("R1.OBSTACLE", none);
+    EXPECT_TRUE(WaitFor([&] { return decided.load() == tick + 1; })) << "tick " << tick;
+  };
+  for (int64_t tick = 0; tick <= 45; ++tick) {
+    const bool on_the_second = tick % 20 == 0 && tick > 0;
+    if (on_the_second && !clock_first) {
+      reading(tick);
+      advance(tick);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the timer's turn
+      continue;
+    }
+    advance(tick);
+    if (on_the_second) std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the timer's turn first
+    reading(tick);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  coordinator.Stop();
+  formations.Stop();
+  bus.Stop();
+  std::vector<int64_t> ticks;
+  for (const auto& f : formations.messages()) ticks.push_back(f.tick);
+  return ticks;
+}
+
+TEST(ControllerAgents, TheFormationIsRepeatedOnTheSameTickWhicheverComesFirst) {
+  const std::vector<int64_t> clock_first = FormationTicks(true);
+  const std::vector<int64_t> reading_first = FormationTicks(false);
+  EXPECT_EQ(clock_first, reading_first);
+  EXPECT_EQ(std::count(reading_first.begin(), reading_first.end(), 20), 1);
+  EXPECT_EQ(std::count(reading_first.begin(), reading_first.end(), 40), 1);
 }
 
 // A formation decided on frame k is in force from frame k + 1 on, never for

@@ -229,6 +229,14 @@ class Coordinator final : public agents::LiveObject {
   std::atomic<int> seq_{0};
   int64_t last_tick_ = 0;
   bool announced_ = false;  // the formation published on the run's first frame
+  // The formation is repeated once a second for nodes that start late: on
+  // the frame a second after the last publication, so that a lockstep run
+  // repeats it on the same tick whichever thread serves the coordinator
+  // (a timer at the second raced R1's obstacle reading of that tick); the
+  // timer repeats it only while no frame has come for a second.
+  int64_t ticks_per_repeat_ = 20;
+  int64_t next_repeat_tick_ = 0;
+  int64_t last_obstacle_utime_ = 0;  // [µs] the run's clock when the last frame came
 };
 
 /// The formation_t of a config's formation (shape vectors and edges with
