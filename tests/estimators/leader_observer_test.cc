@@ -619,7 +619,7 @@ double RelativeHeadingErrorBehindASwingingLeader() {
                           static_cast<size_t>(tick) + 1)) {
       return NAN;
     }
-    const leader_estimate_t& e = run.estimates->Messages().back();
+    const leader_estimate_t e = run.estimates->Messages().back();
     if (tick >= 100) {
       error_sum += std::abs(WrapAngle(e.relative_heading - (leader.theta - follower.theta)));
       ++error_count;
@@ -668,7 +668,7 @@ TEST(LeaderObserver, OfTwoCandidatesOfItsLeaderItTakesTheOneItsTrackExplains) {
       seen.back().quality = 0.60f;
     }
     ASSERT_TRUE(run.FrameAndWait(Frame(2, tick, utime, seen), static_cast<size_t>(tick) + 1));
-    const leader_estimate_t& e = run.estimates->Messages().back();
+    const leader_estimate_t e = run.estimates->Messages().back();
     if (tick >= 5) worst_range_error = std::max(worst_range_error, std::abs(e.rho - std::hypot(1.7, 1.0)));
     run.Command(2, tick, utime, 0.0, 0.0);
   }
