@@ -414,9 +414,9 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
     // leader it keeps its place to — whose pace the law fed forward — moves
     // forward; the law's curvature is kept.
     for (const LeaderView& view : inputs.leaders) {
-      if (view.leader == step.choice.leader && view.velocity_valid && view.v > 0.0) {
-        law.command = controllers::WithGraspPressure(law.command, grasp_offset_);
-      }
+      if (view.leader != step.choice.leader) continue;
+      if (view.velocity_valid && view.v > 0.0) law.command = controllers::WithGraspPressure(law.command, grasp_offset_);
+      break;
     }
   }
   step.saturation = controllers::SaturateCommand(law.command, limits_, previous_v_, control_period_);

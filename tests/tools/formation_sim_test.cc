@@ -92,7 +92,7 @@ TEST(FormationSim, WithoutDurationRunsTheConfigsDuration) {
   // run must have started (no argument error) and stop cleanly.
   const std::string config = std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_leader_following.yaml";
   const ToolResult result = RunTool({kSim, "--inproc", config, "--quiet"}, 1.5, SIGINT, 60);
-  EXPECT_EQ(0, result.exit_code) << result.stderr_text;
+  EXPECT_EQ(0, result.exit_code) << "terminated by signal " << result.term_signal << "; " << result.stderr_text;
   EXPECT_LT(result.seconds_after_signal, 2.0 * kSanitizerSlowdown);
 }
 
