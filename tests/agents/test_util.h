@@ -5,6 +5,7 @@
 #include <functional>
 #include <thread>
 
+#include "omniform/agents/bus.h"
 #include "omniform/messages/messages.h"
 
 namespace omniform::testing {
@@ -17,6 +18,16 @@ inline bool WaitFor(const std::function<bool()>& done, double timeout_s = 10.0) 
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return true;
+}
+
+/// Publishes SIM.CLOCK; the bus advances the run clock before any later message.
+inline void PublishClock(agents::Bus& bus, int64_t utime, int64_t tick) {
+  omniform_msgs::sim_clock_t clock{};
+  clock.utime = utime;
+  clock.tick = tick;
+  clock.real_time_factor = 1.0;
+  clock.running = true;
+  bus.Publish(messages::kSimClockChannel, clock);
 }
 
 /// A command message that carries `seq` (and a speed derived from it).

@@ -21,6 +21,8 @@
 #include "omniform/estimators/angles.h"
 #include "omniform/messages/messages.h"
 
+#include "agents/test_util.h"
+
 namespace omniform::estimators::testing {
 
 /// Receives every `Message` on `channel` on a thread of its own and keeps them.
@@ -74,15 +76,7 @@ class Collector {
   std::thread thread_;
 };
 
-/// Publishes SIM.CLOCK; the bus advances the run clock before any later message.
-inline void PublishClock(agents::Bus& bus, int64_t utime, int64_t tick) {
-  omniform_msgs::sim_clock_t clock{};
-  clock.utime = utime;
-  clock.tick = tick;
-  clock.real_time_factor = 1.0;
-  clock.running = true;
-  bus.Publish(messages::kSimClockChannel, clock);
-}
+using ::omniform::testing::PublishClock;  // agents/test_util.h
 
 /// Polls `done` every millisecond for up to 30 s of wall time.
 inline bool WaitFor(const std::function<bool()>& done) {

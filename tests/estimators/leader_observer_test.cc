@@ -567,10 +567,10 @@ TEST(LeaderObserverParams, BadParametersThrowNamingTheField) {
 // the follower's model reads that as a leader at 0.3 m/s (the feed-forward
 // of eqs. 2–3 then winds up); with the leader's own commands measured
 // (use_leader_commands) v_i stays at what the leader does.
-double LeaderSpeedOfHeldBackFollower(bool use_leader_commands) {
-  LeaderObserverParams params;
-  params.use_leader_detections = false;
-  params.use_leader_commands = use_leader_commands;
+// The observer's v_i after 10 s of a leader seen still, 0.8 m ahead, while
+// the leader commands `leader_v` and the follower `follower_v`; NAN if the
+// agent stalled or (with use_leader_commands) missed the leader's commands.
+double LeaderSpeedOfAStillLeader(const LeaderObserverParams& params, double leader_v, double follower_v) {
   ObserverRun run(params);
   constexpr int kFrames = 200;  // 10 s
   for (int64_t tick = 0; tick < kFrames; ++tick) {
@@ -579,11 +579,18 @@ double LeaderSpeedOfHeldBackFollower(bool use_leader_commands) {
     const bool ok = run.FrameAndWait(Frame(2, tick, utime, {Detection(1, 0.8, 0.0, 0.02, kBearingSigma)}),
                                      static_cast<size_t>(tick) + 1);
     if (!ok) return NAN;
-    run.Command(1, tick, utime, 0.2, 0.0);  // the leader's, for [t_k, t_k+1]
-    run.Command(2, tick, utime, 0.3, 0.0);  // the follower's own
+    run.Command(1, tick, utime, leader_v, 0.0);    // the leader's, for [t_k, t_k+1]
+    run.Command(2, tick, utime, follower_v, 0.0);  // the follower's own
   }
-  if (use_leader_commands && run.observer->stats().leader_velocities < kFrames - 5) return NAN;
+  if (params.use_leader_commands && run.observer->stats().leader_velocities < kFrames - 5) return NAN;
   return run.estimates->Messages().back().leader_v;
+}
+
+double LeaderSpeedOfHeldBackFollower(bool use_leader_commands) {
+  LeaderObserverParams params;
+  params.use_leader_detections = false;
+  params.use_leader_commands = use_leader_commands;
+  return LeaderSpeedOfAStillLeader(params, 0.2, 0.3);
 }
 
 TEST(LeaderObserver, LeaderCommandsKeepAHeldBackFollowerFromWindingUp) {
@@ -688,18 +695,7 @@ double LeaderSpeedOfAHeldLeader(bool offset_known) {
   params.use_leader_detections = false;
   params.use_leader_commands = true;
   if (offset_known) params.leader_grasp_offsets = {-0.025};
-  ObserverRun run(params);
-  constexpr int kFrames = 200;  // 10 s
-  for (int64_t tick = 0; tick < kFrames; ++tick) {
-    const int64_t utime = tick * kPeriodUs;
-    PublishClock(run.bus, utime, tick);
-    const bool ok = run.FrameAndWait(Frame(2, tick, utime, {Detection(1, 0.8, 0.0, 0.02, kBearingSigma)}),
-                                     static_cast<size_t>(tick) + 1);
-    if (!ok) return NAN;
-    run.Command(1, tick, utime, 0.175, 0.0);
-    run.Command(2, tick, utime, 0.2, 0.0);
-  }
-  return run.estimates->Messages().back().leader_v;
+  return LeaderSpeedOfAStillLeader(params, 0.175, 0.2);
 }
 
 TEST(LeaderObserver, ALeaderHoldingBackOnACarriedObjectIsMeasuredAtItsPace) {

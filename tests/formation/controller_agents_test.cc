@@ -294,14 +294,7 @@ std::vector<int64_t> FormationTicks(bool clock_first) {
   bus.Start();
   formations.Start();
   coordinator.Start();
-  const auto advance = [&](int64_t tick) {
-    omniform_msgs::sim_clock_t c{};
-    c.utime = tick * 50000;
-    c.tick = tick;
-    c.real_time_factor = 1.0;
-    c.running = true;
-    bus.Publish(messages::kSimClockChannel, c);
-  };
+  const auto advance = [&](int64_t tick) { omniform::testing::PublishClock(bus, tick * 50000, tick); };
   const auto reading = [&](int64_t tick) {
     omniform_msgs::obstacle_t none{};
     none.robot = 1;
