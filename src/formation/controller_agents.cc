@@ -104,7 +104,10 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
       control_(robot, scenario,
                FormationShape::FromConfig(FormationOrThrow(scenario, scenario.formations.initial), scenario.gains.d)),
       formation_name_(scenario.formations.initial) {
-  if (scenario.safety.enabled) safety_.emplace(SafetyParamsOf(scenario, robot));
+  if (scenario.safety.enabled) {
+    safety_.emplace(SafetyParamsOf(scenario, robot));
+    safety_hold_.emplace(safety::SafetyHoldParamsFor(scenario.safety.gamma));
+  }
   Subscribe<omniform_msgs::detections_t>(RobotChannel(robot, messages::kDetections),
                                          [this](const omniform_msgs::detections_t& d) { OnDetections(d); });
   Subscribe<omniform_msgs::leader_estimate_t>(RobotChannel(robot, messages::kLeaderEstimate),
@@ -241,6 +244,7 @@ void FollowerController::TryFrame(int64_t tick) {
     }
   }
   if (last_obstacle_) inputs.obstacle = ObservationOf(*last_obstacle_);
+  inputs.safety_hold_bearing = safety_hold_bearing_;
   const FollowerStep step = control_.Step(inputs);
   controllers::SaturationReport published = step.saturation;
   bool intervened = false;
@@ -248,8 +252,10 @@ void FollowerController::TryFrame(int64_t tick) {
     // The filter's answer is within the truck's speed and curvature limits
     // (safety_filter.h); braking is left to the truck's own acceleration limit.
     const safety::SafetyReport report = safety_->Filter(step.command, PerceivedPoints(frame));
+    safety_hold_bearing_ = safety_hold_->Update(inputs.time_s, report, step.saturation.requested.v);
     intervened = report.intervened;
     published.command = report.command;
+    control_.SetExecutedCommand(report.command);
     if (intervened) safety_interventions_.fetch_add(1);
   }
   last_command_ = published.command;

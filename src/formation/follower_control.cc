@@ -348,6 +348,12 @@ void FollowerControl::UpdateGoal(const FollowerInputs& inputs, const ControllerC
   g.relative_heading = controllers::WrapAngle(g.relative_heading + (g.velocity.omega - previous_command_.omega) * dt);
 }
 
+void FollowerControl::SetExecutedCommand(const controllers::VelocityCommand& executed) {
+  if (!std::isfinite(executed.v) || !std::isfinite(executed.omega)) return;
+  previous_v_ = executed.v;
+  previous_command_ = executed;
+}
+
 FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   FollowerStep step;
   // What H asks of this robot in the active formation.
@@ -366,6 +372,7 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
         {view.leader, view.usable, view.range, view.bearing, target.separation, target.bearing});
   }
   observation.obstacle = inputs.obstacle;
+  observation.safety_hold_bearing = inputs.safety_hold_bearing;
   // The selector's leaders-in-place rule holds only where the laws hold the
   // shape while moving: with both leaders' velocities fed forward.
   const auto with_velocity = [&](int leader) {
@@ -383,7 +390,10 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
 
   Context context;
   context.proposed = decision.choice;
-  context.contact_bearing = inputs.obstacle.direction;
+  // What the recovery backs away from: the point the safety filter holds the
+  // robot short of, else the obstacle reading's contact.
+  context.contact_bearing =
+      std::isfinite(inputs.safety_hold_bearing) ? inputs.safety_hold_bearing : inputs.obstacle.direction;
   const auto usable = [&](int leader) {
     for (const LeaderView& view : inputs.leaders) {
       if (view.leader == leader) return view.usable;

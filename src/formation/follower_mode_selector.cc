@@ -155,6 +155,8 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
   ModeDecision decision;
   if (collision_onset) {
     decision = {Single(FollowerMode::kCollisionRecovery, 0), "collision detected"};
+  } else if (std::isfinite(observation.safety_hold_bearing)) {
+    decision = {Single(FollowerMode::kCollisionRecovery, 0), "held by the safety filter"};
   } else if (nearest == 0) {
     decision = {Single(FollowerMode::kAutonomousNavigation, 0), "no leader within r2"};
   } else {

@@ -4,4 +4,5 @@ omniform_library(safety
   SOURCES
     planar_qp.cc
     safety_filter.cc
+    safety_hold.cc
   DEPS omniform::controllers Eigen3::Eigen)

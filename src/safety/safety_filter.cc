@@ -27,14 +27,59 @@ void Check(bool ok, const char* field, const char* expected, double value) {
 struct BarrierRow {
   LinearConstraint constraint;
   double h = 0.0;
-  Eigen::Vector2d approach_term = Eigen::Vector2d::Zero();  // w: the "do not approach" row's b is a · w
+  double relaxed_b = 0.0;  // b of the "do not approach" row ḣ ≥ 0: 2 (p − q) · w
+  double bearing = 0.0;    // of the point, from the centre (SafetyReport::binding_bearing)
+};
+
+// The rows of one reference point, capped to the kMaxPoints of smallest h.
+struct RowSet {
+  std::array<BarrierRow, SafetyFilter::kMaxPoints + 4> fixed;  // before the cap
+  std::vector<BarrierRow> all;  // only for more rows than `fixed` holds
+  BarrierRow* data = nullptr;
+  int count = 0;
+  int dropped = 0;
+  bool point_at_reference = false;
+
+  void Add(const BarrierRow& row) {
+    if (all.empty() && count < static_cast<int>(fixed.size())) {
+      fixed[static_cast<std::size_t>(count++)] = row;
+      return;
+    }
+    if (all.empty()) all.assign(fixed.begin(), fixed.begin() + count);
+    all.push_back(row);
+    count = static_cast<int>(all.size());
+  }
+  void Finish() {
+    data = all.empty() ? fixed.data() : all.data();
+    if (count <= SafetyFilter::kMaxPoints) return;
+    // The nearest (smallest h) bind first.
+    std::nth_element(data, data + SafetyFilter::kMaxPoints, data + count,
+                     [](const BarrierRow& x, const BarrierRow& y) { return x.h < y.h; });
+    dropped = count - SafetyFilter::kMaxPoints;
+    count = SafetyFilter::kMaxPoints;
+  }
 };
 
 struct ConeAnswer {
   bool feasible = false;
   Eigen::Vector2d u = Eigen::Vector2d::Zero();
   double cost = kInfinity;
+  double direction = 1.0;  // the cone: +1 forwards, −1 in reverse
 };
+
+// The bearing of the row of smallest h among `rows` for which `counts` holds.
+template <typename Counts>
+double BindingBearing(const BarrierRow* rows, int count, Counts counts) {
+  double bearing = std::numeric_limits<double>::quiet_NaN();
+  double smallest = kInfinity;
+  for (int k = 0; k < count; ++k) {
+    if (counts(k) && rows[k].h < smallest) {
+      smallest = rows[k].h;
+      bearing = rows[k].bearing;
+    }
+  }
+  return bearing;
+}
 
 }  // namespace
 
@@ -94,14 +139,13 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
   if (!std::isfinite(nominal.v) || !std::isfinite(nominal.omega)) return stop();
 
   const double d = params_.offset;
-  const Eigen::Vector2d p(d, 0.0);
   const Eigen::Vector2d u_nominal(nominal.v, d * nominal.omega);
 
-  // Barrier rows: 2 (p − q) · u ≥ −γ h + 2 (p − q) · w.
-  std::array<BarrierRow, kMaxPoints + 4> candidates;  // before the cap
-  int rows = 0;
-  bool point_at_offset = false;
-  std::vector<BarrierRow> overflow;  // only for more points than the array holds
+  // Barrier rows of the leading point of each direction of travel (header
+  // comment): P = (d, 0) forwards, P' = (−d, 0) in reverse, whose velocity
+  // is (u1, −u2). For P_s = (s d, 0), M_s = diag(1, s):
+  //   2 M_s (p_s − q) · u ≥ −γ h + 2 (p_s − q) · w.
+  RowSet front, rear;
   for (int k = 0; k < std::max(count, 0); ++k) {
     const PerceivedPoint& point = points[k];
     if (!point.position.allFinite() || !point.velocity.allFinite()) {
@@ -110,93 +154,119 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
     }
     const double distance =
         point.kind == PerceivedKind::kTeammate ? params_.min_distance : params_.obstacle_min_distance;
-    const Eigen::Vector2d difference = p - point.position;
-    const double separation = difference.norm();
-    report.min_clearance_m = std::min(report.min_clearance_m, separation - distance);
-    // A point at P itself gives h no gradient: no direction is known to
-    // lead out, so the one defined answer is a stop.
-    if (separation < kPointAtOffset) point_at_offset = true;
-    BarrierRow row;
-    row.h = difference.squaredNorm() - distance * distance;
-    row.constraint.a = 2.0 * difference;
-    row.approach_term = point.velocity;
-    row.constraint.b = -params_.gamma * row.h + row.constraint.a.dot(point.velocity);
-    // |a · u| ≤ |a| max|u| for every command the truck can take: a row whose
-    // b is below −|a| max|u| never binds.
-    if (row.constraint.b < -row.constraint.a.norm() * max_point_speed_) continue;
-    if (rows < static_cast<int>(candidates.size())) {
-      candidates[static_cast<std::size_t>(rows++)] = row;
-    } else {
-      overflow.push_back(row);
+    const double bearing = std::atan2(point.position.y(), point.position.x());
+    for (const double s : {1.0, -1.0}) {
+      const Eigen::Vector2d difference = Eigen::Vector2d(s * d, 0.0) - point.position;
+      const double separation = difference.norm();
+      if (s > 0) {
+        report.min_clearance_m = std::min(report.min_clearance_m, separation - distance);
+        // A point at P itself gives h no gradient: no direction is known
+        // to lead out, so the one defined answer is a stop. (At P' the
+        // reverse rows cannot hold: the reverse cone is infeasible.)
+        if (separation < kPointAtOffset) front.point_at_reference = true;
+      }
+      BarrierRow row;
+      row.h = difference.squaredNorm() - distance * distance;
+      row.constraint.a = 2.0 * Eigen::Vector2d(difference.x(), s * difference.y());
+      row.relaxed_b = 2.0 * difference.dot(point.velocity);
+      row.constraint.b = -params_.gamma * row.h + row.relaxed_b;
+      row.bearing = bearing;
+      // |a · u| ≤ |a| max|u| for every command the truck can take: a row
+      // whose b is below −|a| max|u| never binds.
+      if (row.constraint.b < -row.constraint.a.norm() * max_point_speed_) continue;
+      (s > 0 ? front : rear).Add(row);
     }
   }
-  if (point_at_offset) return stop();
-  std::vector<BarrierRow> all;
-  BarrierRow* barrier = candidates.data();
-  if (!overflow.empty()) {
-    all.assign(candidates.begin(), candidates.begin() + rows);
-    all.insert(all.end(), overflow.begin(), overflow.end());
-    barrier = all.data();
-    rows = static_cast<int>(all.size());
+  if (front.point_at_reference) {
+    report.binding_bearing = 0.0;  // P, straight ahead of the centre
+    return stop();
   }
-  if (rows > kMaxPoints) {
-    // The nearest (smallest h) bind first.
-    std::nth_element(barrier, barrier + kMaxPoints, barrier + rows,
-                     [](const BarrierRow& x, const BarrierRow& y) { return x.h < y.h; });
-    report.dropped_points = rows - kMaxPoints;
-    rows = kMaxPoints;
-  }
-  report.constraints = rows;
+  front.Finish();
+  rear.Finish();
+  report.constraints = front.count;
+  report.dropped_points = front.dropped;
 
-  bool nominal_safe = true;
-  for (int k = 0; k < rows && nominal_safe; ++k) {
-    nominal_safe = barrier[k].constraint.a.dot(u_nominal) >= barrier[k].constraint.b;
-  }
-  if (nominal_safe) return report;  // kPassed, unchanged
+  // The rows of a direction of travel: P's always (a reversing truck's P
+  // still moves), P''s in reverse.
+  const auto safe = [](const RowSet& set, const Eigen::Vector2d& u) {
+    for (int k = 0; k < set.count; ++k) {
+      if (set.data[k].constraint.a.dot(u) < set.data[k].constraint.b) return false;
+    }
+    return true;
+  };
+  if (safe(front, u_nominal) && (u_nominal.x() >= 0.0 || safe(rear, u_nominal))) return report;  // kPassed
 
   // The QP on each cone of the curvature limit (header comment).
   const double slope = d * max_curvature_;
   const double v_max = params_.limits.max_speed;
-  std::array<LinearConstraint, kMaxPoints + 3> qp;
+  std::array<LinearConstraint, 2 * kMaxPoints + 3> qp;
   PlanarQpParams qp_params;
   qp_params.least_violating = false;  // the filter's fallbacks are its own (header)
-  const auto solve = [&](bool relax_inside) {
-    for (int k = 0; k < rows; ++k) {
-      qp[static_cast<std::size_t>(k)] = barrier[k].constraint;
-      if (relax_inside && barrier[k].h < 0.0) {
-        qp[static_cast<std::size_t>(k)].b = barrier[k].constraint.a.dot(barrier[k].approach_term);  // ḣ ≥ 0
+  // Fills qp with the cone's barrier rows (relaxed inside to ḣ ≥ 0 when
+  // asked), then its three limits; returns the row count.
+  const auto build = [&](double direction, bool relax_inside) {
+    int n = 0;
+    for (const RowSet* set : {&front, &rear}) {
+      if (set == &rear && direction > 0) break;
+      for (int k = 0; k < set->count; ++k) {
+        LinearConstraint c = set->data[k].constraint;
+        if (relax_inside && set->data[k].h < 0.0) c.b = set->data[k].relaxed_b;
+        qp[static_cast<std::size_t>(n++)] = c;
       }
     }
+    LinearConstraint* limits = qp.data() + n;
+    limits[0] = {Eigen::Vector2d(-direction, 0.0), -v_max};       // ±u1 ≤ v_max
+    limits[1] = {Eigen::Vector2d(direction * slope, -1.0), 0.0};  // u2 ≤ ±dκ u1
+    limits[2] = {Eigen::Vector2d(direction * slope, 1.0), 0.0};   // −u2 ≤ ±dκ u1
+    return n;
+  };
+  const auto solve = [&](bool relax_inside) {
     ConeAnswer best;
     // The nominal's own cone first; the other is solved only when the
     // distance to the cone alone (3 rows) could still beat the first answer.
     const double first = u_nominal.x() >= 0.0 ? 1.0 : -1.0;
     for (const double direction : {first, -first}) {
-      LinearConstraint* limits = qp.data() + rows;
-      limits[0] = {Eigen::Vector2d(-direction, 0.0), -v_max};         // ±u1 ≤ v_max
-      limits[1] = {Eigen::Vector2d(direction * slope, -1.0), 0.0};    // u2 ≤ ±dκ u1
-      limits[2] = {Eigen::Vector2d(direction * slope, 1.0), 0.0};     // −u2 ≤ ±dκ u1
-      if (best.feasible && SolvePlanarQp(u_nominal, limits, 3, qp_params).cost >= best.cost) continue;
-      const PlanarQpResult result = SolvePlanarQp(u_nominal, qp.data(), rows + 3, qp_params);
+      const int n = build(direction, relax_inside);
+      if (best.feasible && SolvePlanarQp(u_nominal, qp.data() + n, 3, qp_params).cost >= best.cost) continue;
+      const PlanarQpResult result = SolvePlanarQp(u_nominal, qp.data(), n + 3, qp_params);
       if (result.status == PlanarQpStatus::kOptimal && result.cost < best.cost) {
-        best = {true, result.u, result.cost};
+        best = {true, result.u, result.cost, direction};
       }
     }
     return best;
   };
+  bool relaxed = false;
   ConeAnswer answer = solve(false);
   report.outcome = SafetyOutcome::kFiltered;
   if (!answer.feasible) {
+    relaxed = true;
     answer = solve(true);
     report.outcome = SafetyOutcome::kRecovering;
     report.infeasible = true;
   }
-  if (!answer.feasible) return stop();
+  if (!answer.feasible) {
+    report.binding_bearing = BindingBearing(front.data, front.count, [](int) { return true; });
+    return stop();
+  }
 
-  for (int k = 0; k < rows; ++k) {
+  // The active rows of the answer's cone (its front rows first, as built).
+  build(answer.direction, relaxed);
+  const auto active = [&](int k) {
     const LinearConstraint& c = qp[static_cast<std::size_t>(k)];
     const double tolerance = 1e-9 * std::max({1.0, c.a.norm(), std::abs(c.b)});
-    if (std::abs(c.a.dot(answer.u) - c.b) <= tolerance) ++report.active_constraints;
+    return std::abs(c.a.dot(answer.u) - c.b) <= tolerance;
+  };
+  for (int k = 0; k < front.count; ++k) {
+    if (active(k)) ++report.active_constraints;
+  }
+  report.binding_bearing = BindingBearing(front.data, front.count, active);
+  if (answer.direction < 0) {
+    const auto rear_active = [&](int k) { return active(front.count + k); };
+    for (int k = 0; k < rear.count; ++k) {
+      if (rear_active(k)) ++report.active_constraints;
+    }
+    const double rear_binding = BindingBearing(rear.data, rear.count, rear_active);
+    if (std::isnan(report.binding_bearing)) report.binding_bearing = rear_binding;
   }
   // Exact on the cone up to rounding; the clamps only remove that rounding.
   const double v = std::clamp(answer.u.x(), -v_max, v_max);

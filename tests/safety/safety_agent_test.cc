@@ -2,11 +2,14 @@
 // memq:// (formation/controller_agents.h): with safety.enabled the command
 // of a frame whose detections put a teammate right ahead is braked and
 // flagged, a clear frame's is not, a rejected frame holds the last
-// perception; without it the same inputs drive on.
+// perception; without it the same inputs drive on. A robot held there while
+// its law asks to move is told so after 3/γ (safety/safety_hold.h) and backs
+// away (the collision recovery, its MODE saying why).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "agents/test_util.h"
@@ -17,24 +20,26 @@ namespace {
 
 using omniform::testing::WaitFor;
 
-class CommandCollector final : public agents::LiveObject {
+template <typename Message>
+class Collector final : public agents::LiveObject {
  public:
-  CommandCollector(agents::Bus& bus, agents::Clock& clock) : LiveObject("collector", bus, clock) {
-    Subscribe<omniform_msgs::command_t>("R2.CMD", [this](const omniform_msgs::command_t& m) {
+  Collector(agents::Bus& bus, agents::Clock& clock, const std::string& channel) : LiveObject("collector", bus, clock) {
+    Subscribe<Message>(channel, [this](const Message& m) {
       std::lock_guard lock(mutex_);
       messages_.push_back(m);
     });
   }
-  ~CommandCollector() override { Stop(); }
-  std::vector<omniform_msgs::command_t> messages() {
+  ~Collector() override { Stop(); }
+  std::vector<Message> messages() {
     std::lock_guard lock(mutex_);
     return messages_;
   }
 
  private:
   std::mutex mutex_;
-  std::vector<omniform_msgs::command_t> messages_;
+  std::vector<Message> messages_;
 };
+using CommandCollector = Collector<omniform_msgs::command_t>;
 
 omniform_msgs::detection_t Seen(int teammate, double range, double bearing) {
   omniform_msgs::detection_t d{};
@@ -61,7 +66,7 @@ AgentRun Drive(bool safety_enabled) {
   agents::Bus bus("memq://");
   agents::WallClock clock;
   FollowerController two(bus, clock, scenario, 2, {1});
-  CommandCollector commands(bus, clock);
+  CommandCollector commands(bus, clock, "R2.CMD");
   bus.Start();
   two.Start();
   commands.Start();
@@ -109,6 +114,68 @@ TEST(SafetyAgent, BrakesForATeammateAheadAndSaysSo) {
   // Frame 5: R3 is far to the side: the law's command passes unchanged.
   EXPECT_FALSE(on.commands[4].safety_intervened);
   EXPECT_EQ(on.interventions, 4u);
+}
+
+// R3 stays 0.7 m straight ahead (P on D_s) for 5 s of frames while the law
+// asks to drive on to R1: after 3/γ = 3 s of standing the robot is told it
+// is held and backs away from R3.
+TEST(SafetyAgent, AHeldRobotBacksAwayAfterThreeTimeConstants) {
+  config::ScenarioConfig scenario =
+      config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
+  scenario.safety.enabled = true;
+  scenario.safety.min_distance = 0.6;
+  scenario.safety.gamma = 1.0;
+  agents::Bus bus("memq://");
+  agents::WallClock clock;
+  FollowerController two(bus, clock, scenario, 2, {1});
+  CommandCollector commands(bus, clock, "R2.CMD");
+  Collector<omniform_msgs::mode_t> modes(bus, clock, "R2.MODE");
+  bus.Start();
+  two.Start();
+  commands.Start();
+  modes.Start();
+  constexpr int64_t kFrames = 100;  // 5 s at ΔT = 50 ms
+  for (int64_t tick = 1; tick <= kFrames; ++tick) {
+    omniform_msgs::leader_estimate_t e{};
+    e.utime = tick * 50000;
+    e.robot = 2;
+    e.leader = 1;
+    e.tick = tick;
+    e.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
+    e.rho = 3.0;
+    e.beta = 0.0;
+    e.leader_v = 0.0;
+    bus.Publish("R2.LEADER_ESTIMATE", e);
+    omniform_msgs::detections_t d{};
+    d.robot = 2;
+    d.tick = tick;
+    d.utime = tick * 50000;
+    d.detections = {Seen(1, 3.0, 0.0), Seen(3, 0.7, 0.0)};
+    d.num_detections = static_cast<int16_t>(d.detections.size());
+    bus.Publish("R2.DETECTIONS", d);
+    // In step with the agent: a frame's answer before the next frame.
+    ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == static_cast<size_t>(tick); }));
+  }
+  two.Stop();
+  const std::vector<omniform_msgs::command_t> c = commands.messages();
+  int64_t recovery_tick = 0;
+  for (const omniform_msgs::mode_t& m : modes.messages()) {
+    if (m.mode == "CollisionRecovery") {
+      recovery_tick = m.tick;
+      EXPECT_NE(m.guard.find("held by the safety filter"), std::string::npos) << m.guard;
+      break;
+    }
+  }
+  // Held from frame 1 (3 s = 60 frames), named on frame 61, answered on 62.
+  EXPECT_EQ(recovery_tick, 62);
+  for (int64_t k = 1; k < 61; ++k) EXPECT_LE(c[static_cast<size_t>(k - 1)].v, 1e-9) << "frame " << k;
+  // Backing off: straight away from R3, in reverse (nothing behind).
+  ASSERT_GE(c.size(), 70u);
+  // (The law's acceleration ramp starts from the stop the truck was given,
+  // not from the law's own command the filter refused.)
+  EXPECT_LT(c[66].v, -0.05);
+  // Then the nose swung away from R3 (ahead, β = 0: turning right in reverse).
+  EXPECT_LT(c[86].omega, -0.1);
 }
 
 }  // namespace

@@ -208,6 +208,27 @@ TEST(SafetyFilter, ReversesFromATeammateComingHeadOn) {
   EXPECT_LT(report.command.v, 0.0);
 }
 
+// In reverse the leading end is the rear: the point P' = (−d, 0) keeps D_s,
+// so two 0.5 m trucks stop 0.7 m apart, centre to centre — P alone would let
+// the centres come to D_s − d = 0.5 m: the rear touching the front behind.
+TEST(SafetyFilter, ReversingStopsShortOfATeammateBehind) {
+  const SafetyFilter filter(Params());
+  CarLikeTruck truck(filter.params().limits, {0, 0, 0});
+  const Eigen::Vector2d behind{-3.0, 0.0};
+  double closest = std::numeric_limits<double>::infinity();  // centre to centre
+  SafetyReport report;
+  for (int k = 0; k * kDt < 20.0; ++k) {
+    report = filter.Filter({-0.5, 0.0}, {Teammate(BodyPoint(truck.pose(), behind))});
+    for (int sub = 0; sub < 5; ++sub) {
+      truck.Step(report.command, kDt / 5);
+      closest = std::min(closest, (Eigen::Vector2d(truck.pose().x, truck.pose().y) - behind).norm());
+    }
+  }
+  EXPECT_GE(closest, 0.6 + 0.1 - 1e-3);  // D_s + d between the centres
+  EXPECT_LE(closest, 0.6 + 0.1 + 0.02);  // and it did back up to there
+  EXPECT_NEAR(report.binding_bearing, kPi, 1e-9);  // what holds it: behind
+}
+
 TEST(SafetyFilter, BadInputHasItsFallback) {
   const SafetyFilter filter(Params());
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -254,7 +275,8 @@ TEST(SafetyFilter, KeepsTheNearestWhenThereAreTooManyPoints) {
 }
 
 // Random problems against brute force over the truck's (v, ω) set: a grid of
-// u = (v, d ω) with |v| ≤ v_max, |ω| ≤ κ |v|, keeping every barrier row. No
+// u = (v, d ω) with |v| ≤ v_max, |ω| ≤ κ |v|, keeping every barrier row (of
+// the rear point too in reverse). No
 // grid point is cheaper than the filter's answer, whose rows all hold.
 TEST(SafetyFilter, MatchesBruteForceOverTheCarsCommandSet) {
   const SafetyFilterParams params = Params();
@@ -280,11 +302,16 @@ TEST(SafetyFilter, MatchesBruteForceOverTheCarsCommandSet) {
       continue;
     }
     const Eigen::Vector2d u0(nominal.v, d * nominal.omega);
+    // The leading point's rows: P = (d, 0) moving at (u1, u2), and in
+    // reverse also P' = (−d, 0) moving at (u1, −u2).
     const auto keeps = [&](const Eigen::Vector2d& u, double slack) {
       for (const PerceivedPoint& q : points) {
-        const Eigen::Vector2d difference = Eigen::Vector2d(d, 0) - q.position;
-        const double h = difference.squaredNorm() - params.min_distance * params.min_distance;
-        if (2 * difference.dot(u) < -params.gamma * h - slack) return false;
+        for (const double s : {1.0, -1.0}) {
+          if (s < 0 && u.x() >= 0) continue;
+          const Eigen::Vector2d difference = Eigen::Vector2d(s * d, 0) - q.position;
+          const double h = difference.squaredNorm() - params.min_distance * params.min_distance;
+          if (2 * difference.dot(Eigen::Vector2d(u.x(), s * u.y())) < -params.gamma * h - slack) return false;
+        }
       }
       return true;
     };

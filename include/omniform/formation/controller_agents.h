@@ -19,7 +19,11 @@
 // reading when use_obstacles. A rejected frame holds the last frame's
 // teammates, moved with the robot's own last command, for up to
 // kSafetyHoldFrames. The command says whether the filter changed it
-// (command_t.safety_intervened); counted in safety_interventions().
+// (command_t.safety_intervened); counted in safety_interventions(). A robot
+// the filter holds standing while its law asks to move, for 3/γ
+// (safety/safety_hold.h), is told so on its next frame: its hybrid
+// controller backs away from the point that holds it (the collision
+// recovery), the manoeuvre's commands filtered as any other.
 //
 // @system LeaderController (robot 1)
 // @input  R1.DETECTIONS (detections_t) the frame clock of robot 1 (its tick and utime)
@@ -66,6 +70,7 @@
 // last command left it, but it no longer keeps the formation.
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -81,6 +86,7 @@
 #include "omniform/formation/formation_coordinator.h"
 #include "omniform/messages/messages.h"
 #include "omniform/safety/safety_filter.h"
+#include "omniform/safety/safety_hold.h"
 
 namespace omniform::formation {
 
@@ -161,6 +167,8 @@ class FollowerController final : public agents::LiveObject {
   std::atomic<uint64_t> dropped_frames_{0};
   std::atomic<uint64_t> leaders_lost_{0};
   std::optional<safety::SafetyFilter> safety_;  // safety.enabled
+  std::optional<safety::SafetyHold> safety_hold_;  // with safety_
+  double safety_hold_bearing_ = std::numeric_limits<double>::quiet_NaN();  // named on the last frame
   std::vector<safety::PerceivedPoint> held_teammates_;  // the last good frame's, moved since
   int held_frames_ = 0;                         // rejected frames since they were seen
   controllers::VelocityCommand last_command_;   // as published

@@ -81,6 +81,9 @@ struct FollowerInputs {
   double time_s = 0.0;
   std::vector<LeaderView> leaders;
   ObstacleObservation obstacle;
+  /// [rad] FollowerObservation::safety_hold_bearing: the safety filter's
+  /// deadlock named on this step (safety/safety_hold.h), else NaN.
+  double safety_hold_bearing = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct FollowerStep {
@@ -116,6 +119,13 @@ class FollowerControl {
   const FormationShape& formation() const { return formation_; }
 
   FollowerStep Step(const FollowerInputs& inputs);
+
+  /// The command the truck was given for the last Step when something after
+  /// the law changed it (the safety filter, safety/safety_filter.h): the
+  /// next Step's acceleration ramp starts from it, and the dead reckoning of
+  /// a lost leader's position moves the robot by it, not by the law's
+  /// command the truck never got. A non-finite command is ignored.
+  void SetExecutedCommand(const controllers::VelocityCommand& executed);
 
   int robot() const { return robot_; }
 

@@ -107,6 +107,11 @@ struct FollowerObservation {
   /// leaders-in-place rule (header comment); NaN: not known, or the laws
   /// run without the leaders' velocities (no such rule).
   double leaders_distance_desired = std::numeric_limits<double>::quiet_NaN();
+  /// [rad] body-frame bearing of the point the safety filter has held this
+  /// robot short of for its hold time (safety/safety_hold.h), on the step
+  /// that hold is named; NaN otherwise. Answered like a collision: the
+  /// recovery manoeuvre away from it.
+  double safety_hold_bearing = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ModeDecision {

@@ -17,6 +17,12 @@
 // The filtered u minimizes ||u − u_nominal||² over those rows and the truck's
 // limits (planar_qp.h, exact).
 //
+// In reverse the leading end is the rear: the point P' = (−d, 0), whose
+// velocity is (u1, −u2), gets the same rows, h'_k = ||p' − q_k||² − D_s²:
+//     2 M (p' − q_k) · u ≥ −γ h'_k + 2 (p' − q_k) · w_k,   M = diag(1, −1),
+// on the reverse cone only (below). A reversing truck's P still moves, so
+// P's rows hold there too.
+//
 // The car-like limits. |v| ≤ v_max is two rows. The curvature limit
 // |ω| ≤ κ_max |v| is |u2| ≤ d κ_max |u1|: not convex, but exactly the union of
 // two convex cones, forwards (u1 ≥ 0) and in reverse (u1 ≤ 0), each two rows.
@@ -28,8 +34,9 @@
 // overdamped, hence does not cross the boundary, for γ ≤ 1 / (4 τ)
 // (1.67 /s for the default τ = 0.15 s).
 //
-// What is guaranteed: ||p − q_k|| ≥ D_s, i.e. the robot's centre keeps at
-// least D_s − d from each point (D_s + d straight ahead). A teammate's point
+// What is guaranteed: ||p − q_k|| ≥ D_s, and in reverse ||p' − q_k|| ≥ D_s
+// too, i.e. the robot's centre keeps at least D_s − d from each point, D_s +
+// d straight ahead, and D_s + d straight behind once it has reversed. A teammate's point
 // is its collar (its centre) and an obstacle's the nearest point of its
 // boundary, hence the two distances (SafetyFilterParams).
 //
@@ -48,6 +55,7 @@
 // Units: metres, seconds, radians; points in the robot's body frame (x
 // forward, y left) from its centre; velocities in m/s in that frame.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -99,6 +107,10 @@ struct SafetyReport {
   int ignored_points = 0;        ///< points with a non-finite position or velocity
   int dropped_points = 0;        ///< beyond kMaxPoints (the farthest, by h, are dropped)
   double min_clearance_m = 0.0;  ///< min_k ||p − q_k|| − D_s,k over the points (+inf without any)
+  /// [rad] body-frame bearing, from the centre, of the point that binds: of
+  /// the active rows the one of smallest h (the nearest to its boundary);
+  /// when stopped, the row of smallest h. NaN when passed, or no row binds.
+  double binding_bearing = std::numeric_limits<double>::quiet_NaN();
   /// E.g. "filtered v 0.50->0.12 m/s w 0.00->0.00 rad/s, 1/2 active", or "" when passed.
   std::string Describe() const;
 };
