@@ -252,10 +252,9 @@ void FollowerController::TryFrame(int64_t tick) {
     // The filter's answer is within the truck's speed and curvature limits
     // (safety_filter.h); braking is left to the truck's own acceleration limit.
     const safety::SafetyReport report = safety_->Filter(step.command, PerceivedPoints(frame));
-    safety_hold_bearing_ = safety_hold_->Update(inputs.time_s, report, step.saturation.requested.v);
+    safety_hold_bearing_ = safety_hold_->Update(inputs.time_s, report);
     intervened = report.intervened;
     published.command = report.command;
-    control_.SetExecutedCommand(report.command);
     if (intervened) safety_interventions_.fetch_add(1);
   }
   last_command_ = published.command;

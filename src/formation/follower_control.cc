@@ -348,12 +348,6 @@ void FollowerControl::UpdateGoal(const FollowerInputs& inputs, const ControllerC
   g.relative_heading = controllers::WrapAngle(g.relative_heading + (g.velocity.omega - previous_command_.omega) * dt);
 }
 
-void FollowerControl::SetExecutedCommand(const controllers::VelocityCommand& executed) {
-  if (!std::isfinite(executed.v) || !std::isfinite(executed.omega)) return;
-  previous_v_ = executed.v;
-  previous_command_ = executed;
-}
-
 FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   FollowerStep step;
   // What H asks of this robot in the active formation.

@@ -24,11 +24,14 @@ void Check(bool ok, const char* field, const char* expected, double value) {
 
 // A barrier row with the h it came from (the relaxation needs the sign, the
 // cap on rows keeps the smallest).
+// No default member initializers: the row sets' arrays are not zeroed on
+// every call, only the rows written are read.
 struct BarrierRow {
-  LinearConstraint constraint;
-  double h = 0.0;
-  double relaxed_b = 0.0;  // b of the "do not approach" row ḣ ≥ 0: 2 (p − q) · w
-  double bearing = 0.0;    // of the point, from the centre (SafetyReport::binding_bearing)
+  Eigen::Vector2d a;  // the row a · u ≥ b
+  double b;
+  double h;
+  double relaxed_b;       // b of the "do not approach" row ḣ ≥ 0: 2 (p − q) · w
+  Eigen::Vector2d point;  // q: its bearing is SafetyReport::binding_bearing
 };
 
 // The rows of one reference point, capped to the kMaxPoints of smallest h.
@@ -70,15 +73,12 @@ struct ConeAnswer {
 // The bearing of the row of smallest h among `rows` for which `counts` holds.
 template <typename Counts>
 double BindingBearing(const BarrierRow* rows, int count, Counts counts) {
-  double bearing = std::numeric_limits<double>::quiet_NaN();
-  double smallest = kInfinity;
+  const BarrierRow* binding = nullptr;
   for (int k = 0; k < count; ++k) {
-    if (counts(k) && rows[k].h < smallest) {
-      smallest = rows[k].h;
-      bearing = rows[k].bearing;
-    }
+    if (counts(k) && (binding == nullptr || rows[k].h < binding->h)) binding = &rows[k];
   }
-  return bearing;
+  return binding != nullptr ? std::atan2(binding->point.y(), binding->point.x())
+                            : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace
@@ -154,7 +154,6 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
     }
     const double distance =
         point.kind == PerceivedKind::kTeammate ? params_.min_distance : params_.obstacle_min_distance;
-    const double bearing = std::atan2(point.position.y(), point.position.x());
     for (const double s : {1.0, -1.0}) {
       const Eigen::Vector2d difference = Eigen::Vector2d(s * d, 0.0) - point.position;
       const double separation = difference.norm();
@@ -167,13 +166,13 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
       }
       BarrierRow row;
       row.h = difference.squaredNorm() - distance * distance;
-      row.constraint.a = 2.0 * Eigen::Vector2d(difference.x(), s * difference.y());
+      row.a = 2.0 * Eigen::Vector2d(difference.x(), s * difference.y());
       row.relaxed_b = 2.0 * difference.dot(point.velocity);
-      row.constraint.b = -params_.gamma * row.h + row.relaxed_b;
-      row.bearing = bearing;
+      row.b = -params_.gamma * row.h + row.relaxed_b;
+      row.point = point.position;
       // |a · u| ≤ |a| max|u| for every command the truck can take: a row
       // whose b is below −|a| max|u| never binds.
-      if (row.constraint.b < -row.constraint.a.norm() * max_point_speed_) continue;
+      if (row.b < -row.a.norm() * max_point_speed_) continue;
       (s > 0 ? front : rear).Add(row);
     }
   }
@@ -190,7 +189,7 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
   // still moves), P''s in reverse.
   const auto safe = [](const RowSet& set, const Eigen::Vector2d& u) {
     for (int k = 0; k < set.count; ++k) {
-      if (set.data[k].constraint.a.dot(u) < set.data[k].constraint.b) return false;
+      if (set.data[k].a.dot(u) < set.data[k].b) return false;
     }
     return true;
   };
@@ -209,7 +208,7 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
     for (const RowSet* set : {&front, &rear}) {
       if (set == &rear && direction > 0) break;
       for (int k = 0; k < set->count; ++k) {
-        LinearConstraint c = set->data[k].constraint;
+        LinearConstraint c{set->data[k].a, set->data[k].b};
         if (relax_inside && set->data[k].h < 0.0) c.b = set->data[k].relaxed_b;
         qp[static_cast<std::size_t>(n++)] = c;
       }

@@ -38,10 +38,10 @@ SafetyHold::SafetyHold(const SafetyHoldParams& params) : params_(params), held_f
   ValidateSafetyHoldParams(params_);
 }
 
-double SafetyHold::Update(double time_s, const SafetyReport& report, double requested_speed) {
-  const double requested = std::abs(requested_speed);
-  const bool held = std::isfinite(time_s) && std::isfinite(requested) && report.outcome != SafetyOutcome::kPassed &&
-                    requested >= params_.min_speed && std::abs(report.command.v) < params_.speed_fraction * requested;
+double SafetyHold::Update(double time_s, const SafetyReport& report) {
+  const double nominal = std::abs(report.nominal.v);
+  const bool held = std::isfinite(time_s) && report.outcome != SafetyOutcome::kPassed && nominal >= params_.min_speed &&
+                    std::abs(report.command.v) < params_.speed_fraction * nominal;
   if (!held) {
     held_from_ = kNaN;
     return kNaN;

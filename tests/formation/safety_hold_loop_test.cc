@@ -4,10 +4,7 @@
 // to move, and a car cannot turn in place, so it stands for good; with the
 // hold named (safety/safety_hold.h) its hybrid controller backs away from the
 // teammate (the collision recovery) and drives round to its place, the
-// barrier kept throughout. (A teammate within about 0.2 m of the law's line
-// is not got round so: the law turns the truck back onto the line after each
-// back-off, and the robot backs off again and again — bounded and safe, but
-// no way round; docs/DESIGN.md "Safety filter".) The truck lags
+// barrier kept throughout. The truck lags
 // its command (car_like_model.h), the follower's view of its leader and the
 // teammate's perceived range are noisy as the detector's are.
 #include <gtest/gtest.h>
@@ -34,16 +31,16 @@ constexpr double kPi = 3.14159265358979323846;
 
 double Wrap(double a) { return std::remainder(a, 2 * kPi); }
 
-// R1 stands at the origin; R2 keeps 2 m behind it (SB12C); R3 has broken
-// down beside the line between them, 0.3 m off it: R2's law drives it past
-// R3 closer than D_s, and the barrier holds it there.
+// R1 stands at the origin; R2 keeps 2 m behind it (SB12C); R3, on the line
+// between them, has broken down: R2's law drives it straight at R3, and the
+// barrier holds it there.
 config::ScenarioConfig Scenario() {
   return config::LoadScenarioConfigFromString(
       "%YAML:1.0\n"
       "robots:\n"
       "  - {id: 1, color: red}\n"
       "  - {id: 2, color: green, start: {x_m: -5.5}}\n"
-      "  - {id: 3, color: blue, start: {x_m: -3.4, y_m: 0.3}}\n"
+      "  - {id: 3, color: blue, start: {x_m: -3.4, y_m: 0.0}}\n"
       "formations:\n"
       "  shapes:\n"
       "    - name: line\n"
@@ -89,7 +86,7 @@ LoopResult RunBlocked(bool name_holds, uint64_t seed, double seconds) {
   filter_params.limits = controllers::TruckLimitsFromConfig(scenario.Robot(2).truck);
   const safety::SafetyFilter filter(filter_params);
   safety::SafetyHold hold(safety::SafetyHoldParamsFor(scenario.safety.gamma));
-  const controllers::Pose leader{0, 0, 0}, broken{-3.4, 0.3, 0};
+  const controllers::Pose leader{0, 0, 0}, broken{-3.4, 0.0, 0};
   controllers::CarLikeTruck truck(filter_params.limits, {-5.5, 0, 0});
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -131,8 +128,7 @@ LoopResult RunBlocked(bool name_holds, uint64_t seed, double seconds) {
     const safety::SafetyReport report =
         filter.Filter(step.command, {{range * Eigen::Vector2d(std::cos(bearing), std::sin(bearing)),
                                       Eigen::Vector2d::Zero(), safety::PerceivedKind::kTeammate, 3}});
-    two.SetExecutedCommand(report.command);  // as the controller agent does
-    hold_bearing = name_holds ? hold.Update(t, report, step.saturation.requested.v) : std::numeric_limits<double>::quiet_NaN();
+    hold_bearing = name_holds ? hold.Update(t, report) : std::numeric_limits<double>::quiet_NaN();
     if (std::isfinite(hold_bearing)) ++result.holds;
     for (int sub = 0; sub < 5; ++sub) {
       truck.Step(report.command, dt / 5);

@@ -169,11 +169,11 @@ TEST(SafetyAgent, AHeldRobotBacksAwayAfterThreeTimeConstants) {
   // Held from frame 1 (3 s = 60 frames), named on frame 61, answered on 62.
   EXPECT_EQ(recovery_tick, 62);
   for (int64_t k = 1; k < 61; ++k) EXPECT_LE(c[static_cast<size_t>(k - 1)].v, 1e-9) << "frame " << k;
-  // Backing off: straight away from R3, in reverse (nothing behind).
-  ASSERT_GE(c.size(), 70u);
-  // (The law's acceleration ramp starts from the stop the truck was given,
-  // not from the law's own command the filter refused.)
-  EXPECT_LT(c[66].v, -0.05);
+  // Backing off: straight away from R3, in reverse (nothing behind), within
+  // the manoeuvre's back-off second (the law's acceleration ramp starts from
+  // its own last command, which the filter had refused: about half a second).
+  ASSERT_GE(c.size(), 90u);
+  EXPECT_LT(c[80].v, -0.05);
   // Then the nose swung away from R3 (ahead, β = 0: turning right in reverse).
   EXPECT_LT(c[86].omega, -0.1);
 }

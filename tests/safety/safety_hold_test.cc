@@ -65,7 +65,7 @@ HoldRun DriveHeld(const VelocityCommand& nominal, const Eigen::Vector2d& post, c
     const Eigen::Vector2d nearest = centre - 0.1 * centre.normalized();
     const SafetyReport report =
         filter.Filter(nominal, {{nearest, Eigen::Vector2d::Zero(), PerceivedKind::kObstacle, 0}});
-    const double bearing = hold.Update(t, report, nominal.v);
+    const double bearing = hold.Update(t, report);
     if (std::isfinite(bearing)) run.named.push_back({t, bearing, truck.speed(), nearest});
     truck.Step(report.command, kDt);
   }
@@ -106,7 +106,7 @@ TEST(SafetyHold, ARobotTheFilterOnlySlowsOrLetsPassIsNotNamed) {
   EXPECT_NEAR(head_on.named[0].bearing, 0.0, 1e-9);
   // Beside a post 0.5 m to the left: passed, never held.
   EXPECT_TRUE(DriveHeld({0.3, 0.0}, {3.0, 0.5}, {0, 0, 0}, 20.0).named.empty());
-  // A law asking for less than min_speed is not held back, whatever the filter does.
+  // A nominal slower than min_speed is not held back, whatever the filter does.
   EXPECT_TRUE(DriveHeld({0.04, 0.04}, kPost, kHeldPose, 12.0).named.empty());
 }
 
@@ -120,23 +120,22 @@ TEST(SafetyHold, AFrameThatIsNotHeldStartsTheCountAgain) {
   SafetyReport free = held;
   free.command = {0.2, 0.0};  // two thirds of the nominal: slowed, not held
   double t = 0;
-  for (; t < 2.0; t += kDt) EXPECT_TRUE(std::isnan(hold.Update(t, held, 0.3)));
+  for (; t < 2.0; t += kDt) EXPECT_TRUE(std::isnan(hold.Update(t, held)));
   EXPECT_TRUE(hold.holding());
-  EXPECT_TRUE(std::isnan(hold.Update(t, free, 0.3)));
+  EXPECT_TRUE(std::isnan(hold.Update(t, free)));
   EXPECT_FALSE(hold.holding());
   t += kDt;
   const double restart = t;
-  for (; t < restart + 3.0 - 1e-9; t += kDt) EXPECT_TRUE(std::isnan(hold.Update(t, held, 0.3)));
-  EXPECT_DOUBLE_EQ(0.4, hold.Update(restart + 3.0, held, 0.3));
+  for (; t < restart + 3.0 - 1e-9; t += kDt) EXPECT_TRUE(std::isnan(hold.Update(t, held)));
+  EXPECT_DOUBLE_EQ(0.4, hold.Update(restart + 3.0, held));
   // A passed frame, a non-finite time, a held frame without a binding bearing: no name.
   SafetyReport passed = held;
   passed.outcome = SafetyOutcome::kPassed;
-  EXPECT_TRUE(std::isnan(hold.Update(restart + 3.05, passed, 0.3)));
-  EXPECT_TRUE(std::isnan(hold.Update(std::numeric_limits<double>::quiet_NaN(), held, 0.3)));
-  EXPECT_TRUE(std::isnan(hold.Update(restart + 3.1, held, std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(hold.Update(restart + 3.05, passed)));
+  EXPECT_TRUE(std::isnan(hold.Update(std::numeric_limits<double>::quiet_NaN(), held)));
   SafetyReport unnamed = held;
   unnamed.binding_bearing = std::numeric_limits<double>::quiet_NaN();
-  for (t = 20.0; t < 30.0; t += kDt) EXPECT_TRUE(std::isnan(hold.Update(t, unnamed, 0.3)));
+  for (t = 20.0; t < 30.0; t += kDt) EXPECT_TRUE(std::isnan(hold.Update(t, unnamed)));
 }
 
 TEST(SafetyHold, TheFilterNamesTheNearestBindingPoint) {

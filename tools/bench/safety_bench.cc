@@ -53,25 +53,31 @@ double BestMicroseconds(Fn fn, int repeats) {
 volatile double g_sink = 0;
 
 // The grid solve: every (v, ω) of the grid within the truck's set that keeps
-// every barrier row, the one closest to the nominal in u = (v, d ω).
+// every barrier row — of P, and in reverse of the rear point P' = (−d, 0)
+// too (safety_filter.h) — the one closest to the nominal in u = (v, d ω).
 VelocityCommand GridSolve(const safety::SafetyFilterParams& params, const Case& c) {
   constexpr int kSteps = 100;  // 201 values of v, 201 of ω / (κ |v|)
   const double d = params.offset, kappa = params.limits.MaxCurvature(), v_max = params.limits.max_speed;
-  const Eigen::Vector2d p(d, 0.0), u0(c.nominal.v, d * c.nominal.omega);
-  Eigen::Vector2d a[32];
-  double b[32];
+  const Eigen::Vector2d u0(c.nominal.v, d * c.nominal.omega);
+  Eigen::Vector2d a[2][32];
+  double b[2][32];
   int rows = 0;
   for (const safety::PerceivedPoint& q : c.points) {
     const double distance =
         q.kind == safety::PerceivedKind::kTeammate ? params.min_distance : params.obstacle_min_distance;
-    const Eigen::Vector2d difference = p - q.position;
-    a[rows] = 2.0 * difference;
-    b[rows] = -params.gamma * (difference.squaredNorm() - distance * distance) + a[rows].dot(q.velocity);
+    for (int end = 0; end < 2; ++end) {
+      const double s = end == 0 ? 1.0 : -1.0;
+      const Eigen::Vector2d difference = Eigen::Vector2d(s * d, 0.0) - q.position;
+      a[end][rows] = 2.0 * Eigen::Vector2d(difference.x(), s * difference.y());
+      b[end][rows] = -params.gamma * (difference.squaredNorm() - distance * distance) + 2.0 * difference.dot(q.velocity);
+    }
     ++rows;
   }
   const auto keeps = [&](const Eigen::Vector2d& u) {
-    for (int k = 0; k < rows; ++k) {
-      if (a[k].dot(u) < b[k]) return false;
+    for (int end = 0; end < (u.x() < 0.0 ? 2 : 1); ++end) {
+      for (int k = 0; k < rows; ++k) {
+        if (a[end][k].dot(u) < b[end][k]) return false;
+      }
     }
     return true;
   };

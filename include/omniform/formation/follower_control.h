@@ -120,13 +120,6 @@ class FollowerControl {
 
   FollowerStep Step(const FollowerInputs& inputs);
 
-  /// The command the truck was given for the last Step when something after
-  /// the law changed it (the safety filter, safety/safety_filter.h): the
-  /// next Step's acceleration ramp starts from it, and the dead reckoning of
-  /// a lost leader's position moves the robot by it, not by the law's
-  /// command the truck never got. A non-finite command is ignored.
-  void SetExecutedCommand(const controllers::VelocityCommand& executed);
-
   int robot() const { return robot_; }
 
  private:

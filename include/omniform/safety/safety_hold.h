@@ -9,9 +9,8 @@
 // steer away from leaves it no forward command at all (safety_filter.h, the
 // two cones).
 //
-// A frame holds the robot when the filter intervened, the law's requested
-// speed (before the truck's limits: its acceleration ramp starts from the
-// stop the filter gave, so the nominal the filter sees stays small) is at
+// A frame holds the robot when the filter intervened, the nominal speed (the
+// law's command after the truck's limits, as the filter was given it) is at
 // least min_speed and the filtered speed below speed_fraction of it. A
 // hold that lasts hold_after seconds is a deadlock: Update names the bearing
 // of the point that holds it (SafetyReport::binding_bearing), once, and
@@ -34,8 +33,8 @@ namespace omniform::safety {
 
 struct SafetyHoldParams {
   double hold_after = 3.0;      ///< [s] > 0
-  double min_speed = 0.05;      ///< [m/s] > 0: a law asking for less is not held back
-  double speed_fraction = 0.2;  ///< in (0, 1): filtered |v| below this share of the requested |v|
+  double min_speed = 0.05;      ///< [m/s] > 0: a nominal slower than this is not held back
+  double speed_fraction = 0.2;  ///< in (0, 1): filtered |v| below this share of the nominal |v|
 };
 
 /// Throws std::invalid_argument naming the field when a value is out of range.
@@ -49,12 +48,10 @@ class SafetyHold {
   /// Throws std::invalid_argument on bad params.
   explicit SafetyHold(const SafetyHoldParams& params);
 
-  /// One control period's filter report at `time_s` (non-decreasing), and
-  /// the speed [m/s] the law asked for (controllers::SaturationReport::
-  /// requested.v). The binding point's bearing [rad, body frame] on the frame
-  /// a hold reaches hold_after, else NaN. A non-finite time or speed counts
-  /// as no hold.
-  double Update(double time_s, const SafetyReport& report, double requested_speed);
+  /// One control period's filter report at `time_s` (non-decreasing). The
+  /// binding point's bearing [rad, body frame] on the frame a hold reaches
+  /// hold_after, else NaN. A non-finite time counts as no hold.
+  double Update(double time_s, const SafetyReport& report);
 
   /// True while the current frames hold the robot (whatever their length).
   bool holding() const { return std::isfinite(held_from_); }
