@@ -157,13 +157,11 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
     for (const double s : {1.0, -1.0}) {
       const Eigen::Vector2d difference = Eigen::Vector2d(s * d, 0.0) - point.position;
       const double separation = difference.norm();
-      if (s > 0) {
-        report.min_clearance_m = std::min(report.min_clearance_m, separation - distance);
-        // A point at P itself gives h no gradient: no direction is known
-        // to lead out, so the one defined answer is a stop. (At P' the
-        // reverse rows cannot hold: the reverse cone is infeasible.)
-        if (separation < kPointAtOffset) front.point_at_reference = true;
-      }
+      if (s > 0) report.min_clearance_m = std::min(report.min_clearance_m, separation - distance);
+      // A point at P itself gives h no gradient: no direction is known to
+      // lead out, so the one defined answer is a stop. A point at P' rules
+      // out reversing (the reverse cone is not solved).
+      if (separation < kPointAtOffset) (s > 0 ? front : rear).point_at_reference = true;
       BarrierRow row;
       row.h = difference.squaredNorm() - distance * distance;
       row.a = 2.0 * Eigen::Vector2d(difference.x(), s * difference.y());
@@ -225,6 +223,7 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
     // distance to the cone alone (3 rows) could still beat the first answer.
     const double first = u_nominal.x() >= 0.0 ? 1.0 : -1.0;
     for (const double direction : {first, -first}) {
+      if (direction < 0 && rear.point_at_reference) continue;
       const int n = build(direction, relax_inside);
       if (best.feasible && SolvePlanarQp(u_nominal, qp.data() + n, 3, qp_params).cost >= best.cost) continue;
       const PlanarQpResult result = SolvePlanarQp(u_nominal, qp.data(), n + 3, qp_params);
