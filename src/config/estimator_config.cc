@@ -22,6 +22,7 @@ LeaderObserverConfig ReadLeaderObserverConfig(const ConfigNode& n) {
   c.lost_after = n.Double("lost_after_s", c.lost_after, Range::Positive());
   c.use_leader_detections = n.Bool("use_leader_detections", c.use_leader_detections);
   c.use_leader_commands = n.Bool("use_leader_commands", c.use_leader_commands);
+  c.compensate_truck_lag = n.Bool("compensate_truck_lag", c.compensate_truck_lag);
   c.follower_fault_hypothesis = n.Bool("follower_fault_hypothesis", c.follower_fault_hypothesis);
   c.leader_command_speed_sigma =
       n.Double("leader_command_speed_sigma_mps", c.leader_command_speed_sigma, Range::Positive());

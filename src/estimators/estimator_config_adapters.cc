@@ -58,6 +58,7 @@ LeaderObserverParams LeaderObserverParamsFromConfig(const config::ScenarioConfig
   params.stall_period = scenario.run.control_period;
   params.use_leader_detections = scenario.estimators.leader_observer.use_leader_detections;
   params.use_leader_commands = scenario.estimators.leader_observer.use_leader_commands;
+  params.compensate_truck_lag = scenario.estimators.leader_observer.compensate_truck_lag;
   params.leader_command_speed_sigma = scenario.estimators.leader_observer.leader_command_speed_sigma;
   params.leader_command_turn_rate_sigma = scenario.estimators.leader_observer.leader_command_turn_rate_sigma;
   // The follower's own truck drives the EKF's input (leader_observer.h); the

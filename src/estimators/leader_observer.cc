@@ -1,5 +1,6 @@
 #include "omniform/estimators/leader_observer.h"
 
+#include "omniform/controllers/car_like_model.h"
 #include "omniform/controllers/grasp_pressure.h"
 #include "omniform/estimators/angles.h"
 
@@ -120,6 +121,7 @@ LeaderObserver::LeaderObserver(agents::Bus& bus, agents::Clock& clock, LeaderObs
     for (size_t i = 0; i < params_.leaders.size(); ++i) {
       leader_commands_.emplace_back(Micros(params_.stale_input_age), kMaxCommands);
       leader_motion_.emplace_back();
+      leader_feed_forward_.emplace_back();
       if (!params_.leader_trucks.empty()) leader_motion_.back().emplace(params_.leader_trucks[i]);
       Subscribe<omniform_msgs::command_t>(messages::RobotChannel(params_.leaders[i], messages::kCommand),
                                           [this, i](const omniform_msgs::command_t& c) { OnLeaderCommand(i, c); });
@@ -232,16 +234,35 @@ std::optional<FollowerCommand> LeaderObserver::LeaderVelocity(size_t leader_inde
   } else {
     pieces.emplace_back(0.0, history.At(to));
   }
+  leader_feed_forward_[leader_index].reset();
   if (pieces.empty()) return std::nullopt;
   FollowerCommand velocity = pieces.back().second;
   if (model) {
     for (const auto& [duration, command] : pieces) velocity = model->Executed(command, duration);
+  }
+  // The lag undone (header comment): v(t_k) − the interval's mean v, and
+  // τ_j v̇(t_k), v̇ = (c − v)/τ_i within ±a_max as the drive integrates it.
+  FollowerCommand lead;
+  if (model && params_.compensate_truck_lag && params_.follower_truck) {
+    const controllers::TruckLimits& truck = params_.leader_trucks[leader_index];
+    const FollowerCommand& command = pieces.back().second;
+    const double target = std::clamp(command.v, -truck.max_speed, truck.max_speed);
+    const double acceleration =
+        truck.velocity_time_constant > 0.0
+            ? std::clamp((target - model->speed()) / truck.velocity_time_constant, -truck.max_acceleration,
+                         truck.max_acceleration)
+            : 0.0;
+    lead.v = model->speed() - velocity.v + params_.follower_truck->velocity_time_constant * acceleration;
+    lead.omega = controllers::CarLikeTruck::CurvatureForCommand({command.v, command.omega}, truck) * lead.v;
   }
   if (leader_index < params_.leader_grasp_offsets.size()) {
     const controllers::VelocityCommand pace =
         controllers::GraspPace({velocity.v, velocity.omega}, params_.leader_grasp_offsets[leader_index]);
     velocity.v = pace.v;
     velocity.omega = pace.omega;
+  }
+  if (params_.compensate_truck_lag && params_.follower_truck && model) {
+    leader_feed_forward_[leader_index] = FollowerCommand{velocity.v + lead.v, velocity.omega + lead.omega};
   }
   return velocity;
 }
@@ -369,6 +390,12 @@ void LeaderObserver::PublishEstimate(int leader_index, int64_t utime, int64_t ti
   estimate.relative_heading = x(LeaderEkf::kRelativeHeading);
   estimate.leader_v = x(LeaderEkf::kLeaderSpeed);
   estimate.leader_omega = x(LeaderEkf::kLeaderTurnRate);
+  if (params_.use_leader_commands) {
+    if (const std::optional<FollowerCommand>& fed = leader_feed_forward_[static_cast<size_t>(leader_index)]) {
+      estimate.leader_v = fed->v;
+      estimate.leader_omega = fed->omega;
+    }
+  }
   estimate.seconds_since_measurement = filter.seconds_since_measurement();
   estimate.state_size = LeaderEkf::kStateSize;
   estimate.state.assign(x.data(), x.data() + LeaderEkf::kStateSize);

@@ -70,6 +70,7 @@ TEST(EstimatorConfig, DefaultsEqualTheCoresDefaults) {
   EXPECT_EQ(localizer.visibility_dwell, core_localizer.visibility_dwell);
   EXPECT_EQ(defaults.stale_input_age, LeaderObserverParams{}.stale_input_age);
   EXPECT_EQ(defaults.leader_observer.use_leader_commands, LeaderObserverParams{}.use_leader_commands);
+  EXPECT_EQ(defaults.leader_observer.compensate_truck_lag, LeaderObserverParams{}.compensate_truck_lag);
   EXPECT_EQ(defaults.leader_observer.leader_command_speed_sigma, LeaderObserverParams{}.leader_command_speed_sigma);
   EXPECT_EQ(defaults.leader_observer.leader_command_turn_rate_sigma,
             LeaderObserverParams{}.leader_command_turn_rate_sigma);
@@ -125,7 +126,7 @@ TEST(EstimatorConfig, MistakesNameTheKey) {
 TEST(EstimatorConfig, AgentParametersComeFromTheScenario) {
   const config::ScenarioConfig scenario =
       Load("estimators:\n  stale_input_age_s: 0.3\n  team_localizer: {wait_s: 0.01, min_interior_angle_deg: 12}\n"
-           "  leader_observer: {lost_after_s: 2}\n");
+           "  leader_observer: {lost_after_s: 2, use_leader_commands: true, compensate_truck_lag: true}\n");
   EXPECT_THAT(LeadersOf(scenario, 3), ElementsAre(1, 2));  // SSC in the triangle, 2 in the line
   EXPECT_THAT(LeadersOf(scenario, 2), ElementsAre(1));
   const LeaderObserverParams observer = LeaderObserverParamsFromConfig(scenario, 3);
@@ -134,6 +135,8 @@ TEST(EstimatorConfig, AgentParametersComeFromTheScenario) {
   EXPECT_EQ(observer.stale_input_age, 0.3);
   EXPECT_EQ(observer.stall_period, scenario.run.control_period);
   EXPECT_EQ(observer.ekf.lost_after, 2.0);
+  EXPECT_TRUE(observer.use_leader_commands);
+  EXPECT_TRUE(observer.compensate_truck_lag);
   EXPECT_NO_THROW(observer.Validate());
   EXPECT_THROW(LeaderObserverParamsFromConfig(scenario, 1), std::invalid_argument);  // the lead robot
   EXPECT_THROW(LeaderObserverParamsFromConfig(scenario, 4), std::invalid_argument);  // no such robot

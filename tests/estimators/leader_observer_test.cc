@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "estimators/agent_test_util.h"
+#include "omniform/controllers/car_like_model.h"
 
 namespace omniform::estimators {
 namespace {
@@ -647,6 +648,106 @@ TEST(LeaderObserver, ALeadersCommandMovesItOverTheIntervalItIsFor) {
   // bearing noise alone (0.75°, two lines of sight) leaves about 0.005 rad.
   // Measured: 0.003 rad fused first, 0.019 fused after the interval.
   EXPECT_LT(RelativeHeadingErrorBehindASwingingLeader(), 0.0125);
+}
+
+// A chain of followers in line on car-like trucks with the default lag (τ =
+// 0.15 s, a_max 1 m/s²), each one metre behind its leader and keeping it
+// with the law a straight line leaves of eqs. 2-3: v_j = v_i + k1 (ρ − 1 m),
+// v_i and ρ from its own observer (use_leader_commands, k1 = 0.3: the scale
+// configs'), its range-bearing frames under the geometric sensor's measured
+// noise (σ_ρ = 0.0041 ρ², σ_β = 0.035° + 0.011° ρ). R1 steps from 0.1 to
+// 0.3 m/s at 10 s. Returns each follower's largest |ρ − 1 m| [m] over 10-30 s
+// (truth), by link; empty if an observer stalled. Each link hands its
+// leader's motion on as (k1 + s L) / (s + k1): L = e^(−s ΔT) / (1 + τ s)
+// when the follower commands the leader's modelled velocity, which its own
+// truck then lags (a gain up to 1.045 a link), L = e^(−s ΔT) with the lag
+// undone (compensate_truck_lag; 1.015).
+std::vector<double> PeakSeparationErrorsOfAChain(bool compensate_truck_lag) {
+  constexpr int kFollowers = 15;
+  constexpr double kSpacing = 1.0, kGain = 0.3, kDt = 0.05;
+  agents::Bus bus("memq://");
+  agents::SimulatedClock clock;
+  bus.DriveClock(&clock);
+  const controllers::TruckLimits truck;
+  std::vector<std::unique_ptr<Collector<leader_estimate_t>>> estimates;
+  std::vector<std::unique_ptr<LeaderObserver>> observers;
+  for (int j = 2; j <= kFollowers + 1; ++j) {
+    LeaderObserverParams params;
+    params.follower = j;
+    params.leaders = {j - 1};
+    params.use_leader_detections = false;
+    params.use_leader_commands = true;
+    params.compensate_truck_lag = compensate_truck_lag;
+    params.follower_truck = truck;
+    params.leader_trucks = {truck};
+    estimates.push_back(
+        std::make_unique<Collector<leader_estimate_t>>(bus, messages::RobotChannel(j, messages::kLeaderEstimate)));
+    observers.push_back(std::make_unique<LeaderObserver>(bus, clock, params));
+  }
+  bus.Start();
+  for (auto& observer : observers) observer->Start();
+  std::vector<controllers::CarLikeTruck> trucks;
+  for (int r = 0; r <= kFollowers; ++r) trucks.emplace_back(truck, controllers::Pose{-r * kSpacing, 0.0, 0.0});
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<double> peaks(kFollowers, 0.0);
+  bool stalled = false;
+  for (int64_t tick = 0; tick < 600 && !stalled; ++tick) {
+    const int64_t utime = tick * kPeriodUs;
+    PublishClock(bus, utime, tick);
+    for (int j = 2; j <= kFollowers + 1; ++j) {
+      const double range = trucks[j - 2].pose().x - trucks[j - 1].pose().x;
+      const double range_sigma = 0.0041 * range * range;
+      const double bearing_sigma = (0.035 + 0.011 * range) * kPi / 180;
+      bus.Publish(messages::RobotChannel(j, messages::kDetections),
+                  Frame(j, tick, utime,
+                        {Detection(j - 1, range + range_sigma * normal(rng), bearing_sigma * normal(rng), range_sigma,
+                                   bearing_sigma)}));
+    }
+    std::vector<double> commands{tick * kDt < 10.0 ? 0.1 : 0.3};
+    for (int j = 2; j <= kFollowers + 1; ++j) {
+      if (!estimates[j - 2]->WaitForCount(static_cast<size_t>(tick) + 1)) {
+        stalled = true;
+        break;
+      }
+      const leader_estimate_t e = estimates[j - 2]->Messages().back();
+      commands.push_back(e.leader_v + kGain * (e.rho - kSpacing));
+    }
+    if (stalled) break;
+    for (int r = 1; r <= kFollowers + 1; ++r) {
+      command_t c{};
+      c.utime = utime;
+      c.robot = r;
+      c.tick = tick;
+      c.seq = tick;
+      c.v = commands[r - 1];
+      bus.Publish(messages::RobotChannel(r, messages::kCommand), c);
+    }
+    for (int r = 0; r <= kFollowers; ++r) trucks[r].Step({commands[r], 0.0}, kDt);
+    if (tick * kDt < 10.0) continue;
+    for (int j = 1; j <= kFollowers; ++j) {
+      peaks[j - 1] = std::max(peaks[j - 1], std::abs(trucks[j - 1].pose().x - trucks[j].pose().x - kSpacing));
+    }
+  }
+  for (auto& observer : observers) observer->Stop();
+  bus.Stop();
+  if (stalled) return {};
+  return peaks;
+}
+
+TEST(LeaderObserver, AChainFedItsLeadersVelocityWithTheTruckLagUndoneDoesNotAmplifyAStep) {
+  // Bounds: the step costs the first link 0.2 m/s × ΔT ≈ 1 cm with the lag
+  // undone, 0.2 m/s × (τ + ΔT) ≈ 4 cm without (a linear model of the chain
+  // above: 1.0 and 3.8 cm, the 15th link 1.2 and 5.3 cm). Measured: 0.96 and
+  // 4.7 cm, the 15th 1.13 and 8.5 cm (the filter's v_i lags a step too).
+  const std::vector<double> led = PeakSeparationErrorsOfAChain(true);
+  ASSERT_EQ(15u, led.size()) << "an observer stalled";
+  for (size_t k = 0; k < led.size(); ++k) EXPECT_LT(led[k], 0.02) << "link " << k + 1;
+  EXPECT_LT(led.back(), 1.5 * led.front());
+  const std::vector<double> lagging = PeakSeparationErrorsOfAChain(false);
+  ASSERT_EQ(15u, lagging.size()) << "an observer stalled";
+  EXPECT_GT(lagging.front(), 0.03) << "the lag this mechanism undoes";
+  EXPECT_GT(lagging.back(), 1.3 * lagging.front()) << "and its growth down the chain";
 }
 
 // A teammate behind the follower read as its leader (a band's colour

@@ -78,20 +78,22 @@ TEST(ScaleScenarios, Wedge30HoldsItsWedge) {
   EXPECT_GT(TimeInMode(run, 30, "S2230S2430C"), 2.0);
 }
 
-// 100 robots, geometric sensing, the staggered lattice's first seconds (the
-// passage is 12 m ahead, past this run). A chain of 99 followers, each
-// feeding its leaders' velocities forward (eqs. 20-21), amplifies their
-// estimates' errors down it; with the scale configs' feed-forward (the
-// leaders' commands measure them, k1 = k2 = 0.3, v_i only:
-// tools/gen-scale-configs) every follower holds its place
-// (measured, seeds 310106-310113, 10 s: the worst final separation error of
-// the 99 at most 1.8 %; with the EKF's v_i, k1 = k2 = 1 and ω_i fed forward,
-// seed 1: 66 of them beyond 5 %, the worst 15.6 %).
+// 100 robots, geometric sensing, the staggered lattice's first 30 s (the
+// passage is 12 m ahead, past this run), as formation_bench runs it. A chain
+// of 99 followers, each feeding its leaders' velocities forward (eqs. 20-21),
+// amplifies their estimates' errors down it, and R1's start-up speed steps
+// reach the tail at about 30 s; with the scale configs' feed-forward (the
+// leaders' commands measure them, k1 = k2 = 0.3, v_i only, and led by the
+// follower's truck lag: tools/gen-scale-configs) every follower holds its
+// place (measured, 30 s, seeds 63000-63009: the worst final separation error
+// of the 99 at most 0.52 %; seed 1: 0.15 %. Without the truck lag undone,
+// seed 1: 14 of them beyond 5 %, the worst 8.5 %; 10 s, with the EKF's v_i,
+// k1 = k2 = 1 and ω_i fed forward, seed 1: 66 beyond 5 %, the worst 15.6 %).
 TEST(ScaleScenarios, Convoy100HoldsTheLattice) {
-  const ScaleRun run = RunScale("scale_convoy100.yaml", "10");
+  const ScaleRun run = RunScale("scale_convoy100.yaml", "30");
   ExpectHeld(run, 100, 5.0);
   // R3 keeps its two leaders (S S C on R1 and R2) in the lattice.
-  EXPECT_GT(TimeInMode(run, 3, "S13S23C"), 4.0);
+  EXPECT_GT(TimeInMode(run, 3, "S13S23C"), 20.0);
 }
 
 #else

@@ -30,6 +30,10 @@ struct LeaderObserverConfig {
   bool use_leader_commands = false;
   double leader_command_speed_sigma = 0.02;      ///< [m/s] executed − modelled v_i
   double leader_command_turn_rate_sigma = 0.02;  ///< [rad/s] executed − modelled ω_i
+  /// With use_leader_commands: the (v_i, ω_i) published for the laws'
+  /// feed-forward lead the leader's modelled velocity by the follower's own
+  /// truck lag (estimators/leader_observer.h, compensate_truck_lag).
+  bool compensate_truck_lag = false;
   /// A gated measurement is tried once more against "the follower's truck
   /// did not do what its model says" (held back, released, pushed), bounded
   /// by that truck's top speed and turn rate (estimators/leader_ekf.h).

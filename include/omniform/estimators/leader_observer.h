@@ -71,6 +71,28 @@
 // command for frame k − 1 precedes frame k in a lockstep run (the simulator
 // steps on it), so the input is deterministic.
 //
+// The follower's truck lag in the feed-forward (compensate_truck_lag, with
+// use_leader_commands and both trucks' drive models). The laws feed v_i, ω_i
+// forward (eqs. 2–3, 20–21) as the velocity to command the follower's truck,
+// but that truck reaches its command only after its lag τ_j
+// (controllers/car_like_model.h), and the leader's velocity known at frame k
+// is the mean of [t_{k−1}, t_k]. Each link then hands its leader's motion on
+// late by about τ_j + ΔT: a follower passes its leaders' motion on through
+// (k1 + s L(s)) / (s + k1) with L = e^(−s ΔT) / (1 + τ_j s), whose gain peaks
+// at 1.045 (0.76 rad/s; k1 = 0.3, τ_j = 0.15 s, ΔT = 0.05 s), and a chain of
+// followers compounds it link after link (DESIGN.md "Long chains of
+// followers"); with the lag undone L = e^(−s ΔT), 1.015. With the flag the
+// published leader_v, leader_omega are, while the leader's commands are in,
+// its velocity from them led by what its drive model says of the lag: the
+// interval's mean, plus its speed at t_k less that mean, plus τ_j times its
+// acceleration at t_k (v̇ = (c − v)/τ_i, bounded by its a_max); ω the same
+// on the commanded curvature. A first-order lag is undone so: a truck
+// commanded v + τ_j v̇ moves at v. For identical trucks that is the leader's
+// own command, so the follower moves as its leader did one control period
+// before. They are not the filter's v_i, ω_i, whose random walk follows a
+// step of the commands over several periods (its lag would stay in the
+// feed-forward); the filter's state (estimate.state) is untouched.
+//
 // Stale input (all counted in stats()):
 //  - a detections_t not newer than the last one taken (a duplicate or a
 //    reordered frame), or older than the filters' time (overtaken by the
@@ -133,6 +155,10 @@ struct LeaderObserverParams {
   /// use_leader_commands its command's velocity is taken so
   /// (controllers::GraspPace), the pace the laws feed forward.
   std::vector<double> leader_grasp_offsets;
+  /// With use_leader_commands, follower_truck and leader_trucks: publish
+  /// v_i, ω_i led by the follower's truck lag (header comment); config
+  /// estimators.leader_observer.compensate_truck_lag.
+  bool compensate_truck_lag = false;
   double leader_command_speed_sigma = 0.02;      ///< m/s, > 0: executed − modelled v_i
   double leader_command_turn_rate_sigma = 0.02;  ///< rad/s, > 0: executed − modelled ω_i
   /// With use_leader_detections: a leader silent (R<i>.HEARTBEAT) for longer
@@ -182,7 +208,8 @@ class LeaderObserver final : public agents::LiveObject {
   /// `command` into `history` when it is robot `robot`'s and finite, else counted.
   void FileCommand(int robot, const omniform_msgs::command_t& command, CommandHistory* history);
   /// With use_leader_commands: leader i's velocity over [from, to] from its
-  /// commands (the last piece's executed velocity); advances its model.
+  /// commands (the last piece's executed velocity); advances its model and,
+  /// with compensate_truck_lag, sets leader_feed_forward_[i].
   std::optional<FollowerCommand> LeaderVelocity(size_t leader_index, int64_t from, int64_t to);
   void OnStallTimer();
   /// Advances every filter from filter_utime_ to `utime`, the last piece with
@@ -205,6 +232,8 @@ class LeaderObserver final : public agents::LiveObject {
   // use_leader_commands: each leader's commands and drive model, by leaders index.
   std::vector<CommandHistory> leader_commands_;
   std::vector<std::optional<FollowerMotionModel>> leader_motion_;
+  // compensate_truck_lag: each leader's published v_i, ω_i (header comment); empty: the filter's.
+  std::vector<std::optional<FollowerCommand>> leader_feed_forward_;
   // use_leader_detections: own frames waiting for their leaders' frames, and
   // the leaders' frames by tick, then leader.
   std::map<int64_t, omniform_msgs::detections_t> pending_own_;
