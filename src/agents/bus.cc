@@ -150,6 +150,7 @@ Bus::SubscriptionId Bus::AddSubscriber(
   }
   decoder->subscribers.push_back(subscriber);
   entry.subscribers = std::move(next);
+  ++subscribers_version_;
   drop_counters_[subscriber->id] = subscriber->dropped;
   return subscriber->id;
 }
@@ -169,6 +170,7 @@ Bus::SubscriptionId Bus::SubscribeRaw(const std::string& channel, std::shared_pt
   auto next = std::make_shared<Subscribers>(*entry.subscribers);
   next->raw_subscribers.push_back(subscriber);
   entry.subscribers = std::move(next);
+  ++subscribers_version_;
   drop_counters_[subscriber->id] = subscriber->dropped;
   return subscriber->id;
 }
@@ -193,6 +195,7 @@ void Bus::Unsubscribe(SubscriptionId id) {
       subs.erase(std::remove_if(subs.begin(), subs.end(), matches), subs.end());
     }
     entry->subscribers = std::move(next);
+    ++subscribers_version_;
   }
 }
 
@@ -266,14 +269,26 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
   // As through LCM, where the dispatch thread is gone: nothing is delivered
   // once the Bus is stopped.
   if (stopped_.load(std::memory_order_acquire)) return false;
-  std::vector<std::shared_ptr<const Subscribers>> snapshots;
+  std::shared_ptr<const Snapshots> route_snapshots;
+  messages::DecodeCounters::Slot counts;
   {
     std::lock_guard lock(mutex_);
-    auto route = routes_.find(channel);
-    if (route == routes_.end()) route = routes_.emplace(channel, MatchLocked(channel)).first;
-    snapshots.reserve(route->second.size());
-    for (Channel* entry : route->second) snapshots.push_back(entry->subscribers);
+    auto found = routes_.find(channel);
+    if (found == routes_.end()) {
+      found = routes_.emplace(channel, Route{MatchLocked(channel), 0, nullptr, decode_counters_.SlotFor(channel)}).first;
+    }
+    Route& route = found->second;
+    if (route.version != subscribers_version_) {
+      auto snapshots = std::make_shared<Snapshots>();
+      snapshots->reserve(route.entries.size());
+      for (Channel* entry : route.entries) snapshots->push_back(entry->subscribers);
+      route.snapshots = std::move(snapshots);
+      route.version = subscribers_version_;
+    }
+    route_snapshots = route.snapshots;
+    counts = route.counts;
   }
+  const Snapshots& snapshots = *route_snapshots;
   const bool clock = driven_clock_ != nullptr && channel == messages::kSimClockChannel;
   // The bytes, made before anything is posted (so that a message that cannot
   // be encoded reaches nobody) and only when somebody needs them: the clock,
@@ -319,7 +334,7 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
   std::shared_ptr<const void> raw_message;
   for (const auto& snapshot : snapshots) {
     DeliverTo(*snapshot, channel, bytes, size, receive_utime, run_utime, typed, hash, /*immediate=*/true,
-              &raw_message);
+              &raw_message, &counts);
   }
   published_.fetch_add(1, std::memory_order_relaxed);
   return true;
@@ -327,8 +342,8 @@ bool Bus::DeliverDirect(const std::string& channel, int64_t hash, const std::sha
 
 void Bus::DeliverTo(const Subscribers& subscribers, const std::string& channel, const uint8_t* bytes, size_t size,
                     int64_t receive_utime, int64_t run_utime, const std::shared_ptr<const void>& typed,
-                    int64_t hash, bool immediate,
-                    std::shared_ptr<const void>* raw_message) {
+                    int64_t hash, bool immediate, std::shared_ptr<const void>* raw_message,
+                    const messages::DecodeCounters::Slot* counts) {
   const auto post = [this, immediate](const std::shared_ptr<Subscriber>& subscriber,
                                       const std::shared_ptr<const void>& message) {
     if (immediate) {
@@ -354,7 +369,11 @@ void Bus::DeliverTo(const Subscribers& subscribers, const std::string& channel, 
     // The publisher's own object for its type; the guarded decode otherwise.
     const std::shared_ptr<const void> message =
         typed && decoder.hash == hash ? typed : decoder.decode(bytes, size, &status);
-    decode_counters_.Record(channel, status);
+    if (counts != nullptr) {
+      decode_counters_.Record(*counts, status);
+    } else {
+      decode_counters_.Record(channel, status);
+    }
     if (!message) continue;
     for (const auto& subscriber : decoder.subscribers) post(subscriber, message);
   }
@@ -362,8 +381,17 @@ void Bus::DeliverTo(const Subscribers& subscribers, const std::string& channel, 
 
 void Bus::PostNow(const std::shared_ptr<Subscriber>& subscriber, const std::shared_ptr<const void>& message) {
   bool dropped = false;
-  subscriber->mailbox->Post(subscriber->id, [subscriber, message] { subscriber->deliver(message); },
-                            subscriber->max_queued, &dropped);
+  auto run = [subscriber, message] { subscriber->deliver(message); };
+  if (HeldWakeUps* held = HeldWakeUps::OnThisThread()) {
+    // A pool worker's turns (Executor): a thread of its own asleep is woken
+    // once for the messages of a few turns.
+    if (subscriber->mailbox->PostHoldingWaiter(subscriber->id, std::move(run), subscriber->max_queued, &dropped) ==
+        Mailbox::QuietPost::kQueuedWaiterAsleep) {
+      held->Hold(subscriber->mailbox);
+    }
+  } else {
+    subscriber->mailbox->Post(subscriber->id, std::move(run), subscriber->max_queued, &dropped);
+  }
   if (dropped) CountDrop(subscriber);
 }
 

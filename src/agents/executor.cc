@@ -103,11 +103,30 @@ void Executor::RunFrontLocked(std::unique_lock<std::mutex>& lock) {
 
 void Executor::Work() {
   t_worker_of = this;
+  // Declared before the lock: what is still held is woken after it is
+  // released (a woken parked object's Schedule() takes it).
+  HeldWakeUps held;
+  int turns_held = 0;
   std::unique_lock lock(mutex_);
   for (;;) {
     FireDueWakeUpsLocked(lock);
     if (!ready_.empty()) {
       RunFrontLocked(lock);
+      // Threads of their own are woken after kTurnBatch turns at most, and
+      // at once when no turn is queued (before this worker may sleep).
+      if (!held.empty() && (++turns_held >= kTurnBatch || ready_.empty())) {
+        lock.unlock();
+        held.Flush();
+        lock.lock();
+        turns_held = 0;
+      }
+      continue;
+    }
+    if (!held.empty()) {
+      lock.unlock();
+      held.Flush();
+      lock.lock();
+      turns_held = 0;
       continue;
     }
     if (stopping_) return;

@@ -35,6 +35,17 @@ Mailbox::QuietPost Mailbox::PostQuietly(uint64_t source, std::function<void()> r
   return PostLocked(source, std::move(run), max_queued, dropped_oldest, nullptr);
 }
 
+Mailbox::QuietPost Mailbox::PostHoldingWaiter(uint64_t source, std::function<void()> run, size_t max_queued,
+                                             bool* dropped_oldest) {
+  bool claimed = false;
+  const QuietPost result = PostLocked(source, std::move(run), max_queued, dropped_oldest, &claimed);
+  if (claimed) {
+    ready_callback_();
+    return QuietPost::kQueued;
+  }
+  return result;
+}
+
 Mailbox::QuietPost Mailbox::PostLocked(uint64_t source, std::function<void()> run, size_t max_queued,
                                        bool* dropped_oldest, bool* claimed) {
   bool dropped = false;
@@ -176,6 +187,37 @@ void Mailbox::Close() {
 size_t Mailbox::size() const {
   std::lock_guard lock(mutex_);
   return items_.size();
+}
+
+int Mailbox::waiting() const {
+  std::lock_guard lock(mutex_);
+  return waiting_;
+}
+
+namespace {
+thread_local HeldWakeUps* t_held_wake_ups = nullptr;
+}  // namespace
+
+HeldWakeUps::HeldWakeUps() : previous_(t_held_wake_ups) { t_held_wake_ups = this; }
+
+HeldWakeUps::~HeldWakeUps() {
+  Flush();
+  t_held_wake_ups = previous_;
+}
+
+HeldWakeUps* HeldWakeUps::OnThisThread() { return t_held_wake_ups; }
+
+void HeldWakeUps::Hold(std::shared_ptr<Mailbox> mailbox) {
+  // A handful of threads of their own at most: a scan beats a set.
+  if (std::find(held_.begin(), held_.end(), mailbox) == held_.end()) held_.push_back(std::move(mailbox));
+}
+
+void HeldWakeUps::Flush() {
+  // Swapped out first: a woken owner's executor may run code that holds
+  // again on this thread.
+  std::vector<std::shared_ptr<Mailbox>> held;
+  held.swap(held_);
+  for (const auto& mailbox : held) mailbox->NotifyIfWaiting();
 }
 
 }  // namespace omniform::agents

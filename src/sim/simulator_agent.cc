@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "omniform/sim/parallel_for.h"
 
@@ -291,14 +292,21 @@ void SimulatorAgent::PublishSensed(int64_t utime, const std::vector<int>& sensed
   render_pool_->Run(static_cast<int>(sensed.size()), [&](int k) {
     const auto i = static_cast<size_t>(sensed[static_cast<size_t>(k)]);
     const int r = static_cast<int>(i + 1);
-    omniform_msgs::detections_t detections{};
-    omniform_msgs::obstacle_t obstacle{};
-    const bool seen = sensor_->Sense(r, tick_, &detections, &obstacle);
-    detections.utime = obstacle.utime = utime;
+    // Made where they are published (Bus::Publish of a shared message):
+    // in-process subscribers get these very objects, not a copy each
+    // (a copy of the detections was an allocation per robot and tick).
+    auto detections = std::make_shared<omniform_msgs::detections_t>();
+    auto obstacle = std::make_shared<omniform_msgs::obstacle_t>();
+    const bool seen = sensor_->Sense(r, tick_, detections.get(), obstacle.get());
+    detections->utime = obstacle->utime = utime;
     done[i] = 1;
     PublishRobotTruth(r, utime, kNoFrame);
-    Publish(messages::RobotChannel(r, messages::kDetections), detections);
-    if (seen) Publish(messages::RobotChannel(r, messages::kObstacle), obstacle);
+    Publish(messages::RobotChannel(r, messages::kDetections),
+            std::shared_ptr<const omniform_msgs::detections_t>(std::move(detections)));
+    if (seen) {
+      Publish(messages::RobotChannel(r, messages::kObstacle),
+              std::shared_ptr<const omniform_msgs::obstacle_t>(std::move(obstacle)));
+    }
   });
   for (size_t i = 0; i < n; ++i) {
     if (!done[i]) PublishRobotTruth(static_cast<int>(i + 1), utime, kNoFrame);
@@ -307,18 +315,18 @@ void SimulatorAgent::PublishSensed(int64_t utime, const std::vector<int>& sensed
 
 void SimulatorAgent::PublishRobotTruth(int r, int64_t utime, int8_t frame_corruption) {
   const TruckState truck = world_.Truck(r);
-  omniform_msgs::pose_truth_t truth{};
-  truth.utime = utime;
-  truth.robot = r;
-  truth.tick = tick_;
-  truth.x = truck.pose.x;
-  truth.y = truck.pose.y;
-  truth.theta = truck.pose.theta;
-  truth.v = truck.speed;
-  truth.omega = truck.angular_velocity;
-  truth.in_contact = truck.in_contact;
-  truth.frame_corruption = frame_corruption;
-  Publish(messages::RobotChannel(r, messages::kPoseTruth), truth);
+  auto truth = std::make_shared<omniform_msgs::pose_truth_t>();
+  truth->utime = utime;
+  truth->robot = r;
+  truth->tick = tick_;
+  truth->x = truck.pose.x;
+  truth->y = truck.pose.y;
+  truth->theta = truck.pose.theta;
+  truth->v = truck.speed;
+  truth->omega = truck.angular_velocity;
+  truth->in_contact = truck.in_contact;
+  truth->frame_corruption = frame_corruption;
+  Publish(messages::RobotChannel(r, messages::kPoseTruth), std::shared_ptr<const omniform_msgs::pose_truth_t>(std::move(truth)));
 }
 
 void SimulatorAgent::PublishObjectTruth(int64_t utime) {

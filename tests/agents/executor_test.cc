@@ -10,6 +10,7 @@
 #include <chrono>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -485,6 +486,55 @@ TEST(Executor, ABlockingHandlerHoldsOneWorkerAndTheRestGoOn) {
   b.Stop();
   EXPECT_EQ(100, a.messages());
   EXPECT_EQ(100, b.messages());
+}
+
+// A pool's turns hold back the wake-ups of a thread of its own that their
+// messages would give (HeldWakeUps, DESIGN.md "Live objects"): a consumer
+// asleep in Mailbox::Wait() is not woken by each message published in a
+// turn, only once the turns end, and then gets every one of them, in order.
+// (Woken by each, it would take the first while the turn still runs.)
+TEST(Executor, MessagesOfATurnWakeAThreadOfItsOwnOnceTheTurnEnds) {
+  Bus bus("memq://");
+  WallClock clock;
+  auto mailbox = std::make_shared<Mailbox>();
+  std::atomic<int> handled{0};
+  std::vector<int64_t> sequence;  // the consumer's own, read after it is joined
+  bus.Subscribe<command_t>("R2.CMD", mailbox, [&](const command_t& c) {
+    sequence.push_back(c.seq);
+    handled.fetch_add(1);
+  });
+  bus.Start();
+  std::thread consumer([&] {
+    Mailbox::Item item;
+    while (mailbox->Wait(&item, std::nullopt) != Mailbox::WaitResult::kClosed) {
+      if (item.run) item.run();
+      item = Mailbox::Item{};
+    }
+  });
+  // Asleep (waiting counts under the mailbox's lock, before the wait).
+  ASSERT_TRUE(WaitFor([&] { return mailbox->waiting() == 1; }));
+  Executor executor(1);
+  std::atomic<int> handled_during_turn{-1};
+  {
+    Probe producer("producer", bus, clock, "UNUSED");
+    producer.RunOn(&executor);
+    producer.Start();
+    producer.Post([&] {
+      for (int64_t seq = 1; seq <= 3; ++seq) {
+        bus.Publish("R2.CMD", Command(seq));
+        // Time for a woken consumer to take it.
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+      handled_during_turn.store(handled.load());
+    });
+    ASSERT_TRUE(WaitFor([&] { return handled.load() == 3; }));
+    producer.Stop();
+  }
+  EXPECT_EQ(0, handled_during_turn.load());
+  mailbox->Close();
+  consumer.join();
+  bus.Stop();
+  EXPECT_THAT(sequence, ::testing::ElementsAre(1, 2, 3));
 }
 
 // Two hundred objects (a team of forty robots' agents) on two workers, each

@@ -184,10 +184,11 @@ class Bus {
   // `typed` if it is of their type, else the guarded decode of `bytes`.
   // `immediate`: wake each consumer now (in-process) rather than at the end
   // of the dispatch thread's burst.
+  // `counts`: the channel's decode counts (null: looked up by name).
   void DeliverTo(const Subscribers& subscribers, const std::string& channel, const uint8_t* bytes, size_t size,
                  int64_t receive_utime, int64_t run_utime, const std::shared_ptr<const void>& typed, int64_t hash,
-                 bool immediate,
-                 std::shared_ptr<const void>* raw_message);
+                 bool immediate, std::shared_ptr<const void>* raw_message,
+                 const messages::DecodeCounters::Slot* counts = nullptr);
 
   SubscriptionId AddSubscriber(const std::string& channel, int64_t hash,
                                std::function<std::shared_ptr<const void>(const void*, size_t,
@@ -209,9 +210,21 @@ class Bus {
   lcm::LCM lcm_;
   mutable std::mutex mutex_;  // guards channels_, routes_, drop_counters_ and the subscriber lists
   std::map<std::string, std::unique_ptr<Channel>> channels_;
-  // In-process delivery: the channel entries whose pattern matches a channel
-  // name, as found the first time (cleared when a pattern is added).
-  std::unordered_map<std::string, std::vector<Channel*>> routes_;
+  // In-process delivery of one channel name: the channel entries whose
+  // pattern matches it, as found the first time (cleared when a pattern is
+  // added); their subscriber lists as of `version` (copied again when a
+  // list changed since: a publish takes one pointer, not a list per entry);
+  // and the name's decode counts.
+  using Snapshots = std::vector<std::shared_ptr<const Subscribers>>;
+  struct Route {
+    std::vector<Channel*> entries;
+    uint64_t version = 0;
+    std::shared_ptr<const Snapshots> snapshots;
+    messages::DecodeCounters::Slot counts;
+  };
+  std::unordered_map<std::string, Route> routes_;
+  // Bumped whenever a channel entry's subscriber list is replaced.
+  uint64_t subscribers_version_ = 1;
   // In-process delivery: the patterns that are plain channel names (letters,
   // digits, '_', '-', and '.', which matches any one character but a line
   // break), grouped by length and the places of their '.': a channel's
@@ -278,7 +291,7 @@ inline void ResetForReuse(omniform_msgs::frame_t* frame) {
 
 /// Recycles messages of one type: a camera frame's 614 KB buffer is reused
 /// instead of allocated (and page-faulted) on one thread and freed on
-/// another for every frame. Holds at most kCapacity idle messages. A
+/// another for every frame. Holds at most `capacity` idle messages. A
 /// message comes back when its last reference goes; the pool's mutex orders
 /// the last holder's reads before the next Acquire()'s writes. Make it with
 /// std::make_shared (it hands out weak references to itself).
@@ -291,7 +304,8 @@ class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
   /// what decoding into it needs); kAsIs: left as it is, for a producer that
   /// overwrites every field (the simulator's frames: no 614 KB zeroing).
   enum class Reuse { kReset, kAsIs };
-  explicit MessagePool(Reuse reuse = Reuse::kReset) : reuse_(reuse) {}
+  /// Holds at most `capacity` idle messages.
+  explicit MessagePool(Reuse reuse = Reuse::kReset, size_t capacity = kCapacity) : reuse_(reuse), capacity_(capacity) {}
 
   /// A message to decode into; when the last reference goes it comes back here.
   std::shared_ptr<Message> Acquire() {
@@ -319,21 +333,36 @@ class MessagePool : public std::enable_shared_from_this<MessagePool<Message>> {
     std::unique_ptr<Message> owned(message);
     if (reuse_ == Reuse::kReset) internal::ResetForReuse(message);
     std::lock_guard lock(mutex_);
-    if (idle_.size() < kCapacity) idle_.push_back(std::move(owned));
+    if (idle_.size() < capacity_) idle_.push_back(std::move(owned));
   }
 
   const Reuse reuse_;
+  const size_t capacity_;
   std::mutex mutex_;
   std::vector<std::unique_ptr<Message>> idle_;
 };
 
 namespace internal {
 
+/// Idle messages a publish pool keeps: a camera frame is 614 KB; the
+/// others are small, and a 1 000-robot team publishes thousands a tick.
+template <typename Message>
+constexpr size_t PublishPoolCapacity() {
+  return 256;
+}
+template <>
+constexpr size_t PublishPoolCapacity<omniform_msgs::frame_t>() {
+  return MessagePool<omniform_msgs::frame_t>::kCapacity;
+}
+
 /// One pool per message type for in-process publishing: the copy Publish
-/// makes of a camera frame reuses a returned frame's buffer.
+/// makes reuses a returned message's buffers (a camera frame's pixels, a
+/// leader estimate's covariance rows). Kept as they are (kAsIs): Publish
+/// assigns the whole message over the returned one.
 template <typename Message>
 MessagePool<Message>& PublishPool() {
-  static const std::shared_ptr<MessagePool<Message>> pool = std::make_shared<MessagePool<Message>>();
+  static const std::shared_ptr<MessagePool<Message>> pool =
+      std::make_shared<MessagePool<Message>>(MessagePool<Message>::Reuse::kAsIs, PublishPoolCapacity<Message>());
   return *pool;
 }
 

@@ -18,6 +18,15 @@
 // Wall-clock timers fire on the first free worker at or after their deadline,
 // late by at most the turn that keeps the workers busy.
 //
+// A worker holds back the wake-ups its turns' in-process messages give to
+// objects with a thread of their own asleep in their mailbox (HeldWakeUps,
+// mailbox.h): it wakes them after kTurnBatch turns, or as soon as no turn is
+// queued, so that the simulator or a log collector is woken once for many
+// messages instead of once for each. What they get, and in which order, is
+// unchanged; they see it up to that many turns later. So a handler on a pool
+// must not wait for a thread of its own to handle a message it published in
+// the same turn (no agent does: they wait for nothing).
+//
 // Every object run on an executor must be stopped before the executor goes
 // (an always-on check aborts otherwise).
 #pragma once

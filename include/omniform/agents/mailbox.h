@@ -11,9 +11,11 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <unordered_map>
+#include <vector>
 
 namespace omniform::agents {
 
@@ -51,6 +53,12 @@ class Mailbox {
   QuietPost PostQuietly(uint64_t source, std::function<void()> run, size_t max_queued,
                         bool* dropped_oldest);
   void NotifyIfWaiting();
+  /// As Post(), but an owner asleep in Wait() is left asleep (then
+  /// kQueuedWaiterAsleep: NotifyIfWaiting() must follow); a parked owner
+  /// (ServeBy) is queued for its turn at once, as by Post(). For
+  /// HeldWakeUps.
+  QuietPost PostHoldingWaiter(uint64_t source, std::function<void()> run, size_t max_queued,
+                              bool* dropped_oldest);
 
   /// Makes a pending or the next Wait() return kWoken (e.g. the simulated
   /// clock moved and timers must be looked at).
@@ -90,6 +98,8 @@ class Mailbox {
   bool Park();
 
   size_t size() const;
+  /// Threads blocked in Wait() now (0 or 1: only the owner waits).
+  int waiting() const;
 
  private:
   mutable std::mutex mutex_;
@@ -113,6 +123,42 @@ class Mailbox {
   // ServeBy(): un-parks a parked owner; true if the caller must call `ready`.
   bool ClaimParkedLocked();
 
+};
+
+/// The wake-ups a thread holds back: while one is open on a thread
+/// (OnThisThread()), the Bus's in-process deliveries from that thread to an
+/// owner asleep in Mailbox::Wait() queue the message and leave the owner
+/// asleep until Flush() (or the end of this object), which wakes each such
+/// owner once. An executor's worker holds them across a few turns
+/// (Executor::kTurnBatch at most, and never while it waits for work): a
+/// thread of its own that handles messages faster than the pool publishes
+/// them (the simulator taking 1 000 robots' commands of a tick, a log
+/// collector) is then woken once for a batch of them instead of once for
+/// each, as the Bus's dispatch thread wakes a consumer once a burst (a
+/// futex wake-up and a context switch each, which on a virtual machine
+/// cost more than the delivery). What is queued, and in which order, is
+/// the same; only when its owner looks is later. A parked owner (served by
+/// an executor) is queued for its turn at once. Opened on the thread that
+/// uses it; an inner one holds until its own end.
+class HeldWakeUps {
+ public:
+  HeldWakeUps();
+  ~HeldWakeUps();
+  HeldWakeUps(const HeldWakeUps&) = delete;
+  HeldWakeUps& operator=(const HeldWakeUps&) = delete;
+
+  /// The one open on this thread, or nullptr.
+  static HeldWakeUps* OnThisThread();
+  /// Remembers `mailbox` (once) to wake at Flush().
+  void Hold(std::shared_ptr<Mailbox> mailbox);
+  bool empty() const { return held_.empty(); }
+  /// Wakes every owner held back (NotifyIfWaiting) and forgets them. Call
+  /// without holding locks that a parked owner's executor takes.
+  void Flush();
+
+ private:
+  std::vector<std::shared_ptr<Mailbox>> held_;
+  HeldWakeUps* previous_ = nullptr;
 };
 
 }  // namespace omniform::agents

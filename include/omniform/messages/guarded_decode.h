@@ -60,9 +60,29 @@ class DecodeCounters {
 
   void Record(const std::string& channel, DecodeStatus status) {
     std::lock_guard lock(mutex_);
-    Channel& c = channels_[channel];
-    c.by_status[static_cast<size_t>(status)] += 1;
-    if (status == DecodeStatus::kOk) c.accepted += 1;
+    Count(&channels_[channel], status);
+  }
+
+  /// One channel's counts, found once: recording through it does not look
+  /// the name up again (the Bus keeps one per in-process route, where the
+  /// lookup was a string search per delivery). Valid while this object is.
+  class Slot {
+   public:
+    Slot() = default;
+
+   private:
+    friend class DecodeCounters;
+    explicit Slot(Channel* channel) : channel_(channel) {}
+    Channel* channel_ = nullptr;
+  };
+  Slot SlotFor(const std::string& channel) {
+    std::lock_guard lock(mutex_);
+    return Slot(&channels_[channel]);  // std::map: the element stays where it is
+  }
+  /// As Record(channel, status) for the slot's channel.
+  void Record(Slot slot, DecodeStatus status) {
+    std::lock_guard lock(mutex_);
+    Count(slot.channel_, status);
   }
 
   Channel Get(const std::string& channel) const {
@@ -84,6 +104,11 @@ class DecodeCounters {
   }
 
  private:
+  static void Count(Channel* c, DecodeStatus status) {
+    c->by_status[static_cast<size_t>(status)] += 1;
+    if (status == DecodeStatus::kOk) c->accepted += 1;
+  }
+
   mutable std::mutex mutex_;
   std::map<std::string, Channel> channels_;
 };
