@@ -40,6 +40,11 @@ ControlGraph::ControlGraph(int robot_count, std::vector<config::EdgeConfig> edge
     : robot_count_(robot_count), edges_(std::move(edges)), leaders_(static_cast<size_t>(robot_count) + 1) {
   for (const config::EdgeConfig& edge : edges_) leaders_[static_cast<size_t>(edge.to)].push_back(edge.from);
   for (auto& leaders : leaders_) std::sort(leaders.begin(), leaders.end());
+  // ControllerOf per robot and tick of every follower: the first edge into
+  // each robot, found once (a scan of all edges each call is O(n²) a tick
+  // for a team of n).
+  first_edge_into_.assign(static_cast<size_t>(robot_count) + 1, -1);
+  for (size_t k = edges_.size(); k-- > 0;) first_edge_into_[static_cast<size_t>(edges_[k].to)] = static_cast<int>(k);
 }
 
 std::vector<int> ControlGraph::Leaders(int robot) const {
@@ -57,8 +62,8 @@ std::vector<int> ControlGraph::Followers(int robot) const {
 }
 
 config::EdgeController ControlGraph::ControllerOf(int robot) const {
-  for (const config::EdgeConfig& edge : edges_) {
-    if (edge.to == robot) return edge.controller;
+  if (robot >= 1 && robot <= robot_count_ && first_edge_into_[static_cast<size_t>(robot)] >= 0) {
+    return edges_[static_cast<size_t>(first_edge_into_[static_cast<size_t>(robot)])].controller;
   }
   throw std::logic_error("ControlGraph::ControllerOf: robot " + std::to_string(robot) +
                          " has no incoming edge");

@@ -85,14 +85,23 @@ FormationShape::FormationShape(std::string name, ControlGraph graph, std::vector
       graph_(std::move(graph)),
       shape_(std::move(shape)),
       d_(d),
-      targets_(std::move(targets)) {}
+      targets_(std::move(targets)) {
+  // Target per leader, follower and tick: each follower's edges, found once.
+  for (size_t k = 0; k < targets_.size(); ++k) {
+    const size_t to = static_cast<size_t>(std::max(targets_[k].to, 0));
+    if (targets_into_.size() <= to) targets_into_.resize(to + 1);
+    targets_into_[to].push_back(static_cast<int>(k));
+  }
+}
 
 SeparationBearing FormationShape::Desired(int leader, int follower) const {
   return DesiredFromShape(ShapeVector(leader), ShapeVector(follower), d_);
 }
 
 std::optional<SeparationBearing> FormationShape::Target(int leader, int follower) const {
-  for (const EdgeTarget& target : targets_) {
+  if (follower < 0 || static_cast<size_t>(follower) >= targets_into_.size()) return std::nullopt;
+  for (const int k : targets_into_[static_cast<size_t>(follower)]) {
+    const EdgeTarget& target = targets_[static_cast<size_t>(k)];
     if (target.from == leader && target.to == follower) return target.desired;
   }
   return std::nullopt;

@@ -42,6 +42,7 @@ class ControlGraph {
   int robot_count_ = 0;
   std::vector<config::EdgeConfig> edges_;
   std::vector<std::vector<int>> leaders_;  // index: robot id
+  std::vector<int> first_edge_into_;       // index: robot id; into edges_, −1: none
 };
 
 }  // namespace omniform::formation

@@ -86,6 +86,7 @@ class FormationShape {
   std::vector<Eigen::Vector2d> shape_;  // index: robot id; [0] unused
   double d_ = 0.0;
   std::vector<EdgeTarget> targets_;
+  std::vector<std::vector<int>> targets_into_;  // index: follower id; into targets_, in order
 };
 
 }  // namespace omniform::formation
