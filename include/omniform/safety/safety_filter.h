@@ -102,10 +102,10 @@ struct SafetyReport {
   SafetyOutcome outcome = SafetyOutcome::kPassed;
   bool intervened = false;       ///< command ≠ nominal
   bool infeasible = false;       ///< kRecovering or kStopped
-  int constraints = 0;           ///< barrier rows in the QP (points that can bind at the truck's top speed)
-  int active_constraints = 0;    ///< barrier rows holding with equality at the answer
+  int constraints = 0;           ///< P's barrier rows (points that can bind at the truck's top speed); P''s not counted
+  int active_constraints = 0;    ///< barrier rows of the answer's cone (P''s too in reverse) holding with equality
   int ignored_points = 0;        ///< points with a non-finite position or velocity
-  int dropped_points = 0;        ///< beyond kMaxPoints (the farthest, by h, are dropped)
+  int dropped_points = 0;        ///< beyond kMaxPoints (the farthest, by h, are dropped; P' capped alike)
   double min_clearance_m = 0.0;  ///< min_k ||p − q_k|| − D_s,k over the points (+inf without any)
   /// [rad] body-frame bearing, from the centre, of the point that binds: of
   /// the active rows the one of smallest h (the nearest to its boundary);
