@@ -145,23 +145,25 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
   // comment): P = (d, 0) forwards, P' = (−d, 0) in reverse, whose velocity
   // is (u1, −u2). For P_s = (s d, 0), M_s = diag(1, s):
   //   2 M_s (p_s − q) · u ≥ −γ h + 2 (p_s − q) · w.
+  // The rows of P' are built only when a reversing command is judged: the
+  // nominal's, or the reverse cone's QP (most frames pass forwards).
   RowSet front, rear;
-  for (int k = 0; k < std::max(count, 0); ++k) {
-    const PerceivedPoint& point = points[k];
-    if (!point.position.allFinite() || !point.velocity.allFinite()) {
-      ++report.ignored_points;
-      continue;
-    }
-    const double distance =
-        point.kind == PerceivedKind::kTeammate ? params_.min_distance : params_.obstacle_min_distance;
-    for (const double s : {1.0, -1.0}) {
+  const auto build_rows = [&](double s, RowSet* set) {
+    for (int k = 0; k < std::max(count, 0); ++k) {
+      const PerceivedPoint& point = points[k];
+      if (!point.position.allFinite() || !point.velocity.allFinite()) {
+        if (s > 0) ++report.ignored_points;
+        continue;
+      }
+      const double distance =
+          point.kind == PerceivedKind::kTeammate ? params_.min_distance : params_.obstacle_min_distance;
       const Eigen::Vector2d difference = Eigen::Vector2d(s * d, 0.0) - point.position;
       const double separation = difference.norm();
       if (s > 0) report.min_clearance_m = std::min(report.min_clearance_m, separation - distance);
       // A point at P itself gives h no gradient: no direction is known to
       // lead out, so the one defined answer is a stop. A point at P' rules
       // out reversing (the reverse cone is not solved).
-      if (separation < kPointAtOffset) (s > 0 ? front : rear).point_at_reference = true;
+      if (separation < kPointAtOffset) set->point_at_reference = true;
       BarrierRow row;
       row.h = difference.squaredNorm() - distance * distance;
       row.a = 2.0 * Eigen::Vector2d(difference.x(), s * difference.y());
@@ -171,15 +173,15 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
       // |a · u| ≤ |a| max|u| for every command the truck can take: a row
       // whose b is below −|a| max|u| never binds.
       if (row.b < -row.a.norm() * max_point_speed_) continue;
-      (s > 0 ? front : rear).Add(row);
+      set->Add(row);
     }
-  }
+    set->Finish();
+  };
+  build_rows(1.0, &front);
   if (front.point_at_reference) {
     report.binding_bearing = 0.0;  // P, straight ahead of the centre
     return stop();
   }
-  front.Finish();
-  rear.Finish();
   report.constraints = front.count;
   report.dropped_points = front.dropped;
 
@@ -191,7 +193,9 @@ SafetyReport SafetyFilter::Filter(const controllers::VelocityCommand& nominal, c
     }
     return true;
   };
+  if (u_nominal.x() < 0.0) build_rows(-1.0, &rear);
   if (safe(front, u_nominal) && (u_nominal.x() >= 0.0 || safe(rear, u_nominal))) return report;  // kPassed
+  if (u_nominal.x() >= 0.0) build_rows(-1.0, &rear);
 
   // The QP on each cone of the curvature limit (header comment).
   const double slope = d * max_curvature_;

@@ -23,6 +23,7 @@
 #include "omniform/formation/follower_control.h"
 #include "omniform/safety/safety_filter.h"
 #include "omniform/safety/safety_hold.h"
+#include "safety/safety_test_util.h"
 
 namespace omniform::formation {
 namespace {
@@ -60,9 +61,7 @@ config::ScenarioConfig Scenario() {
 }
 
 Eigen::Vector2d Body(const controllers::Pose& pose, const controllers::Pose& world) {
-  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  const double dx = world.x - pose.x, dy = world.y - pose.y;
-  return {c * dx + s * dy, -s * dx + c * dy};
+  return safety::testing::BodyPoint(pose, {world.x, world.y});
 }
 
 struct LoopResult {

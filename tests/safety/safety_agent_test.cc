@@ -10,6 +10,7 @@
 #include <cmath>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agents/test_util.h"
@@ -57,12 +58,42 @@ struct AgentRun {
 // Robot 2 follows R1, estimated 3 m straight ahead (so the law drives on);
 // frames 1–3 see R3 0.7 m ahead (P at 0.6 m from it: on D_s), frame 4 is
 // rejected, frame 5 sees R3 far to the side.
-AgentRun Drive(bool safety_enabled) {
+// paper_switching with the filter on or off (D_s 0.6 m, γ 1).
+config::ScenarioConfig Scenario(bool safety_enabled) {
   config::ScenarioConfig scenario =
       config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
   scenario.safety.enabled = safety_enabled;
   scenario.safety.min_distance = 0.6;
   scenario.safety.gamma = 1.0;
+  return scenario;
+}
+
+// Frame `tick` of robot 2 (ΔT = 50 ms): R1 estimated 3 m straight ahead and
+// standing (the law drives on towards it), and these detections.
+void PublishFrame(agents::Bus& bus, int64_t tick, std::vector<omniform_msgs::detection_t> detections,
+                  bool rejected = false) {
+  omniform_msgs::leader_estimate_t e{};
+  e.utime = tick * 50000;
+  e.robot = 2;
+  e.leader = 1;
+  e.tick = tick;
+  e.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
+  e.rho = 3.0;
+  e.beta = 0.0;
+  e.leader_v = 0.0;
+  bus.Publish("R2.LEADER_ESTIMATE", e);
+  omniform_msgs::detections_t d{};
+  d.robot = 2;
+  d.tick = tick;
+  d.utime = tick * 50000;
+  d.frame_rejected = rejected;
+  d.detections = std::move(detections);
+  d.num_detections = static_cast<int16_t>(d.detections.size());
+  bus.Publish("R2.DETECTIONS", d);
+}
+
+AgentRun Drive(bool safety_enabled) {
+  const config::ScenarioConfig scenario = Scenario(safety_enabled);
   agents::Bus bus("memq://");
   agents::WallClock clock;
   FollowerController two(bus, clock, scenario, 2, {1});
@@ -71,25 +102,10 @@ AgentRun Drive(bool safety_enabled) {
   two.Start();
   commands.Start();
   for (int64_t tick = 1; tick <= 5; ++tick) {
-    omniform_msgs::leader_estimate_t e{};
-    e.utime = tick * 50000;
-    e.robot = 2;
-    e.leader = 1;
-    e.tick = tick;
-    e.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
-    e.rho = 3.0;
-    e.beta = 0.0;
-    e.leader_v = 0.0;
-    bus.Publish("R2.LEADER_ESTIMATE", e);
-    omniform_msgs::detections_t d{};
-    d.robot = 2;
-    d.tick = tick;
-    d.utime = tick * 50000;
-    d.frame_rejected = tick == 4;
-    if (tick <= 3) d.detections = {Seen(1, 3.0, 0.0), Seen(3, 0.7, 0.0)};
-    if (tick == 5) d.detections = {Seen(1, 3.0, 0.0), Seen(3, 2.0, 1.5)};
-    d.num_detections = static_cast<int16_t>(d.detections.size());
-    bus.Publish("R2.DETECTIONS", d);
+    std::vector<omniform_msgs::detection_t> seen;
+    if (tick <= 3) seen = {Seen(1, 3.0, 0.0), Seen(3, 0.7, 0.0)};
+    if (tick == 5) seen = {Seen(1, 3.0, 0.0), Seen(3, 2.0, 1.5)};
+    PublishFrame(bus, tick, seen, tick == 4);
   }
   EXPECT_TRUE(WaitFor([&] { return commands.messages().size() == 5; }));
   two.Stop();
@@ -120,11 +136,7 @@ TEST(SafetyAgent, BrakesForATeammateAheadAndSaysSo) {
 // asks to drive on to R1: after 3/γ = 3 s of standing the robot is told it
 // is held and backs away from R3.
 TEST(SafetyAgent, AHeldRobotBacksAwayAfterThreeTimeConstants) {
-  config::ScenarioConfig scenario =
-      config::LoadScenarioConfig(std::string(OMNIFORM_SOURCE_DIR) + "/configs/paper_switching.yaml");
-  scenario.safety.enabled = true;
-  scenario.safety.min_distance = 0.6;
-  scenario.safety.gamma = 1.0;
+  const config::ScenarioConfig scenario = Scenario(true);
   agents::Bus bus("memq://");
   agents::WallClock clock;
   FollowerController two(bus, clock, scenario, 2, {1});
@@ -136,23 +148,7 @@ TEST(SafetyAgent, AHeldRobotBacksAwayAfterThreeTimeConstants) {
   modes.Start();
   constexpr int64_t kFrames = 100;  // 5 s at ΔT = 50 ms
   for (int64_t tick = 1; tick <= kFrames; ++tick) {
-    omniform_msgs::leader_estimate_t e{};
-    e.utime = tick * 50000;
-    e.robot = 2;
-    e.leader = 1;
-    e.tick = tick;
-    e.status = omniform_msgs::leader_estimate_t::STATUS_TRACKING;
-    e.rho = 3.0;
-    e.beta = 0.0;
-    e.leader_v = 0.0;
-    bus.Publish("R2.LEADER_ESTIMATE", e);
-    omniform_msgs::detections_t d{};
-    d.robot = 2;
-    d.tick = tick;
-    d.utime = tick * 50000;
-    d.detections = {Seen(1, 3.0, 0.0), Seen(3, 0.7, 0.0)};
-    d.num_detections = static_cast<int16_t>(d.detections.size());
-    bus.Publish("R2.DETECTIONS", d);
+    PublishFrame(bus, tick, {Seen(1, 3.0, 0.0), Seen(3, 0.7, 0.0)});
     // In step with the agent: a frame's answer before the next frame.
     ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == static_cast<size_t>(tick); }));
   }

@@ -16,11 +16,13 @@
 #include <vector>
 
 #include "omniform/controllers/car_like_model.h"
+#include "safety/safety_test_util.h"
 
 namespace omniform::safety {
 namespace {
 
 using controllers::CarLikeTruck;
+using testing::BodyPoint;
 using controllers::Pose;
 using controllers::VelocityCommand;
 
@@ -34,12 +36,6 @@ SafetyFilterParams Params() {
   params.gamma = 1.0;
   params.offset = 0.1;
   return params;  // default TruckLimits: v_max 1 m/s, τ 0.15 s, κ_max = tan 30° / 0.33
-}
-
-Eigen::Vector2d BodyPoint(const Pose& pose, const Eigen::Vector2d& world) {
-  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  const Eigen::Vector2d r = world - Eigen::Vector2d(pose.x, pose.y);
-  return {c * r.x() + s * r.y(), -s * r.x() + c * r.y()};
 }
 
 Eigen::Vector2d OffsetPoint(const Pose& pose, double d) {

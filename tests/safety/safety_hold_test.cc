@@ -14,12 +14,14 @@
 #include <vector>
 
 #include "omniform/controllers/car_like_model.h"
+#include "safety/safety_test_util.h"
 #include "omniform/safety/safety_filter.h"
 
 namespace omniform::safety {
 namespace {
 
 using controllers::CarLikeTruck;
+using testing::BodyPoint;
 using controllers::Pose;
 using controllers::VelocityCommand;
 
@@ -32,12 +34,6 @@ SafetyFilterParams Params() {
   params.gamma = 1.0;
   params.offset = 0.1;
   return params;  // default TruckLimits: κ_max = tan 30° / 0.33 = 1.75 /m, τ 0.15 s
-}
-
-Eigen::Vector2d BodyPoint(const Pose& pose, const Eigen::Vector2d& world) {
-  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
-  const Eigen::Vector2d r = world - Eigen::Vector2d(pose.x, pose.y);
-  return {c * r.x() + s * r.y(), -s * r.x() + c * r.y()};
 }
 
 struct Named {
