@@ -71,6 +71,7 @@ SwitchingParams ReadSwitchingParams(const ConfigNode& n) {
   p.delta_o = n.Double("delta_o_m", p.delta_o, Range::Positive());
   p.dwell = n.Double("dwell_s", p.dwell, Range::NonNegative());
   p.hysteresis = n.Double("hysteresis_m", p.hysteresis, Range::NonNegative());
+  p.pass_clearance = n.Double("pass_clearance_m", p.pass_clearance, Range::NonNegative());
   return p;
 }
 

@@ -84,6 +84,11 @@ class Validator {
       Fail("switching.delta_o_m", "expected delta_o_m < delta_safe_m (" + Number(s.delta_safe) +
                                       "), got " + Number(s.delta_o));
     }
+    // The passing place clears SD_oC's region (formation/pass_clearance.h).
+    if (s.pass_clearance > 0.0 && !(s.pass_clearance > s.delta_safe)) {
+      Fail("switching.pass_clearance_m", "expected 0 (off) or above delta_safe_m (" + Number(s.delta_safe) +
+                                             "), got " + Number(s.pass_clearance));
+    }
   }
 
   void CheckColors() {

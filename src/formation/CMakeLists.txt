@@ -5,6 +5,7 @@ omniform_library(formation
     controller_agents.cc
     controller_choice.cc
     follower_control.cc
+    pass_clearance.cc
     follower_mode_selector.cc
     formation_coordinator.cc
     formation_shape.cc

@@ -66,6 +66,7 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
       feed_forward_(scenario.gains.feed_forward),
       feed_forward_turn_rate_(scenario.gains.feed_forward_turn_rate),
       delta_o_(scenario.switching.delta_o),
+      pass_(PassClearanceParams{scenario.switching.pass_clearance}),
       control_period_(scenario.run.control_period),
       selector_(robot, scenario.switching,
                 robot >= 1 && robot <= static_cast<int>(scenario.robots.size())
@@ -242,12 +243,22 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
     return fed_forward(view);
   };
   const auto desired = [&](int leader) { return DesiredOf(leader, inputs.time_s); };
+  // The place moved sideways past an obstacle beside the path (pass_clearance.h),
+  // across the leader's frame: the shape's frame at the formation's equilibrium.
+  const auto passing = [&](int leader) {
+    const SeparationBearing target = desired(leader);
+    const double offset = pass_.offset();
+    if (offset == 0.0) return target;
+    const double x = target.separation * std::cos(target.bearing);
+    const double y = target.separation * std::sin(target.bearing) + offset;
+    return SeparationBearing{std::hypot(x, y), std::atan2(y, x)};
+  };
   controllers::ControlOutput stop;
   switch (choice.mode) {
     case FollowerMode::kSeparationBearing: {
       const LeaderView* view = view_of(choice.leader);
       if (view == nullptr) return stop;
-      const SeparationBearing target = desired(choice.leader);
+      const SeparationBearing target = passing(choice.leader);
       const controllers::SeparationBearingTarget goal{target.separation, target.bearing};
       const auto state = state_of(*view);
       *lyapunov = controllers::LeaderFollowerLyapunov(state, goal);
@@ -258,7 +269,9 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
       const LeaderView* first = view_of(choice.leader);
       const LeaderView* second = view_of(choice.second_leader);
       if (first == nullptr || second == nullptr) return stop;
-      const SeparationBearing a = desired(choice.leader), b = desired(choice.second_leader);
+      const bool pass = choice.mode == FollowerMode::kSeparationSeparation;
+      const SeparationBearing a = pass ? passing(choice.leader) : desired(choice.leader);
+      const SeparationBearing b = pass ? passing(choice.second_leader) : desired(choice.second_leader);
       const controllers::VelocityCommand middle =
           feed_forward_ && second->velocity_valid ? fed_forward(*second) : controllers::VelocityCommand{};
       const auto sa = state_of(*first), sb = state_of(*second);
@@ -410,6 +423,22 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   step.choice = machine_->current;
   step.mode = ToString(step.choice);
 
+  {
+    // The obstacle point from P, on the axes of the leader's frame (the
+    // shape's at equilibrium): the track and the offset are the formation's,
+    // not turned with the robot's own heading (pass_clearance.h).
+    double heading = 0.0;  // θ_j − θ_i; the body's own axes without a leader in view
+    for (const LeaderView& view : inputs.leaders) {
+      if (view.usable && std::isfinite(view.relative_heading)) {
+        heading = -view.relative_heading;
+        break;
+      }
+    }
+    const double x = inputs.obstacle.distance * std::cos(inputs.obstacle.direction) - gains_.d;
+    const double y = inputs.obstacle.distance * std::sin(inputs.obstacle.direction);
+    pass_.Update(inputs.time_s, inputs.obstacle.valid, std::cos(heading) * x - std::sin(heading) * y,
+                 std::sin(heading) * x + std::cos(heading) * y);
+  }
   controllers::ControlOutput law = Law(step.choice, inputs, &step.lyapunov);
   step.status = law.status;
   if (grasp_offset_ != 0.0 && law.status == controllers::ControlStatus::kOk && IsFormationMode(step.choice.mode)) {

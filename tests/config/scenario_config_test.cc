@@ -210,6 +210,18 @@ TEST(ScenarioConfig, RejectsDeltaONotBelowDeltaSafe) {
               HasSubstr("s.yaml: switching.delta_o_m: expected delta_o_m < delta_safe_m (0.5), got 0.6"));
 }
 
+TEST(ScenarioConfig, PassClearanceIsOffByDefaultAndMustClearDeltaSafe) {
+  EXPECT_EQ(0.0, Load(Scenario({}, "")).switching.pass_clearance);
+  EXPECT_EQ(0.4, Load(Scenario({}, "switching: {delta_safe_m: 0.35, delta_o_m: 0.25, pass_clearance_m: 0.4}\n"))
+                     .switching.pass_clearance);
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "switching: {delta_safe_m: 0.35, delta_o_m: 0.25, pass_clearance_m: 0.3}\n")); }),
+              HasSubstr("s.yaml: switching.pass_clearance_m: expected 0 (off) or above delta_safe_m (0.35), got 0.3"));
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "switching: {pass_clearance_m: -0.1}\n")); }),
+              HasSubstr("switching.pass_clearance_m"));
+  EXPECT_THAT(ErrorOf([] { Load(Scenario({}, "switching: {pass_clearance_m: wide}\n")); }),
+              HasSubstr("switching.pass_clearance_m"));
+}
+
 TEST(ScenarioConfig, RejectsNonContiguousRobotIds) {
   EXPECT_THAT(ErrorOf([] {
                 Load(Scenario({{"robots", "robots:\n  - {id: 1, color: red}\n  - {id: 3, color: green}\n"}}));

@@ -152,6 +152,15 @@ TEST(SafetyAgent, AHeldRobotBacksAwayAfterThreeTimeConstants) {
     // In step with the agent: a frame's answer before the next frame.
     ASSERT_TRUE(WaitFor([&] { return commands.messages().size() == static_cast<size_t>(tick); }));
   }
+  // R2.MODE reaches its collector on the collector's own thread, after the
+  // command of the same frame may have: wait for the recovery's record.
+  const auto recovering = [&] {
+    for (const omniform_msgs::mode_t& m : modes.messages()) {
+      if (m.mode == "CollisionRecovery") return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(WaitFor(recovering));
   two.Stop();
   const std::vector<omniform_msgs::command_t> c = commands.messages();
   int64_t recovery_tick = 0;

@@ -89,6 +89,10 @@ struct SwitchingParams {
   double delta_o = 0.5;      ///< [m] desired distance to an obstacle δ_o; < δ_safe
   double dwell = 0.5;        ///< [s] minimum time in a mode before leaving it
   double hysteresis = 0.05;  ///< [m] margin added to a boundary when crossing back
+  /// [m] >= 0: a follower's place moves sideways so that P's track clears an
+  /// obstacle point ahead by this much (formation/pass_clearance.h); 0: off,
+  /// the paper's switching alone.
+  double pass_clearance = 0.0;
 };
 
 /// Reads the `formations` map (initial, on_obstacle, shapes).

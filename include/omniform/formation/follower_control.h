@@ -61,6 +61,7 @@
 #include "omniform/controllers/truck_limits.h"
 #include "omniform/formation/follower_mode_selector.h"
 #include "omniform/formation/formation_shape.h"
+#include "omniform/formation/pass_clearance.h"
 #include "omniform/hybrid/transition_log.h"
 
 namespace omniform::formation {
@@ -134,6 +135,9 @@ class FollowerControl {
   controllers::TruckLimits limits_;
   controllers::CollisionRecoveryParams recovery_;
   double delta_o_;
+  /// The desired place's sideways offset past an obstacle beside the path
+  /// (pass_clearance.h; switching.pass_clearance_m, 0: off), in SB_ijC and S_ik S_jk C.
+  PassClearance pass_;
   double control_period_;
   /// [m/s] its grasp pressure on a carried object (controllers/grasp_pressure.h),
   /// added in the formation modes while its leader moves forward; 0 holding none.
