@@ -529,6 +529,21 @@ int main(int argc, char** argv) {
   }
   // Producers first: the simulator, then the robots, then the recorder.
   simulator->Stop();
+  // What the last tick published reaches its handlers before the robots
+  // stop (Stop drops what is queued): in lockstep only the commands are
+  // awaited, so a team localizer's last estimate would otherwise depend on
+  // the machine's load. Rounds over the nodes: one robot's agents feed
+  // another's (the team observations), later in the order.
+  {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    bool drained = true;
+    for (int round = 0; round < 3; ++round) {
+      for (auto& node : robot_nodes) drained = node->Drain(deadline) && drained;
+    }
+    if (!drained && !quiet) {
+      std::fprintf(stderr, "formation_sim: the robots' last messages were not all handled within 5 s\n");
+    }
+  }
   for (auto& node : robot_nodes) node->Stop();
   mode_switches.Stop();
   uint64_t handler_errors = simulator->handler_errors();

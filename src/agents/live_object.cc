@@ -5,6 +5,8 @@
 #include <climits>
 #include <cstdio>
 #include <exception>
+#include <future>
+#include <memory>
 #include <mutex>
 
 #include "omniform/agents/process.h"
@@ -115,6 +117,18 @@ void LiveObject::Stop() {
     thread_.join();
   }
   running_.store(false);
+}
+
+bool LiveObject::Drain(std::chrono::steady_clock::time_point deadline) {
+  if (!running_.load() || stop_requested_.load()) return false;
+  const std::thread::id me = std::this_thread::get_id();
+  if (thread_id_.load() == me || turn_thread_.load() == me) return false;
+  if (executor_ != nullptr && executor_->OnWorker()) return false;
+  // FIFO: the marker runs after every item queued before it.
+  auto handled = std::make_shared<std::promise<void>>();
+  std::future<void> done = handled->get_future();
+  if (!mailbox_->Post(0, [handled] { handled->set_value(); })) return false;
+  return done.wait_until(deadline) == std::future_status::ready;
 }
 
 void LiveObject::Post(std::function<void()> work) {

@@ -103,6 +103,12 @@ void RobotNode::Stop() {
   for (auto it = agents_.rbegin(); it != agents_.rend(); ++it) (*it)->Stop();
 }
 
+bool RobotNode::Drain(std::chrono::steady_clock::time_point deadline) {
+  bool all = true;
+  for (auto it = agents_.rbegin(); it != agents_.rend(); ++it) all = (*it)->Drain(deadline) && all;
+  return all;
+}
+
 std::vector<std::string> RobotNode::AgentNames() const {
   std::vector<std::string> names;
   for (const auto& agent : agents_) names.push_back(agent->name());

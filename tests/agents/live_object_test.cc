@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -12,6 +13,7 @@
 
 #include "agents/test_util.h"
 #include "agents/timer_test_objects.h"
+#include "omniform/agents/executor.h"
 #include "omniform/agents/process.h"
 #include "omniform/messages/messages.h"
 
@@ -158,6 +160,55 @@ TEST(LiveObject, StopWhileAHandlerIsBusyLetsItFinishThenRunsNoMore) {
   EXPECT_EQ(1, busy.stopped_after_);    // OnStop ran after it, on the agent's thread
   EXPECT_LT(took, std::chrono::milliseconds(1000));
   EXPECT_FALSE(busy.running());
+}
+
+// Takes 20 ms over each message.
+class Slow : public LiveObject {
+ public:
+  Slow(Bus& bus, Clock& clock) : LiveObject("slow", bus, clock) {
+    Subscribe<command_t>("WORK", [this](const command_t&) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      handled_.fetch_add(1);
+    });
+  }
+  ~Slow() override { Stop(); }
+  std::atomic<int> handled_{0};
+};
+
+TEST(LiveObject, DrainReturnsOnceWhatWasQueuedIsHandledOnAThreadOrAPool) {
+  for (const bool pool : {false, true}) {
+    SCOPED_TRACE(pool ? "pool" : "thread");
+    Bus bus("memq://");
+    WallClock clock;
+    Executor executor(2);
+    Slow slow(bus, clock);
+    if (pool) slow.RunOn(&executor);
+    bus.Start();
+    slow.Start();
+    for (int i = 0; i < 10; ++i) bus.Publish("WORK", Command(i));
+    ASSERT_TRUE(WaitFor([&] { return slow.handled_.load() > 0; }));
+    EXPECT_TRUE(slow.Drain(std::chrono::steady_clock::now() + std::chrono::seconds(5)));
+    EXPECT_EQ(10, slow.handled_.load());  // Stop() now would drop none
+    slow.Stop();
+    EXPECT_FALSE(slow.Drain(std::chrono::steady_clock::now() + std::chrono::seconds(1)));  // stopped
+  }
+}
+
+TEST(LiveObject, DrainGivesUpAtItsDeadlineAndNeverWaitsForItself) {
+  Bus bus("memq://");
+  WallClock clock;
+  Slow slow(bus, clock);
+  bus.Start();
+  slow.Start();
+  for (int i = 0; i < 10; ++i) bus.Publish("WORK", Command(i));
+  // 200 ms of work queued, 30 ms allowed.
+  EXPECT_FALSE(slow.Drain(std::chrono::steady_clock::now() + std::chrono::milliseconds(30)));
+  EXPECT_LT(slow.handled_.load(), 10);
+  // From its own thread it would wait for the turn it holds.
+  std::atomic<int> from_own{-1};
+  slow.Post([&] { from_own = slow.Drain(std::chrono::steady_clock::now() + std::chrono::seconds(5)) ? 1 : 0; });
+  ASSERT_TRUE(WaitFor([&] { return from_own.load() >= 0; }));
+  EXPECT_EQ(0, from_own.load());
 }
 
 class Thrower : public LiveObject {

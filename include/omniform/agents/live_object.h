@@ -17,6 +17,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -65,6 +66,14 @@ class LiveObject {
   /// object's handler on the same executor it runs queued turns meanwhile,
   /// so that even a pool of one worker gets to that last turn.
   void Stop();
+  /// Waits until everything queued in this object's mailbox when it is
+  /// called has been handled (a marker posted behind it has run), up to
+  /// `deadline` of wall time: the end of a run lets the messages of its
+  /// last tick reach their handlers before Stop() drops what is queued.
+  /// False on timeout, when the object is not running or is stopping, and
+  /// when called from its own thread or from a worker of its executor (it
+  /// would wait for a turn it holds up).
+  bool Drain(std::chrono::steady_clock::time_point deadline);
 
   const std::string& name() const { return name_; }
   bool running() const { return running_.load(); }

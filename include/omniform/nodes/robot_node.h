@@ -21,6 +21,7 @@
 // Start() starts the consumers before the producers, so that nothing a
 // producer publishes at once is missed; Stop() stops the producers first.
 
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -56,6 +57,9 @@ class RobotNode {
 
   void Start();
   void Stop();
+  /// Lets every agent handle what is queued to it (agents::LiveObject::Drain),
+  /// producers first, as Stop() stops them; false when one did not by `deadline`.
+  bool Drain(std::chrono::steady_clock::time_point deadline);
 
   int robot() const { return robot_; }
   /// The agents' names, in start order.
