@@ -5,9 +5,10 @@
 # head) behind R1 on a straight line at 0.3 m/s; a passage 0.9 m wide and
 # 2.4 m long (the paper_passage boxes) starts 12 m ahead. When R1 sees it
 # 1.5 m ahead the team switches to the in-line convoy (§VI-B.3, each robot
-# SB_(k-1)kC at 1 m, psi 180) by moving sideways only (both shapes have
-# the same step along the line), and back to the lattice clear_s = 339 s
-# later, once the tail (99 m behind R1) is through. Geometric sensing
+# SB_(k-1)kC at 0.9 m, psi 180) by moving sideways only (both shapes have
+# the same step along the line; each place moves over transition_s = 7.1 s),
+# and back to the lattice clear_s = 339 s later, once the tail (99 m behind
+# R1) is through; the run ends once the lattice has re-formed. Geometric sensing
 # (sensing.mode: geometric: collars identify nobody, the colours repeat;
 # configs/README.md). Lattice control graph: R2 SB12C; every other robot
 # keeps its separations to the two robots ahead of it (S_(k-2)k S_(k-1)k C,
@@ -21,7 +22,7 @@
 name: scale_convoy100
 
 run:
-  duration_s: 402              # the leader's 118 m line
+  duration_s: 423              # switch back at ~400 s, the lattice re-formed, the verdict's last 5 s
   seed: 1
   control_period_s: 0.05      # ΔT of the paper, 20 Hz
   physics_step_s: 0.002
@@ -139,6 +140,7 @@ formations:
   switch_distance_m: 1.5
   ahead_half_angle_deg: 45
   clear_s: 339                 # (convoy length + 1 m) / speed, and 5 s to spare
+  transition_s: 7.1            # each place moves over it, smoothly (sideways here; tools/gen-scale-configs)
   shapes:
     - name: lattice
       shape:
@@ -544,105 +546,105 @@ formations:
         - {robot: 99, x_m: -98, y_m: 0}
         - {robot: 100, x_m: -99, y_m: 0}
       edges:
-        - {from: 1, to: 2, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 2, to: 3, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 3, to: 4, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 4, to: 5, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 5, to: 6, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 6, to: 7, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 7, to: 8, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 8, to: 9, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 9, to: 10, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 10, to: 11, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 11, to: 12, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 12, to: 13, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 13, to: 14, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 14, to: 15, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 15, to: 16, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 16, to: 17, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 17, to: 18, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 18, to: 19, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 19, to: 20, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 20, to: 21, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 21, to: 22, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 22, to: 23, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 23, to: 24, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 24, to: 25, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 25, to: 26, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 26, to: 27, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 27, to: 28, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 28, to: 29, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 29, to: 30, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 30, to: 31, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 31, to: 32, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 32, to: 33, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 33, to: 34, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 34, to: 35, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 35, to: 36, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 36, to: 37, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 37, to: 38, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 38, to: 39, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 39, to: 40, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 40, to: 41, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 41, to: 42, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 42, to: 43, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 43, to: 44, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 44, to: 45, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 45, to: 46, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 46, to: 47, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 47, to: 48, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 48, to: 49, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 49, to: 50, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 50, to: 51, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 51, to: 52, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 52, to: 53, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 53, to: 54, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 54, to: 55, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 55, to: 56, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 56, to: 57, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 57, to: 58, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 58, to: 59, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 59, to: 60, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 60, to: 61, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 61, to: 62, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 62, to: 63, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 63, to: 64, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 64, to: 65, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 65, to: 66, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 66, to: 67, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 67, to: 68, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 68, to: 69, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 69, to: 70, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 70, to: 71, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 71, to: 72, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 72, to: 73, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 73, to: 74, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 74, to: 75, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 75, to: 76, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 76, to: 77, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 77, to: 78, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 78, to: 79, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 79, to: 80, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 80, to: 81, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 81, to: 82, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 82, to: 83, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 83, to: 84, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 84, to: 85, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 85, to: 86, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 86, to: 87, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 87, to: 88, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 88, to: 89, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 89, to: 90, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 90, to: 91, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 91, to: 92, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 92, to: 93, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 93, to: 94, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 94, to: 95, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 95, to: 96, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 96, to: 97, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 97, to: 98, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 98, to: 99, controller: SBC, l_m: 1, psi_deg: 180}
-        - {from: 99, to: 100, controller: SBC, l_m: 1, psi_deg: 180}
+        - {from: 1, to: 2, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 2, to: 3, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 3, to: 4, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 4, to: 5, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 5, to: 6, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 6, to: 7, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 7, to: 8, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 8, to: 9, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 9, to: 10, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 10, to: 11, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 11, to: 12, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 12, to: 13, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 13, to: 14, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 14, to: 15, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 15, to: 16, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 16, to: 17, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 17, to: 18, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 18, to: 19, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 19, to: 20, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 20, to: 21, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 21, to: 22, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 22, to: 23, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 23, to: 24, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 24, to: 25, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 25, to: 26, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 26, to: 27, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 27, to: 28, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 28, to: 29, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 29, to: 30, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 30, to: 31, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 31, to: 32, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 32, to: 33, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 33, to: 34, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 34, to: 35, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 35, to: 36, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 36, to: 37, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 37, to: 38, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 38, to: 39, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 39, to: 40, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 40, to: 41, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 41, to: 42, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 42, to: 43, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 43, to: 44, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 44, to: 45, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 45, to: 46, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 46, to: 47, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 47, to: 48, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 48, to: 49, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 49, to: 50, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 50, to: 51, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 51, to: 52, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 52, to: 53, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 53, to: 54, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 54, to: 55, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 55, to: 56, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 56, to: 57, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 57, to: 58, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 58, to: 59, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 59, to: 60, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 60, to: 61, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 61, to: 62, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 62, to: 63, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 63, to: 64, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 64, to: 65, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 65, to: 66, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 66, to: 67, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 67, to: 68, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 68, to: 69, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 69, to: 70, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 70, to: 71, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 71, to: 72, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 72, to: 73, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 73, to: 74, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 74, to: 75, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 75, to: 76, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 76, to: 77, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 77, to: 78, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 78, to: 79, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 79, to: 80, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 80, to: 81, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 81, to: 82, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 82, to: 83, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 83, to: 84, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 84, to: 85, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 85, to: 86, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 86, to: 87, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 87, to: 88, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 88, to: 89, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 89, to: 90, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 90, to: 91, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 91, to: 92, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 92, to: 93, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 93, to: 94, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 94, to: 95, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 95, to: 96, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 96, to: 97, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 97, to: 98, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 98, to: 99, controller: SBC, l_m: 0.9, psi_deg: 180}
+        - {from: 99, to: 100, controller: SBC, l_m: 0.9, psi_deg: 180}
 
 switching:
   r1_m: 2.3                 # the farther SSC leader, k - 2, is 2 m ahead
@@ -658,7 +660,7 @@ leader:
     - {type: line, length_m: 0.2, speed_mps: 0.05}
     - {type: line, length_m: 0.5, speed_mps: 0.1}
     - {type: line, length_m: 1, speed_mps: 0.2}
-    - {type: line, length_m: 116.3, speed_mps: 0.3}
+    - {type: line, length_m: 124.3, speed_mps: 0.3}
 
 obstacles:
   # The passage: two rows of boxes along x, wall faces at y = +-0.45.

@@ -48,6 +48,7 @@ FormationsConfig ReadFormationsConfig(const ConfigNode& n) {
   f.switch_distance = n.Double("switch_distance_m", f.switch_distance, Range::Positive());
   f.ahead_half_angle = n.Angle("ahead_half_angle_deg", f.ahead_half_angle, Range::OpenClosed(0, 180));
   f.clear_time = n.Double("clear_s", f.clear_time, Range::NonNegative());
+  f.transition_time = n.Double("transition_s", f.transition_time, Range::NonNegative());
   return f;
 }
 

@@ -46,9 +46,11 @@ ControlOutput SeparationBearingControl(const SeparationBearingState& state,
     p_separation = std::max(p_separation, -ClosingSpeedBound(state.separation - desired.separation,
                                                               gains.closing_deceleration, gains.closing_delay));
   }
+  p_separation += desired.separation_rate;
   const double p_bearing =
       gains.k2 * RejoinBearingWeight(state.separation, desired.separation, gains.rejoin_fraction) *
-      WrapAngle(desired.bearing - state.bearing);
+          WrapAngle(desired.bearing - state.bearing) +
+      desired.bearing_rate;
   return internal::Finish(
       SolveSeparationBearing(state, p_separation, p_bearing, leader_velocity.value_or(VelocityCommand{}), gains.d),
       1.0);

@@ -14,7 +14,8 @@ ControlOutput SeparationSeparationFollowerControl(const SeparationBearingState& 
                                                   const std::optional<VelocityCommand>& leader_velocity,
                                                   const VelocityCommand& middle_velocity,
                                                   const ControllerGains& gains,
-                                                  const SingularityParams& singularity) {
+                                                  const SingularityParams& singularity,
+                                                  const SeparationRates& desired_rates) {
   ValidateGains(gains);
   if (std::isnan(edge13.separation) || std::isnan(edge23.separation)) return internal::Invalid();
   if (!internal::IsUsableDistance(edge13.separation, singularity) ||
@@ -29,8 +30,10 @@ ControlOutput SeparationSeparationFollowerControl(const SeparationBearingState& 
   if (!(condition <= singularity.max_condition_number)) return internal::Singular();
 
   const double leader_v = leader_velocity ? leader_velocity->v : 0.0;
-  const double r0 = gains.k1 * (desired_separation13 - edge13.separation) + leader_v * std::cos(edge13.bearing);
-  const double r1 = gains.k1 * (desired_separation23 - edge23.separation) + middle_velocity.v * std::cos(edge23.bearing);
+  const double r0 = gains.k1 * (desired_separation13 - edge13.separation) + desired_rates.rate13 +
+                    leader_v * std::cos(edge13.bearing);
+  const double r1 = gains.k1 * (desired_separation23 - edge23.separation) + desired_rates.rate23 +
+                    middle_velocity.v * std::cos(edge23.bearing);
   const Solution2 x = SolveBlock(normalized, r0, r1);
   return internal::Finish({x.x0, x.x1 / gains.d}, condition);
 }

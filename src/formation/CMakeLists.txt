@@ -9,4 +9,5 @@ omniform_library(formation
     follower_mode_selector.cc
     formation_coordinator.cc
     formation_shape.cc
+    formation_transition.cc
   DEPS omniform::agents omniform::config omniform::controllers omniform::hybrid omniform::safety Eigen3::Eigen)

@@ -68,6 +68,7 @@ FollowerControl::FollowerControl(int robot, const config::ScenarioConfig& scenar
       delta_o_(scenario.switching.delta_o),
       pass_(PassClearanceParams{scenario.switching.pass_clearance}),
       control_period_(scenario.run.control_period),
+      transition_time_(scenario.formations.transition_time),
       selector_(robot, scenario.switching,
                 robot >= 1 && robot <= static_cast<int>(scenario.robots.size())
                     ? 0.5 * scenario.Robot(robot).truck.width
@@ -200,25 +201,20 @@ void FollowerControl::StartTransition(const FollowerInputs& inputs) {
     const auto state =
         controllers::SeparationBearingFromFollowerView(view.range, view.bearing, view.relative_heading, gains_.d);
     if (!(state.separation > 0.0) || !std::isfinite(state.bearing)) continue;
-    transition_.from[view.leader] = {state.separation, state.bearing};
+    const SeparationBearing measured{state.separation, state.bearing};
+    transition_.from[view.leader] =
+        transition_time_ > 0.0 ? FromLeaderFrame(measured, view.relative_heading) : measured;
   }
 }
 
-SeparationBearing FollowerControl::DesiredOf(int leader, double time_s) const {
+TransitionReference FollowerControl::DesiredOf(int leader, double time_s) const {
   const SeparationBearing target = FinalTarget(leader);
   const auto it = transition_.from.find(leader);
-  if (it == transition_.from.end() || !std::isfinite(transition_.start_time)) return target;
-  // P_j^d moves from where R_j was at the change to its new place along the
-  // polar path in R_i's frame (l and ψ linear in one parameter, ψ the short
-  // way round), at kTransitionSpeed along it.
-  const SeparationBearing& from = it->second;
-  const double dl = target.separation - from.separation;
-  const double dpsi = controllers::WrapAngle(target.bearing - from.bearing);
-  const double length = std::hypot(dl, 0.5 * (from.separation + target.separation) * dpsi);
+  if (it == transition_.from.end() || !std::isfinite(transition_.start_time)) return {target, 0.0, 0.0, true};
+  // P_j^d moves from where R_j was at the change to its new place.
   const double elapsed = time_s - transition_.start_time;
-  const double s = length > 0.0 ? std::clamp(elapsed * kTransitionSpeed / length, 0.0, 1.0) : 1.0;
-  if (s >= 1.0) return target;
-  return {from.separation + s * dl, controllers::WrapAngle(from.bearing + s * dpsi)};
+  if (transition_time_ > 0.0) return SmoothPlaceTransition(it->second, target, elapsed, transition_time_);
+  return PolarRamp(it->second, target, elapsed, kPolarRampSpeed);
 }
 
 controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, const FollowerInputs& inputs,
@@ -243,14 +239,19 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
     return fed_forward(view);
   };
   const auto desired = [&](int leader) { return DesiredOf(leader, inputs.time_s); };
+  // The smooth transition's places are in the frame halfway between the two
+  // headings (formation_transition.h); the laws' ψ are in R_i's.
+  const auto in_leader_frame = [this](const TransitionReference& reference, const LeaderView& view) {
+    return !reference.done && transition_time_ > 0.0 ? ToLeaderFrame(reference.desired, view.relative_heading)
+                                                     : reference.desired;
+  };
   // The place moved sideways past an obstacle beside the path (pass_clearance.h),
   // across the leader's frame: the shape's frame at the formation's equilibrium.
-  const auto passing = [&](int leader) {
-    const SeparationBearing target = desired(leader);
+  const auto passing = [this](const SeparationBearing& place) {
     const double offset = pass_.offset();
-    if (offset == 0.0) return target;
-    const double x = target.separation * std::cos(target.bearing);
-    const double y = target.separation * std::sin(target.bearing) + offset;
+    if (offset == 0.0) return place;
+    const double x = place.separation * std::cos(place.bearing);
+    const double y = place.separation * std::sin(place.bearing) + offset;
     return SeparationBearing{std::hypot(x, y), std::atan2(y, x)};
   };
   controllers::ControlOutput stop;
@@ -258,8 +259,10 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
     case FollowerMode::kSeparationBearing: {
       const LeaderView* view = view_of(choice.leader);
       if (view == nullptr) return stop;
-      const SeparationBearing target = passing(choice.leader);
-      const controllers::SeparationBearingTarget goal{target.separation, target.bearing};
+      const TransitionReference target = desired(choice.leader);
+      const SeparationBearing place = passing(in_leader_frame(target, *view));
+      const controllers::SeparationBearingTarget goal{place.separation, place.bearing, target.separation_rate,
+                                                      target.bearing_rate};
       const auto state = state_of(*view);
       *lyapunov = controllers::LeaderFollowerLyapunov(state, goal);
       return controllers::SeparationBearingControl(state, goal, velocity_of(*view), gains_);
@@ -269,17 +272,21 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
       const LeaderView* first = view_of(choice.leader);
       const LeaderView* second = view_of(choice.second_leader);
       if (first == nullptr || second == nullptr) return stop;
-      const bool pass = choice.mode == FollowerMode::kSeparationSeparation;
-      const SeparationBearing a = pass ? passing(choice.leader) : desired(choice.leader);
-      const SeparationBearing b = pass ? passing(choice.second_leader) : desired(choice.second_leader);
+      const TransitionReference reference_a = desired(choice.leader), reference_b = desired(choice.second_leader);
+      SeparationBearing a = in_leader_frame(reference_a, *first), b = in_leader_frame(reference_b, *second);
+      if (choice.mode == FollowerMode::kSeparationSeparation) {
+        a = passing(a);
+        b = passing(b);
+      }
       const controllers::VelocityCommand middle =
           feed_forward_ && second->velocity_valid ? fed_forward(*second) : controllers::VelocityCommand{};
       const auto sa = state_of(*first), sb = state_of(*second);
       // V3 of eq. 23 without its orientation term: the separation errors.
       *lyapunov = 0.5 * (std::pow(a.separation - sa.separation, 2) + std::pow(b.separation - sb.separation, 2));
       if (choice.mode == FollowerMode::kSeparationSeparation) {
-        return controllers::SeparationSeparationFollowerControl(sa, sb, a.separation, b.separation, velocity_of(*first),
-                                                                middle, gains_);
+        return controllers::SeparationSeparationFollowerControl(
+            sa, sb, a.separation, b.separation, velocity_of(*first), middle, gains_, {},
+            {reference_a.separation_rate, reference_b.separation_rate});
       }
       return controllers::DilationFollowerControl(sa, sb, a.bearing, b.bearing, velocity_of(*first), middle, gains_);
     }
@@ -288,7 +295,7 @@ controllers::ControlOutput FollowerControl::Law(const ControllerChoice& choice, 
       if (view == nullptr || !inputs.obstacle.valid) return stop;
       const double x = inputs.obstacle.distance * std::cos(inputs.obstacle.direction);
       const double y = inputs.obstacle.distance * std::sin(inputs.obstacle.direction);
-      const SeparationBearing target = desired(choice.leader);
+      const SeparationBearing target = desired(choice.leader).desired;
       return controllers::SeparationObstacleControl(state_of(*view), controllers::ObstacleStateFromBodyPoint(x, y, gains_.d),
                                                     {target.separation, delta_o_}, velocity_of(*view), gains_);
     }
@@ -380,6 +387,8 @@ FollowerStep FollowerControl::Step(const FollowerInputs& inputs) {
   }
   observation.obstacle = inputs.obstacle;
   observation.safety_hold_bearing = inputs.safety_hold_bearing;
+  observation.places_moving = transition_time_ > 0.0 && std::isfinite(transition_.start_time) &&
+                              inputs.time_s - transition_.start_time < transition_time_;
   // The selector's leaders-in-place rule holds only where the laws hold the
   // shape while moving: with both leaders' velocities fed forward.
   const auto with_velocity = [&](int leader) {

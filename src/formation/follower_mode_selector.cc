@@ -189,7 +189,8 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
     } else if (preferred.LeaderCount() == 2 && !leaders_apart_ && within(preferred.leader, true) &&
                within(preferred.second_leader, true) &&
                !thin_triangle_.Update(std::abs(std::sin(seen.at(preferred.leader)->bearing -
-                                                        seen.at(preferred.second_leader)->bearing)))) {
+                                                        seen.at(preferred.second_leader)->bearing))) &&
+               !observation.places_moving) {
       decision = {preferred, Fixed("l", preferred.leader, follower_) + " < r1 and " +
                                  Fixed("l", preferred.second_leader, follower_) + " < r1"};
     } else {
@@ -197,6 +198,8 @@ ModeDecision FollowerModeSelector::Decide(const FollowerObservation& observation
       if (preferred.LeaderCount() == 2 && leaders_apart_) {
         guard += ", R" + std::to_string(preferred.leader) + " and R" + std::to_string(preferred.second_leader) +
                  " out of place";
+      } else if (preferred.LeaderCount() == 2 && observation.places_moving) {
+        guard += ", places moving to the new formation";
       } else if (preferred.LeaderCount() == 2 &&
                  (within(preferred.leader, false) || within(preferred.second_leader, false))) {
         guard += within(preferred.leader, true) && within(preferred.second_leader, true)

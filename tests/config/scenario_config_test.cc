@@ -155,6 +155,24 @@ TEST(ScenarioConfig, ReadsTheRejoinFractionOnByDefault) {
               HasSubstr("s.yaml: gains.rejoin_fraction: expected a number"));
 }
 
+// formations.transition_s: 0 (the polar ramp) by default; a change's smooth
+// place transition takes T > 0; a negative or non-number is refused by name.
+TEST(ScenarioConfig, ReadsTheFormationTransitionTime) {
+  const auto with = [](const std::string& value) {
+    return Scenario({{"formations",
+                      "formations:\n  transition_s: " + value +
+                          "\n  shapes:\n    - name: pair\n      shape:\n        - {robot: 1, x_m: 0, y_m: 0}\n"
+                          "        - {robot: 2, x_m: -1, y_m: 0}\n      edges:\n"
+                          "        - {from: 1, to: 2, controller: SBC}\n"}});
+  };
+  EXPECT_EQ(Load(Scenario()).formations.transition_time, 0.0);
+  EXPECT_EQ(Load(with("5")).formations.transition_time, 5.0);
+  EXPECT_EQ(Load(with("0")).formations.transition_time, 0.0);
+  EXPECT_EQ(ErrorOf([&] { Load(with("-1")); }), "s.yaml: formations.transition_s: expected a number >= 0, got -1");
+  EXPECT_EQ(ErrorOf([&] { Load(with("soon")); }),
+            "s.yaml: formations.transition_s: expected a number >= 0, got the string \"soon\"");
+}
+
 TEST(ScenarioConfig, ReadsTheControllerInputAndFeedForward) {
   const ScenarioConfig defaults = Load(Scenario());
   EXPECT_EQ(defaults.estimators.controller_input, ControllerInput::kLeaderObserver);

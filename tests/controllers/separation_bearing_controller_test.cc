@@ -73,9 +73,12 @@ TEST(RelativeState, FollowerViewMatchesWorldPoses) {
 }
 
 // Eq. 4: with exact state and the leader's velocity fed forward, the output
-// derivative under the commanded (v, ω) is p1 = k (z^d − z).
-TEST(SeparationBearingControl, OutputRateEqualsAuxiliaryInputAtRandomStates) {
-  std::mt19937_64 rng(1);
+// derivative under the commanded (v, ω) is p1 = k (z^d − z); with a moving
+// target (a change of formation) p1 + ż^d, so that e = z^d − z still obeys
+// ė = −k e. The worst error over random states, targets and leader
+// velocities; the target's rates random when `moving`, else 0.
+double WorstOutputRateError(uint64_t seed, bool moving) {
+  std::mt19937_64 rng(seed);
   ControllerGains gains{0.7, 1.3, 1.0, 0.12};
   double worst = 0;
   for (int trial = 0; trial < 2000; ++trial) {
@@ -83,18 +86,28 @@ TEST(SeparationBearingControl, OutputRateEqualsAuxiliaryInputAtRandomStates) {
     const Pose follower = RandomPose(rng);
     const SeparationBearingState s = SeparationBearingFromPoses(leader, follower, gains.d);
     if (s.separation < 0.3) continue;
-    const SeparationBearingTarget desired{Uniform(rng, 0.4, 2.0), Uniform(rng, -kPi, kPi)};
+    SeparationBearingTarget desired{Uniform(rng, 0.4, 2.0), Uniform(rng, -kPi, kPi)};
     const VelocityCommand leader_velocity{Uniform(rng, -0.5, 0.8), Uniform(rng, -1.0, 1.0)};
+    if (moving) desired.separation_rate = Uniform(rng, -0.3, 0.3), desired.bearing_rate = Uniform(rng, -0.5, 0.5);
     const ControlOutput out = SeparationBearingControl(s, desired, leader_velocity, gains);
-    ASSERT_EQ(out.status, ControlStatus::kOk);
+    EXPECT_EQ(out.status, ControlStatus::kOk);
     const auto rate = testing::OutputRate([&](const auto& p) { return SeparationBearingOutput(p, gains.d); },
                                           {leader, follower}, {leader_velocity, out.command}, {false, true});
-    const double p1 = gains.k1 * (desired.separation - s.separation);
-    const double p2 = gains.k2 * WrapAngle(desired.bearing - s.bearing);
+    const double p1 = gains.k1 * (desired.separation - s.separation) + desired.separation_rate;
+    const double p2 = gains.k2 * WrapAngle(desired.bearing - s.bearing) + desired.bearing_rate;
     worst = std::max({worst, std::abs(rate[0] - p1), std::abs(rate[1] - p2)});
   }
+  return worst;
+}
+
+TEST(SeparationBearingControl, OutputRateEqualsAuxiliaryInputAtRandomStates) {
+  const double worst = WorstOutputRateError(1, false);
   EXPECT_LT(worst, 1e-6);
   RecordProperty("worst_rate_error", std::to_string(worst));
+}
+
+TEST(SeparationBearingControl, OutputRateIsTheAuxiliaryInputPlusTheTargetsRates) {
+  EXPECT_LT(WorstOutputRateError(3, true), 1e-6);
 }
 
 // Without the leader's velocity the law is pure feedback: ż = p1 + F1, the

@@ -84,6 +84,15 @@ TEST(SeparationSeparationControl, OutputRateEqualsAuxiliaryInputAtRandomStates) 
                          gains.k1 * (desired.separation13 - t.edge13.separation),
                          gains.k1 * (desired.separation23 - t.edge23.separation)};
     for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(rate[k] - p[k]));
+    // A moving target (a change of formation): R_3's rows add the desired
+    // separations' rates, l̇13 = p + l̇13^d and l̇23 = p + l̇23^d.
+    const SeparationRates rates{Uniform(rng, -0.3, 0.3), Uniform(rng, -0.3, 0.3)};
+    const ControlOutput moving = SeparationSeparationFollowerControl(
+        t.edge13, t.edge23, desired.separation13, desired.separation23, u1, out.r2.command, gains, {}, rates);
+    const auto moving_rate = testing::OutputRate([&](const auto& at) { return ShapeOutput(at, gains.d); }, poses,
+                                                 {u1, out.r2.command, moving.command}, {false, true, false, false});
+    worst = std::max({worst, std::abs(moving_rate[2] - (p[2] + rates.rate13)),
+                      std::abs(moving_rate[3] - (p[3] + rates.rate23))});
   }
   EXPECT_GE(tested, 500);
   EXPECT_LT(worst, 1e-6);

@@ -58,6 +58,16 @@ TEST(FollowerModeSelector, CollinearLeadersFallBackToSbc) {
   EXPECT_EQ("S13S23C", ToString(selector.Decide(SeesBoth(1.0, 1.4, 2.8, 2.8 - 30 * kPi / 180), kSsc).choice));
 }
 
+TEST(FollowerModeSelector, TwoLeaderControllerWaitsWhileAFormationChangeMovesThePlaces) {
+  FollowerModeSelector selector(3, Params());
+  FollowerObservation moving = SeesBoth(1.2, 1.0);
+  moving.places_moving = true;
+  const ModeDecision d = selector.Decide(moving, kSsc);
+  EXPECT_EQ("SB23C", ToString(d.choice));  // the nearer of H's leaders
+  EXPECT_NE(std::string::npos, d.guard.find("places moving"));
+  EXPECT_EQ("S13S23C", ToString(selector.Decide(SeesBoth(1.2, 1.0), kSsc).choice));  // once they are in place
+}
+
 TEST(FollowerModeSelector, SecondRobotFollowsFig7) {
   FollowerModeSelector selector(2, Params());
   FollowerObservation o;

@@ -51,6 +51,11 @@ struct FormationsConfig {
   double switch_distance = 1.5;     ///< [m] an obstacle ahead of R_1 nearer than this switches
   double ahead_half_angle = 0.7854;  ///< [rad] "ahead": within this of R_1's heading (45°)
   double clear_time = 2.0;          ///< [s] nothing ahead for this long switches back
+  /// [s] how a follower's desired values move at a change of formation
+  /// (formation/formation_transition.h): 0, the polar ramp round each leader
+  /// at 0.2 m/s; T > 0, its place moves along the straight segment to the
+  /// new one over T, smoothly, with the rates fed forward to the laws.
+  double transition_time = 0.0;
 };
 
 // ---------------------------------------------------- control, switching

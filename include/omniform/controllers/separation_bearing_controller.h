@@ -38,6 +38,11 @@
 // V̇ = −k1 e_l² is replaced by −|p_l e_l| < 0 where it binds: still
 // decreasing.
 //
+// A moving target (a change of formation, formation/formation_transition.h):
+// with the desired values' rates ż^d the auxiliary input is p1 + ż^d, so that
+// ż_j = k (z^d − z) + ż^d and the error still obeys ė = −k e (eq. 4 for
+// e = z^d − z); the rates are 0 for the paper's constant z^d.
+//
 // Feed-forward (§VI-B.2 compares both): with an estimate of the leader's
 // velocity u_i the law cancels F1 exactly; without one (std::nullopt) it is
 // pure feedback, u_j = G1⁻¹ p1, and ż_j = p1 + F1 — the steady lag the paper
@@ -62,6 +67,8 @@ namespace omniform::controllers {
 struct SeparationBearingTarget {
   double separation = 1.0;  ///< l_ij^d [m], > 0
   double bearing = 3.14159265358979323846;  ///< ψ_ij^d [rad]; π = straight behind the leader
+  double separation_rate = 0.0;  ///< dl_ij^d/dt [m/s] (a moving target; header comment)
+  double bearing_rate = 0.0;     ///< dψ_ij^d/dt [rad/s]
 };
 
 /// w of the rejoin (above): min(1, (s l^d / |l^d − l|)²); 1 when s is 0.
@@ -73,7 +80,8 @@ double RejoinBearingWeight(double separation, double desired_separation, double 
 double ClosingSpeedBound(double distance, double deceleration, double delay);
 
 /// Eq. 3: the follower's (v_j, ω_j), with the rejoin weight on k2 and its
-/// braking bound on p_l (gains.closing_deceleration > 0). Throws
+/// braking bound on p_l (gains.closing_deceleration > 0), and the target's
+/// rates added to p1. Throws
 /// std::invalid_argument on bad gains (ValidateGains); k1, k2, d,
 /// rejoin_fraction, closing_deceleration and closing_delay are used.
 ControlOutput SeparationBearingControl(const SeparationBearingState& state,

@@ -19,6 +19,10 @@
 // when its condition number exceeds SingularityParams::max_condition_number
 // or l13, l23 < min_separation; the switching logic then uses an SBC.
 //
+// A moving target (formation/formation_transition.h): the separations' rates
+// are added to their rows of p4, ż = k (z^d − z) + ż^d, so that ė = −k e as
+// for the constant z^d of the paper (rates 0).
+//
 // Frames and units: relative_state.h; metres, seconds, radians.
 
 #include <optional>
@@ -44,14 +48,22 @@ TriangleControlOutput SeparationSeparationControl(const TriangleState& state,
                                                   const ControllerGains& gains,
                                                   const SingularityParams& singularity = {});
 
+/// dl_13^d/dt and dl_23^d/dt [m/s] of a moving target (header comment).
+struct SeparationRates {
+  double rate13 = 0.0;
+  double rate23 = 0.0;
+};
+
 /// Rows 3–4 of eq. 21 for R_3 alone, given R_1's velocity (optional) and
-/// R_2's (v_2, ω_2) (an estimate, or R_2's command; only v_2 enters).
+/// R_2's (v_2, ω_2) (an estimate, or R_2's command; only v_2 enters), with
+/// the desired separations' rates added to their rows.
 ControlOutput SeparationSeparationFollowerControl(const SeparationBearingState& edge13,
                                                   const SeparationBearingState& edge23,
                                                   double desired_separation13, double desired_separation23,
                                                   const std::optional<VelocityCommand>& leader_velocity,
                                                   const VelocityCommand& middle_velocity,
                                                   const ControllerGains& gains,
-                                                  const SingularityParams& singularity = {});
+                                                  const SingularityParams& singularity = {},
+                                                  const SeparationRates& desired_rates = {});
 
 }  // namespace omniform::controllers

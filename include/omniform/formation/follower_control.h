@@ -38,13 +38,17 @@
 // for a pair that is not an edge of H (a fallback such as SB13C when H asks
 // for S13S23C) the shape's own (l, ψ), which is eq. 24's choice of ψ13^d.
 // A formation change (SetFormation) does not step them: for each leader seen
-// at the change, the desired (l, ψ) moves from the measured ones to the new
-// formation's along the polar path in the leader's frame (ψ the short way
-// round) at kTransitionSpeed, so that the law is never asked for a 90°
-// bearing error at once. (From beside R_2 to behind it, ψ23 from −90° to
-// 180°, that step gave SB23C (eqs. 2–3) k2·l·π/2 ≈ 1.6 m/s of tangential
-// velocity behind a leader at 0.3 m/s: full reverse at full lock, a loop
-// where Fig. 19 has a smooth merge.)
+// at the change, the desired (l, ψ) move from the measured ones to the new
+// formation's (formation_transition.h): with formations.transition_s 0 along
+// the polar path in the leader's frame (ψ the short way round) at
+// kPolarRampSpeed, so that the law is never asked for a 90° bearing error at
+// once (from beside R_2 to behind it, ψ23 from −90° to 180°, that step gave
+// SB23C (eqs. 2–3) k2·l·π/2 ≈ 1.6 m/s of tangential velocity behind a leader
+// at 0.3 m/s: full reverse at full lock, a loop where Fig. 19 has a smooth
+// merge); with transition_s T > 0 the place moves along the straight segment
+// to the new place over T (in the frame halfway between the leader's heading
+// and the follower's), and SBC and SSC get the desired values' rates as
+// feed-forward (the dilation's bearings and SDoC do not).
 // Units: metres, seconds, radians; leader views in the follower's body frame.
 
 #include <cmath>
@@ -61,6 +65,7 @@
 #include "omniform/controllers/truck_limits.h"
 #include "omniform/formation/follower_mode_selector.h"
 #include "omniform/formation/formation_shape.h"
+#include "omniform/formation/formation_transition.h"
 #include "omniform/formation/pass_clearance.h"
 #include "omniform/hybrid/transition_log.h"
 
@@ -103,11 +108,6 @@ class FollowerControl {
   /// [s] how long autonomous navigation heads for a leader's dead-reckoned
   /// position after its last usable estimate.
   static constexpr double kGoalLifetime = 10.0;
-  /// [m/s] speed of the desired place P_j^d relative to the leader during a
-  /// formation change (header comment): below the §VI leaders' 0.3 m/s, so
-  /// a follower falls back behind a moving leader by slowing down, not by
-  /// reversing.
-  static constexpr double kTransitionSpeed = 0.2;
 
   /// Throws std::invalid_argument for a robot that is not a follower of
   /// `scenario`, or bad gains/limits.
@@ -139,6 +139,7 @@ class FollowerControl {
   /// (pass_clearance.h; switching.pass_clearance_m, 0: off), in SB_ijC and S_ik S_jk C.
   PassClearance pass_;
   double control_period_;
+  double transition_time_;  ///< [s] formations.transition_s (0: the polar ramp)
   /// [m/s] its grasp pressure on a carried object (controllers/grasp_pressure.h),
   /// added in the formation modes while its leader moves forward; 0 holding none.
   double grasp_offset_ = 0.0;
@@ -157,8 +158,9 @@ class FollowerControl {
   /// [m] the active formation's distance between the centres of leaders
   /// `first` < `second`, for the selector's leaders-in-place rule.
   double LeadersDistance(int first, int second) const;
-  /// Those in force at `time_s`: on a formation change's ramp (header comment).
-  SeparationBearing DesiredOf(int leader, double time_s) const;
+  /// Those in force at `time_s` and their rates: on a formation change's
+  /// reference (header comment).
+  TransitionReference DesiredOf(int leader, double time_s) const;
   void StartTransition(const FollowerInputs& inputs);
   struct Transition {
     bool pending = false;  ///< SetFormation was called; starts at the next Step

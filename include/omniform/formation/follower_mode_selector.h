@@ -37,6 +37,8 @@
 //     their places with respect to each other (below)
 //                                                → that controller
 //     (paper, Fig. 6: (l13 < r1) & (l23 < r1) → S13S23C);
+//     — but not while a smooth change of formation moves R_j's places
+//     (FollowerObservation::places_moving);
 //  5. otherwise SB_ijC with H's leader if it is within r2, else with the
 //     nearest leader within r2 (paper: (l13 < l23) & (l23 > r1) & (l13 < r2)
 //     → SB13C, and symmetrically SB23C).
@@ -112,6 +114,14 @@ struct FollowerObservation {
   /// that hold is named; NaN otherwise. Answered like a collision: the
   /// recovery manoeuvre away from it.
   double safety_hold_bearing = std::numeric_limits<double>::quiet_NaN();
+  /// A smooth change of formation (formations.transition_s > 0) is moving
+  /// R_j's places (formation_transition.h): the two-leader controller of
+  /// rule 4 waits for its end, and R_j follows the nearer of H's leaders
+  /// with SB_ijC (rule 5). Leaving an in-line convoy, R_j starts collinear
+  /// with its two leaders, where S_ik S_jk C is singular (Remark 2), and
+  /// taken as soon as the triangle was no longer thin it multiplied the
+  /// estimates' noise by its condition number (docs/DESIGN.md "Hybrid modes").
+  bool places_moving = false;
 };
 
 struct ModeDecision {
