@@ -46,7 +46,15 @@ ObstacleObservation ObservationOf(const omniform_msgs::obstacle_t& o) {
   return {o.valid != 0, o.distance, o.direction, o.collision != 0};
 }
 
-safety::SafetyFilterParams SafetyParamsOf(const config::ScenarioConfig& scenario, int robot) {
+const config::FormationConfig& FormationOrThrow(const config::ScenarioConfig& scenario, const std::string& name) {
+  const config::FormationConfig* formation = scenario.Formation(name);
+  if (formation == nullptr) throw std::invalid_argument("no formation '" + name + "' in " + scenario.source);
+  return *formation;
+}
+
+}  // namespace
+
+safety::SafetyFilterParams SafetyFilterParamsOf(const config::ScenarioConfig& scenario, int robot) {
   safety::SafetyFilterParams params;
   params.min_distance = scenario.safety.min_distance;
   params.obstacle_min_distance = scenario.safety.obstacle_min_distance;
@@ -55,14 +63,6 @@ safety::SafetyFilterParams SafetyParamsOf(const config::ScenarioConfig& scenario
   params.limits = controllers::TruckLimitsFromConfig(scenario.Robot(robot).truck);
   return params;
 }
-
-const config::FormationConfig& FormationOrThrow(const config::ScenarioConfig& scenario, const std::string& name) {
-  const config::FormationConfig* formation = scenario.Formation(name);
-  if (formation == nullptr) throw std::invalid_argument("no formation '" + name + "' in " + scenario.source);
-  return *formation;
-}
-
-}  // namespace
 
 omniform_msgs::formation_t FormationMessage(const config::ScenarioConfig& scenario, const std::string& name, int seq,
                                             int64_t tick, int64_t utime) {
@@ -105,7 +105,7 @@ FollowerController::FollowerController(agents::Bus& bus, agents::Clock& clock, c
                FormationShape::FromConfig(FormationOrThrow(scenario, scenario.formations.initial), scenario.gains.d)),
       formation_name_(scenario.formations.initial) {
   if (scenario.safety.enabled) {
-    safety_.emplace(SafetyParamsOf(scenario, robot));
+    safety_.emplace(SafetyFilterParamsOf(scenario, robot));
     safety_hold_.emplace(safety::SafetyHoldParamsFor(scenario.safety.gamma));
   }
   Subscribe<omniform_msgs::detections_t>(RobotChannel(robot, messages::kDetections),

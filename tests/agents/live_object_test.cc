@@ -128,12 +128,14 @@ TEST(LiveObject, PingPong100000MessagesOverMemqLosesNone) {
   EXPECT_EQ(0u, bus.decode_counters().TotalRejected());
 }
 
+// Takes `each` over every message.
 class Busy : public LiveObject {
  public:
-  Busy(Bus& bus, Clock& clock) : LiveObject("busy", bus, clock) {
-    Subscribe<command_t>("WORK", [this](const command_t&) {
+  Busy(Bus& bus, Clock& clock, std::chrono::milliseconds each = std::chrono::milliseconds(300))
+      : LiveObject("busy", bus, clock) {
+    Subscribe<command_t>("WORK", [this, each](const command_t&) {
       started_.store(true);
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      std::this_thread::sleep_for(each);
       finished_.fetch_add(1);
     });
   }
@@ -162,33 +164,20 @@ TEST(LiveObject, StopWhileAHandlerIsBusyLetsItFinishThenRunsNoMore) {
   EXPECT_FALSE(busy.running());
 }
 
-// Takes 20 ms over each message.
-class Slow : public LiveObject {
- public:
-  Slow(Bus& bus, Clock& clock) : LiveObject("slow", bus, clock) {
-    Subscribe<command_t>("WORK", [this](const command_t&) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      handled_.fetch_add(1);
-    });
-  }
-  ~Slow() override { Stop(); }
-  std::atomic<int> handled_{0};
-};
-
 TEST(LiveObject, DrainReturnsOnceWhatWasQueuedIsHandledOnAThreadOrAPool) {
   for (const bool pool : {false, true}) {
     SCOPED_TRACE(pool ? "pool" : "thread");
     Bus bus("memq://");
     WallClock clock;
     Executor executor(2);
-    Slow slow(bus, clock);
+    Busy slow(bus, clock, std::chrono::milliseconds(20));
     if (pool) slow.RunOn(&executor);
     bus.Start();
     slow.Start();
     for (int i = 0; i < 10; ++i) bus.Publish("WORK", Command(i));
-    ASSERT_TRUE(WaitFor([&] { return slow.handled_.load() > 0; }));
+    ASSERT_TRUE(WaitFor([&] { return slow.finished_.load() > 0; }));
     EXPECT_TRUE(slow.Drain(std::chrono::steady_clock::now() + std::chrono::seconds(5)));
-    EXPECT_EQ(10, slow.handled_.load());  // Stop() now would drop none
+    EXPECT_EQ(10, slow.finished_.load());  // Stop() now would drop none
     slow.Stop();
     EXPECT_FALSE(slow.Drain(std::chrono::steady_clock::now() + std::chrono::seconds(1)));  // stopped
   }
@@ -197,13 +186,13 @@ TEST(LiveObject, DrainReturnsOnceWhatWasQueuedIsHandledOnAThreadOrAPool) {
 TEST(LiveObject, DrainGivesUpAtItsDeadlineAndNeverWaitsForItself) {
   Bus bus("memq://");
   WallClock clock;
-  Slow slow(bus, clock);
+  Busy slow(bus, clock, std::chrono::milliseconds(20));
   bus.Start();
   slow.Start();
   for (int i = 0; i < 10; ++i) bus.Publish("WORK", Command(i));
   // 200 ms of work queued, 30 ms allowed.
   EXPECT_FALSE(slow.Drain(std::chrono::steady_clock::now() + std::chrono::milliseconds(30)));
-  EXPECT_LT(slow.handled_.load(), 10);
+  EXPECT_LT(slow.finished_.load(), 10);
   // From its own thread it would wait for the turn it holds.
   std::atomic<int> from_own{-1};
   slow.Post([&] { from_own = slow.Drain(std::chrono::steady_clock::now() + std::chrono::seconds(5)) ? 1 : 0; });

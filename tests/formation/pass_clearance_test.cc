@@ -20,6 +20,7 @@
 #include "omniform/controllers/car_like_model.h"
 #include "omniform/controllers/config_adapters.h"
 #include "omniform/controllers/relative_state.h"
+#include "omniform/formation/controller_agents.h"
 #include "omniform/formation/follower_control.h"
 #include "omniform/safety/safety_filter.h"
 #include "omniform/safety/safety_hold.h"
@@ -144,12 +145,7 @@ PassResult RunPast(double pass_clearance, uint64_t seed) {
   const config::ScenarioConfig scenario = Scenario(pass_clearance);
   const FormationShape shape = FormationShape::FromConfig(*scenario.Formation("pair"), scenario.gains.d);
   FollowerControl two(2, scenario, shape);
-  safety::SafetyFilterParams filter_params;
-  filter_params.min_distance = scenario.safety.min_distance;
-  filter_params.obstacle_min_distance = scenario.safety.obstacle_min_distance;
-  filter_params.gamma = scenario.safety.gamma;
-  filter_params.offset = scenario.gains.d;
-  filter_params.limits = controllers::TruckLimitsFromConfig(scenario.Robot(2).truck);
+  const safety::SafetyFilterParams filter_params = SafetyFilterParamsOf(scenario, 2);
   const safety::SafetyFilter filter(filter_params);
   safety::SafetyHold hold(safety::SafetyHoldParamsFor(scenario.safety.gamma));
   const Eigen::Vector2d post(4.0, 2.36);

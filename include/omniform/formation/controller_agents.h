@@ -108,6 +108,10 @@ struct ControllerAgentParams {
   int estimate_source = 0;
 };
 
+/// The safety filter of `robot` as the scenario configures it (its safety
+/// section, P's offset gains.d, the robot's truck limits).
+safety::SafetyFilterParams SafetyFilterParamsOf(const config::ScenarioConfig& scenario, int robot);
+
 class FollowerController final : public agents::LiveObject {
  public:
   /// `leaders`: the robots this follower's LeaderObserver estimates.
